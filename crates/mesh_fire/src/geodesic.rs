@@ -1,0 +1,556 @@
+//! Discrete straightest geodesics (Polthier & Schmies 1998), the paths fire-front samples
+//! follow.
+//!
+//! A traced point is a [`SurfaceTangent`]: a [`SurfacePoint`] plus a unit direction in its
+//! face's 2-D frame. [`Surface::advance`] moves it by an arc length:
+//!
+//! 1. **Face**: the barycentrics change linearly along the ray (`b(t) = b + t·∇b·d`), so the
+//!    exit edge is the first barycentric to reach zero. If the remaining length ends inside
+//!    the face, the point stops there.
+//! 2. **Edge**: crossing into the neighbour applies the edge's precomputed 2×2 unfolding map
+//!    (the direction keeps its angle with the shared edge). The crossing point's
+//!    barycentrics are copied exactly onto the neighbour's corners, so positions never
+//!    drift however many edges are crossed.
+//! 3. **Vertex**: when the exit point is within [`VERTEX_TOLERANCE`] (in barycentric units)
+//!    of a corner, the path leaves that vertex with equal angles on its left and right:
+//!    half the vertex's total angle `θ` from the incoming direction, measured around the
+//!    vertex through its fan of faces (the *straightest* rule; exact on flat vertices,
+//!    and well defined on cones `θ < 2π` and saddles `θ > 2π`).
+//! 4. **Boundary**: a boundary edge, a non-manifold edge or a non-interior vertex stops the
+//!    trace, which reports [`TraceStop::Boundary`].
+//!
+//! The tracer never panics and never leaves the surface: every state it produces names a
+//! usable face and barycentrics in `[0, 1]` that sum to 1.
+//!
+//! # Precision
+//! The traced state is `f64` internally (see the [`crate::surface`] docs): positions as
+//! barycentrics, the direction as a 2-D vector in the face frame, re-normalised after
+//! every unfolding. Inputs and outputs are `f32`, Bevy's type.
+//!
+//! ```
+//! use glam::Vec3;
+//! use mesh_fire::{shapes, Surface, SurfacePoint, TraceStop};
+//! let cube = shapes::cube(4);
+//! let surface = Surface::new(&cube.positions, &cube.indices).unwrap();
+//! // Start on the z = +0.5 face, heading +x: four faces later we are back.
+//! let start = surface.closest_point(Vec3::new(0.1, 0.2, 0.5)).unwrap().point;
+//! let trace = surface.trace(start, Vec3::X, 4.0, None).unwrap();
+//! assert_eq!(trace.stop, TraceStop::Length);
+//! let end = surface.position(trace.end).unwrap();
+//! assert!((end - Vec3::new(0.1, 0.2, 0.5)).length() < 1e-4);
+//! ```
+
+use glam::{DVec2, DVec3, Vec2, Vec3};
+
+use crate::surface::{NO_TWIN, QueryError, Surface, SurfacePoint, VertexKind, unpack_twin};
+
+/// Barycentric distance from a corner below which an edge crossing counts as a vertex
+/// crossing (about 1e-6 of the edge length). It sits above `f32` resolution (6e-8) so that
+/// a trace aimed at a vertex with `f32` inputs is recognised as passing through it, and far
+/// enough below 1 that a random trace meets the rule about once in a million crossings.
+pub const VERTEX_TOLERANCE: f64 = 1e-6;
+/// Barycentric distance below which a point counts as lying on an edge.
+const EDGE_TOLERANCE: f64 = 1e-12;
+/// A safety valve: no single trace crosses more edges than this (it then stops with
+/// [`TraceStop::CrossingLimit`]). At 10+ million crossings a second this is over a second
+/// of tracing, far beyond any fire step.
+pub const MAX_CROSSINGS: u32 = 1 << 24;
+
+/// A point on the surface with a unit tangent direction: the state a geodesic carries.
+///
+/// `dir` is expressed in the face's local 2-D frame (x along the face's first edge, y
+/// toward its third corner); [`Surface::tangent_direction_3d`] turns it into a 3-D vector.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct SurfaceTangent {
+    /// Where the point is.
+    pub point: SurfacePoint,
+    /// Unit direction in the face's 2-D frame.
+    pub dir: Vec2,
+}
+
+/// Why a trace ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TraceStop {
+    /// The full requested length was traced.
+    Length,
+    /// A boundary (or non-manifold) edge or vertex stopped it.
+    Boundary,
+    /// The trace hit [`MAX_CROSSINGS`] (a pathological length for the mesh).
+    CrossingLimit,
+}
+
+/// What [`Surface::advance`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Advance {
+    /// Arc length actually traced.
+    pub length: f32,
+    /// Why it ended.
+    pub stop: TraceStop,
+    /// Edges crossed.
+    pub edge_crossings: u32,
+    /// Vertices crossed (equal-angle rule).
+    pub vertex_crossings: u32,
+}
+
+impl Advance {
+    /// Edge plus vertex crossings.
+    pub fn crossings(&self) -> u32 {
+        self.edge_crossings + self.vertex_crossings
+    }
+}
+
+/// Result of [`Surface::trace`]: where the geodesic ended and how.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trace {
+    /// End point.
+    pub end: SurfacePoint,
+    /// Unit end direction, 3-D, in the end face's plane.
+    pub end_direction: Vec3,
+    /// Arc length traced, crossings and why it stopped.
+    pub advance: Advance,
+    /// Shortcut for `advance.stop`.
+    pub stop: TraceStop,
+}
+
+/// The polyline of a trace: the start, every edge or vertex crossing, the end; and the
+/// face each segment runs in (`faces.len() == points.len() - 1`).
+///
+/// Reuse one across traces to avoid allocating: [`Surface::advance`] clears it first.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TracePath {
+    /// 3-D points.
+    pub points: Vec<Vec3>,
+    /// Face of each segment.
+    pub faces: Vec<u32>,
+}
+
+impl TracePath {
+    /// Total 3-D length of the polyline.
+    pub fn length(&self) -> f32 {
+        self.points.windows(2).map(|w| w[0].distance(w[1])).sum()
+    }
+}
+
+/// The tracer's working state, in f64.
+#[derive(Clone, Copy, Debug)]
+struct State {
+    face: usize,
+    b: [f64; 3],
+    d: DVec2,
+}
+
+impl Surface {
+    /// Traces the straightest geodesic from `start` in direction `direction` (any 3-D
+    /// vector; projected onto the start face's plane) for arc length `length`.
+    ///
+    /// Starting on a vertex or an edge is fine: the direction decides which face the path
+    /// leaves through (around a vertex, by angle measured from the start face). Fills `path`
+    /// with the polyline when given.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use mesh_fire::{shapes, Surface, SurfacePoint, TraceStop};
+    /// let mesh = shapes::grid(10, 10, 1.0); // the square [-0.5, 0.5]² in the xz plane
+    /// let plane = Surface::new(&mesh.positions, &mesh.indices).unwrap();
+    /// let start = plane.closest_point(Vec3::ZERO).unwrap().point;
+    /// let trace = plane.trace(start, Vec3::new(1.0, 0.0, 1.0), 10.0, None).unwrap();
+    /// assert_eq!(trace.stop, TraceStop::Boundary); // it ran into the corner
+    /// assert!((trace.advance.length - 0.5f32.hypot(0.5)).abs() < 1e-5);
+    /// ```
+    pub fn trace(
+        &self,
+        start: SurfacePoint,
+        direction: Vec3,
+        length: f32,
+        path: Option<&mut TracePath>,
+    ) -> Result<Trace, QueryError> {
+        let tangent = self.tangent_at(start, direction)?;
+        self.trace_tangent(tangent, length, path)
+    }
+
+    /// Traces from a welded vertex. The direction is projected onto the plane normal to the
+    /// vertex's angle-weighted normal and mapped by *normalised polar angle*: its angle from
+    /// the vertex's first outgoing edge is scaled by `θ / 2π` (θ the vertex's angle sum), as
+    /// geometry-central does. See [`Surface::tangent_at_vertex`].
+    pub fn trace_from_vertex(
+        &self,
+        vertex: u32,
+        direction: Vec3,
+        length: f32,
+        path: Option<&mut TracePath>,
+    ) -> Result<Trace, QueryError> {
+        let tangent = self.tangent_at_vertex(vertex, direction)?;
+        self.trace_tangent(tangent, length, path)
+    }
+
+    fn trace_tangent(
+        &self,
+        mut tangent: SurfaceTangent,
+        length: f32,
+        path: Option<&mut TracePath>,
+    ) -> Result<Trace, QueryError> {
+        if !(length >= 0.0) || !length.is_finite() {
+            return Err(QueryError::InvalidLength(length));
+        }
+        let advance = self.advance(&mut tangent, length, path);
+        Ok(Trace {
+            end: tangent.point,
+            end_direction: self.tangent_direction_3d(&tangent),
+            advance,
+            stop: advance.stop,
+        })
+    }
+
+    /// A traced-point state at `point` heading along `direction` projected onto the face.
+    ///
+    /// At a corner or on an edge the state is moved into the face the direction points
+    /// into, so the first step never starts by crossing backwards.
+    pub fn tangent_at(&self, point: SurfacePoint, direction: Vec3) -> Result<SurfaceTangent, QueryError> {
+        let point = self.validate_point(point)?;
+        if !direction.is_finite() {
+            return Err(QueryError::NonFinite {
+                what: "direction",
+                value: direction.to_array(),
+            });
+        }
+        let f = point.face as usize;
+        let [ex, ey, _] = self.face_axes(f);
+        let d3 = direction.as_dvec3();
+        let d = DVec2::new(d3.dot(ex), d3.dot(ey));
+        if !(d.length() > 1e-9 * d3.length()) {
+            return Err(QueryError::DirectionNotTangent(direction.to_array()));
+        }
+        let d = d.normalize();
+        let b = point.bary.map(f64::from);
+        let mut state = State { face: f, b, d };
+        if let Some(c) = (0..3).find(|&c| b[c] >= 1.0 - VERTEX_TOLERANCE) {
+            // At a corner: measure the direction's angle from the edge to corner c+1 and
+            // walk around the vertex if it points outside this face's corner.
+            let psi = self.angle_in_corner(f, c, (c + 1) % 3, d);
+            let alpha = self.corner_angles[f][c];
+            let placed = if psi < 0.0 {
+                self.place_around_vertex(f, c, (c + 2) % 3, alpha - psi)
+            } else {
+                self.place_around_vertex(f, c, (c + 1) % 3, psi)
+            };
+            if let Some(s) = placed {
+                state = s;
+            }
+            // Pointing off a boundary vertex: keep the state; the first step stops it.
+        } else if let Some(j) = (0..3).find(|&j| b[j] <= EDGE_TOLERANCE) {
+            // On edge j and pointing out through it: start in the neighbour instead.
+            if self.frames[f].grad[j].dot(d) < 0.0 && self.twins[f][j] != NO_TWIN {
+                state = self.cross_edge(&state, j, b);
+            }
+        }
+        Ok(self.export(&state))
+    }
+
+    /// A traced-point state at welded vertex `vertex`, direction mapped by normalised polar
+    /// angle (see [`Surface::trace_from_vertex`]). Angles are measured from the vertex's
+    /// first outgoing edge: in its lowest-numbered face, the edge to the next corner; at a
+    /// boundary vertex, the boundary edge that starts its fan.
+    pub fn tangent_at_vertex(&self, vertex: u32, direction: Vec3) -> Result<SurfaceTangent, QueryError> {
+        let kind = self.check_vertex(vertex)?;
+        if !direction.is_finite() {
+            return Err(QueryError::NonFinite {
+                what: "direction",
+                value: direction.to_array(),
+            });
+        }
+        let &(f0, c0) = self
+            .vertex_faces(vertex)
+            .first()
+            .ok_or(QueryError::UnusedVertex(vertex))?;
+        let (mut f, mut c, mut from) = (f0 as usize, c0 as usize, (c0 as usize + 1) % 3);
+        let mut total = self.angle_sums[vertex as usize];
+        if kind != VertexKind::Interior {
+            // Walk backward to the start of this fan, summing its angles as we go.
+            (f, c, from) = (f, c, (c + 2) % 3);
+            total = self.corner_angles[f][c];
+            for _ in 0..self.vertex_faces(vertex).len() {
+                match self.fan_step(f, c, from) {
+                    Some((g, cg, fg)) if g != f0 as usize => {
+                        (f, c, from) = (g, cg, fg);
+                        total += self.corner_angles[f][c];
+                    }
+                    _ => break,
+                }
+            }
+            // Now measure from the far edge of the fan's first face.
+            from = 3 - c - from;
+        }
+        let normal = self.vertex_normal(vertex);
+        let p = self.positions[vertex as usize];
+        let first = self.corner_position(f, from) - p;
+        let e0 = (first - normal * first.dot(normal)).normalize_or_zero();
+        let e1 = normal.cross(e0);
+        let d3 = direction.as_dvec3();
+        let planar = DVec2::new(d3.dot(e0), d3.dot(e1));
+        if !(planar.length() > 1e-9 * d3.length()) || e0 == DVec3::ZERO {
+            return Err(QueryError::DirectionNotTangent(direction.to_array()));
+        }
+        let polar = planar.y.atan2(planar.x).rem_euclid(std::f64::consts::TAU);
+        let psi = polar / std::f64::consts::TAU * total;
+        let state = self
+            .place_around_vertex(f, c, from, psi)
+            .unwrap_or_else(|| State {
+                face: f,
+                b: corner_bary(c),
+                d: self.dir_in_corner(f, c, from, 0.0),
+            });
+        Ok(self.export(&state))
+    }
+
+    /// Angle-weighted unit normal at a welded vertex.
+    pub fn vertex_normal(&self, vertex: u32) -> DVec3 {
+        self.vertex_faces(vertex)
+            .iter()
+            .map(|&(f, c)| self.face_axes(f as usize)[2] * self.corner_angles[f as usize][c as usize])
+            .sum::<DVec3>()
+            .normalize_or_zero()
+    }
+
+    /// The 3-D unit vector of a tangent's face-frame direction.
+    pub fn tangent_direction_3d(&self, tangent: &SurfaceTangent) -> Vec3 {
+        let Some(_) = self.faces.get(tangent.point.face as usize) else {
+            return Vec3::ZERO;
+        };
+        let [ex, ey, _] = self.face_axes(tangent.point.face as usize);
+        let d = tangent.dir.as_dvec2();
+        (ex * d.x + ey * d.y).normalize_or_zero().as_vec3()
+    }
+
+    /// Moves `tangent` along its straightest geodesic by arc length `length`, updating its
+    /// point and direction. This is the hot loop fronts run every step: it does not
+    /// allocate (unless `path` grows). An invalid tangent (bad face, NaN) or a negative
+    /// length leaves it unchanged and reports zero length.
+    pub fn advance(&self, tangent: &mut SurfaceTangent, length: f32, path: Option<&mut TracePath>) -> Advance {
+        let mut path = path;
+        if let Some(p) = path.as_deref_mut() {
+            p.points.clear();
+            p.faces.clear();
+        }
+        let mut out = Advance {
+            length: 0.0,
+            stop: TraceStop::Length,
+            edge_crossings: 0,
+            vertex_crossings: 0,
+        };
+        let Ok(point) = self.validate_point(tangent.point) else {
+            out.stop = TraceStop::Boundary;
+            return out;
+        };
+        let d = tangent.dir.as_dvec2();
+        if !(length >= 0.0) || !d.is_finite() || d.length_squared() == 0.0 {
+            return out;
+        }
+        let mut s = State {
+            face: point.face as usize,
+            b: point.bary.map(f64::from),
+            d: d.normalize(),
+        };
+        if let Some(p) = path.as_deref_mut() {
+            p.points.push(self.bary_position(s.face, DVec3::from(s.b)).as_vec3());
+        }
+        let (traced, stop) = self.run(&mut s, f64::from(length), &mut out, path);
+        out.length = traced as f32;
+        out.stop = stop;
+        *tangent = self.export(&s);
+        out
+    }
+
+    /// The tracing loop proper.
+    fn run(&self, s: &mut State, length: f64, out: &mut Advance, mut path: Option<&mut TracePath>) -> (f64, TraceStop) {
+        let mut remaining = length;
+        let mut traced = 0.0;
+        loop {
+            let frame = &self.frames[s.face];
+            let mut db = [0.0; 3];
+            let mut t_exit = f64::INFINITY;
+            let mut j_exit = usize::MAX;
+            for j in 0..3 {
+                db[j] = frame.grad[j].dot(s.d);
+                if db[j] < 0.0 {
+                    // Lying on edge j and grazing along it is not an exit through it.
+                    if s.b[j] <= EDGE_TOLERANCE && db[j] > -1e-12 * frame.grad[j].length() {
+                        continue;
+                    }
+                    let t = s.b[j].max(0.0) / -db[j];
+                    if t < t_exit {
+                        t_exit = t;
+                        j_exit = j;
+                    }
+                }
+            }
+            if t_exit >= remaining || j_exit == usize::MAX {
+                // Ends inside this face. (No exit at all can only mean a direction along
+                // an edge we sit on; staying put is the safe answer.)
+                let step = if j_exit == usize::MAX { 0.0 } else { remaining };
+                for (b, db) in s.b.iter_mut().zip(db) {
+                    *b += db * step;
+                }
+                s.b = normalized(s.b);
+                traced += step;
+                self.push(&mut path, s, None);
+                return (traced, TraceStop::Length);
+            }
+            let mut b = [0.0; 3];
+            for i in 0..3 {
+                b[i] = s.b[i] + db[i] * t_exit;
+            }
+            b[j_exit] = 0.0;
+            let b = normalized(b);
+            traced += t_exit;
+            remaining -= t_exit;
+            let (a, c) = ((j_exit + 1) % 3, (j_exit + 2) % 3);
+            if out.edge_crossings + out.vertex_crossings >= MAX_CROSSINGS {
+                s.b = b;
+                self.push(&mut path, s, None);
+                return (traced, TraceStop::CrossingLimit);
+            }
+            if b[a] <= VERTEX_TOLERANCE || b[c] <= VERTEX_TOLERANCE {
+                let corner = if b[a] > b[c] { a } else { c };
+                let from_face = s.face;
+                s.b = corner_bary(corner);
+                self.push(&mut path, s, Some(from_face));
+                let v = self.faces[s.face][corner] as usize;
+                if self.vertex_kinds[v] != VertexKind::Interior {
+                    return (traced, TraceStop::Boundary);
+                }
+                match self.leave_vertex(s.face, corner, s.d) {
+                    Some(next) => *s = next,
+                    None => return (traced, TraceStop::Boundary),
+                }
+                out.vertex_crossings += 1;
+                continue;
+            }
+            let from_face = s.face;
+            s.b = b;
+            self.push(&mut path, s, Some(from_face));
+            if self.twins[s.face][j_exit] == NO_TWIN {
+                return (traced, TraceStop::Boundary);
+            }
+            *s = self.cross_edge(s, j_exit, b);
+            out.edge_crossings += 1;
+        }
+    }
+
+    /// Records a point reached from `segment_face` (None: the end point, in the current face).
+    #[inline]
+    fn push(&self, path: &mut Option<&mut TracePath>, s: &State, segment_face: Option<usize>) {
+        if let Some(p) = path.as_deref_mut() {
+            let face = segment_face.unwrap_or(s.face);
+            let point = self.bary_position(s.face, DVec3::from(s.b)).as_vec3();
+            // The end point repeats the last crossing when the trace stopped on it.
+            if segment_face.is_none() && p.points.last() == Some(&point) && !p.faces.is_empty() {
+                return;
+            }
+            p.points.push(point);
+            p.faces.push(face as u32);
+        }
+    }
+
+    /// Moves a state sitting on edge `j` (barycentrics `b`, `b[j] == 0`) into the neighbour.
+    #[inline]
+    fn cross_edge(&self, s: &State, j: usize, b: [f64; 3]) -> State {
+        let (g, k, same) = unpack_twin(self.twins[s.face][j]);
+        let (a, c) = ((j + 1) % 3, (j + 2) % 3);
+        let mut bg = [0.0; 3];
+        let (ka, kc) = if same {
+            ((k + 1) % 3, (k + 2) % 3)
+        } else {
+            ((k + 2) % 3, (k + 1) % 3)
+        };
+        bg[ka] = b[a];
+        bg[kc] = b[c];
+        let d = self.unfold[s.face][j] * s.d;
+        State {
+            face: g,
+            b: bg,
+            d: d.normalize(),
+        }
+    }
+
+    /// The equal-angle rule at interior vertex = corner `c` of `face`, reached heading `d`.
+    fn leave_vertex(&self, face: usize, c: usize, d: DVec2) -> Option<State> {
+        let from = (c + 1) % 3;
+        // Angle of the way back (−d) inside this corner, then half the total angle on.
+        let back = self
+            .angle_in_corner(face, c, from, -d)
+            .clamp(0.0, self.corner_angles[face][c]);
+        let v = self.faces[face][c] as usize;
+        self.place_around_vertex(face, c, from, back + 0.5 * self.angle_sums[v])
+    }
+
+    /// Walks around the vertex at corner `c` of `face`, starting from the edge to corner
+    /// `from` and turning by `psi` radians through the fan; returns the state at the vertex
+    /// heading that way, or `None` when a boundary is reached first.
+    fn place_around_vertex(&self, face: usize, c: usize, from: usize, psi: f64) -> Option<State> {
+        let v = self.faces[face][c] as usize;
+        let (mut f, mut c, mut from, mut psi) = (face, c, from, psi);
+        // A full turn plus one face is the most a valid walk needs.
+        let limit = 2 * self.vertex_faces(v as u32).len() + 2;
+        for _ in 0..limit {
+            let alpha = self.corner_angles[f][c];
+            if psi <= alpha {
+                return Some(State {
+                    face: f,
+                    b: corner_bary(c),
+                    d: self.dir_in_corner(f, c, from, psi),
+                });
+            }
+            psi -= alpha;
+            (f, c, from) = self.fan_step(f, c, from)?;
+        }
+        None
+    }
+
+    /// Signed angle of `d` from the edge (corner `c` → corner `from`), positive toward the
+    /// face's third corner.
+    fn angle_in_corner(&self, f: usize, c: usize, from: usize, d: DVec2) -> f64 {
+        let (u, w) = self.corner_basis(f, c, from);
+        d.dot(w).atan2(d.dot(u))
+    }
+
+    /// Unit direction at angle `psi` from the edge (corner `c` → corner `from`) toward the
+    /// face's third corner.
+    fn dir_in_corner(&self, f: usize, c: usize, from: usize, psi: f64) -> DVec2 {
+        let (u, w) = self.corner_basis(f, c, from);
+        u * psi.cos() + w * psi.sin()
+    }
+
+    fn corner_basis(&self, f: usize, c: usize, from: usize) -> (DVec2, DVec2) {
+        let k = &self.frames[f].corners;
+        let other = 3 - c - from;
+        let u = (k[from] - k[c]).normalize();
+        let w = u.perp();
+        let w = if w.dot(k[other] - k[c]) >= 0.0 { w } else { -w };
+        (u, w)
+    }
+
+    fn export(&self, s: &State) -> SurfaceTangent {
+        SurfaceTangent {
+            point: SurfacePoint::new(s.face as u32, s.b.map(|x| x as f32)),
+            dir: s.d.as_vec2(),
+        }
+    }
+}
+
+#[inline]
+fn corner_bary(c: usize) -> [f64; 3] {
+    let mut b = [0.0; 3];
+    b[c] = 1.0;
+    b
+}
+
+#[inline]
+fn normalized(b: [f64; 3]) -> [f64; 3] {
+    let b = b.map(|x| x.max(0.0));
+    let sum = b[0] + b[1] + b[2];
+    if sum > 0.0 {
+        b.map(|x| x / sum)
+    } else {
+        [1.0 / 3.0; 3]
+    }
+}

@@ -1,0 +1,269 @@
+//! Straightest-geodesic tracer against analytic answers.
+
+use std::f32::consts::{PI, TAU};
+
+use glam::{DVec3, Vec3};
+use mesh_fire::{Surface, SurfacePoint, TracePath, TraceStop, shapes};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+fn surface(mesh: &shapes::TriangleMesh) -> Surface {
+    Surface::new(&mesh.positions, &mesh.indices).expect("valid mesh")
+}
+
+fn random_unit(rng: &mut Pcg64) -> Vec3 {
+    loop {
+        let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let l = v.length();
+        if l > 0.1 && l < 1.0 {
+            return v / l;
+        }
+    }
+}
+
+#[test]
+fn flat_plane_traces_are_straight_lines() {
+    let plane = surface(&shapes::grid(40, 40, 4.0));
+    let mut rng = Pcg64::seed_from_u64(1);
+    let mut path = TracePath::default();
+    for _ in 0..200 {
+        let start = Vec3::new(rng.random_range(-1.0..1.0), 0.0, rng.random_range(-1.0..1.0));
+        let a = rng.random_range(0.0..TAU);
+        let dir = Vec3::new(a.cos(), 0.0, a.sin());
+        let length = rng.random_range(0.01..0.99);
+        let p = plane.closest_point(start).unwrap().point;
+        let trace = plane.trace(p, dir, length, Some(&mut path)).unwrap();
+        assert_eq!(trace.stop, TraceStop::Length);
+        assert!((trace.advance.length - length).abs() < 1e-6);
+        let end = plane.position(trace.end).unwrap();
+        let expected = start + dir * length;
+        assert!(
+            end.distance(expected) < 1e-5 * length,
+            "end {end} expected {expected} (length {length})"
+        );
+        assert!(trace.end_direction.distance(dir) < 1e-5);
+        // Every polyline point lies on the line.
+        for q in &path.points {
+            let off = (*q - start) - dir * (*q - start).dot(dir);
+            assert!(off.length() < 1e-5, "polyline point {q} off the line");
+        }
+        assert_eq!(path.faces.len(), path.points.len() - 1);
+    }
+}
+
+#[test]
+fn flat_plane_through_vertices_stays_straight() {
+    // Along the quads' diagonal the path runs through grid vertices (flat: angle sum 2π).
+    let plane = surface(&shapes::grid(10, 10, 1.0));
+    let start = plane.closest_point(Vec3::new(-0.35, 0.0, -0.35)).unwrap().point;
+    let dir = Vec3::new(1.0, 0.0, 1.0).normalize();
+    let trace = plane.trace(start, dir, 0.9, None).unwrap();
+    assert!(trace.advance.vertex_crossings >= 5, "{:?}", trace.advance);
+    let end = plane.position(trace.end).unwrap();
+    assert!(end.distance(Vec3::new(-0.35, 0.0, -0.35) + dir * 0.9) < 1e-5);
+}
+
+#[test]
+fn cube_wrap_returns_to_start() {
+    let cube = surface(&shapes::cube(5));
+    // Around the four sides x = ±0.5, z = ±0.5, at several heights and in both senses.
+    for (y, sense) in [(0.05, 1.0), (-0.33, 1.0), (0.41, -1.0), (0.0123, -1.0)] {
+        let start = Vec3::new(0.13, y, 0.5);
+        let p = cube.closest_point(start).unwrap().point;
+        let trace = cube.trace(p, Vec3::X * sense, 4.0, None).unwrap();
+        assert_eq!(trace.stop, TraceStop::Length);
+        assert!((trace.advance.length - 4.0).abs() < 1e-5);
+        let end = cube.position(trace.end).unwrap();
+        assert!(end.distance(start) < 1e-4, "y {y}: end {end}");
+        assert!(trace.end_direction.distance(Vec3::X * sense) < 1e-4);
+    }
+}
+
+#[test]
+fn cube_diagonal_unfolds_onto_the_next_side() {
+    // From the top face heading 45° toward the +x side: unfolding keeps the angle with
+    // the shared edge, so on the side the path descends at 45°.
+    let cube = surface(&shapes::cube(4));
+    let start = Vec3::new(0.3, 0.5, 0.1);
+    let dir = Vec3::new(1.0, 0.0, 1.0).normalize();
+    let p = cube.closest_point(start).unwrap().point;
+    let trace = cube.trace(p, dir, 0.2f32.hypot(0.2) + 0.1, None).unwrap();
+    // 0.2·√2 reaches the edge x = 0.5 at z = 0.3; then 0.1 more at 45° down the side.
+    let s = 0.1 / 2f32.sqrt();
+    let expected = Vec3::new(0.5, 0.5 - s, 0.3 + s);
+    let end = cube.position(trace.end).unwrap();
+    assert!(end.distance(expected) < 1e-5, "end {end} expected {expected}");
+}
+
+#[test]
+fn open_cylinder_trace_is_the_unrolled_helix() {
+    let (segments, radius, height) = (24u32, 1.0f32, 4.0f32);
+    let cyl = surface(&shapes::cylinder(segments, 16, radius, height));
+    // The prism unrolls to a strip whose width is the polygon's perimeter.
+    let chord = 2.0 * radius * (PI / segments as f32).sin();
+    let ring = |i: u32| {
+        let a = TAU * (i % segments) as f32 / segments as f32;
+        Vec3::new(radius * a.cos(), 0.0, radius * a.sin())
+    };
+    let unrolled = |s: f32, y: f32| {
+        let s = s.rem_euclid(chord * segments as f32);
+        let i = (s / chord).floor() as u32;
+        let t = s / chord - i as f32;
+        ring(i).lerp(ring(i + 1), t) + Vec3::Y * y
+    };
+    for alpha in [0.1f32, 0.35, 0.7, -0.25, 1.2] {
+        let (s0, y0) = (0.37 * chord, 2.0);
+        let start3 = unrolled(s0, y0);
+        let p = cyl.closest_point(start3).unwrap().point;
+        // Direction at angle alpha above the circumferential direction (increasing angle).
+        let tangent = (ring(1) - ring(0)).normalize();
+        let dir = tangent * alpha.cos() + Vec3::Y * alpha.sin();
+        let length = (1.8 / alpha.sin().abs()).min(15.0);
+        let trace = cyl.trace(p, dir, length, None).unwrap();
+        assert_eq!(trace.stop, TraceStop::Length, "alpha {alpha}");
+        let expected = unrolled(s0 + length * alpha.cos(), y0 + length * alpha.sin());
+        let end = cyl.position(trace.end).unwrap();
+        assert!(end.distance(expected) < 1e-4, "alpha {alpha}: end {end} expected {expected}");
+    }
+}
+
+#[test]
+fn sphere_traces_follow_great_circles() {
+    let sphere = surface(&shapes::icosphere(6));
+    assert_eq!(sphere.face_count(), 81_920);
+    let mut rng = Pcg64::seed_from_u64(7);
+    let mut path = TracePath::default();
+    let mut closures = Vec::new();
+    let mut worst_plane = 0.0f32;
+    for _ in 0..50 {
+        let p = sphere.closest_point(random_unit(&mut rng)).unwrap();
+        let tangent = sphere.tangent_at(p.point, random_unit(&mut rng)).unwrap();
+        let start = p.position;
+        let dir = sphere.tangent_direction_3d(&tangent);
+        let trace = sphere.trace(p.point, dir, TAU, Some(&mut path)).unwrap();
+        assert_eq!(trace.stop, TraceStop::Length);
+        let end = sphere.position(trace.end).unwrap();
+        closures.push(end.distance(start));
+        let normal = start.cross(dir).normalize();
+        for q in &path.points {
+            worst_plane = worst_plane.max(q.dot(normal).abs());
+        }
+    }
+    closures.sort_by(f32::total_cmp);
+    let median = (closures[24] + closures[25]) / 2.0;
+    let max = closures[49];
+    eprintln!("sphere: median closure {median}, max {max}, max plane distance {worst_plane}");
+    assert!(median <= 0.005, "median closure {median}");
+    assert!(max <= 0.02, "max closure {max}");
+    assert!(worst_plane <= 0.02, "plane distance {worst_plane}");
+}
+
+/// Position of a direction around the centre vertex of a `vertex_fan`: the angle from the
+/// edge to ring vertex 1, accumulated through faces 0, 1, … (measured in 3-D, so
+/// independent of the tracer's own frames).
+fn fan_angle(mesh: &shapes::TriangleMesh, face: usize, toward: Vec3) -> f64 {
+    let c = mesh.positions[0].as_dvec3();
+    let angle = |a: DVec3, b: DVec3| a.angle_between(b);
+    let mut total = 0.0;
+    for f in 0..face {
+        let t = &mesh.indices[3 * f..3 * f + 3];
+        total += angle(mesh.positions[t[1] as usize].as_dvec3() - c, mesh.positions[t[2] as usize].as_dvec3() - c);
+    }
+    let t = &mesh.indices[3 * face..3 * face + 3];
+    total + angle(mesh.positions[t[1] as usize].as_dvec3() - c, toward.as_dvec3() - c)
+}
+
+#[test]
+fn vertex_crossing_leaves_with_equal_angles() {
+    for (name, mesh, expect) in [
+        ("flat", shapes::vertex_fan(7, 0.0, 0.0), 0),
+        ("cone", shapes::vertex_fan(6, 0.6, 0.0), -1),
+        ("saddle", shapes::vertex_fan(8, 0.0, 0.5), 1),
+    ] {
+        let s = surface(&mesh);
+        let theta = s.angle_sum(0).unwrap();
+        match expect {
+            0 => assert!((theta - std::f64::consts::TAU).abs() < 1e-6),
+            -1 => assert!(theta < std::f64::consts::TAU - 0.1),
+            _ => assert!(theta > std::f64::consts::TAU + 0.1),
+        }
+        let ring = mesh.indices.len() / 3;
+        for (face, bary) in [(0usize, [0.2f32, 0.5, 0.3]), (2, [0.4, 0.1, 0.5]), (ring - 1, [0.1, 0.45, 0.45])] {
+            let start = SurfacePoint::new(face as u32, bary);
+            let p0 = s.position(start).unwrap();
+            let dir = mesh.positions[0] - p0;
+            let mut path = TracePath::default();
+            let trace = s.trace(start, dir, dir.length() + 0.3, Some(&mut path)).unwrap();
+            assert_eq!(trace.advance.vertex_crossings, 1, "{name}: {:?}", trace.advance);
+            let k = path.points.iter().position(|q| q.distance(mesh.positions[0]) < 1e-6).expect("passes the vertex");
+            let before = fan_angle(&mesh, path.faces[k - 1] as usize, path.points[k - 1]);
+            let after_face = path.faces[k] as usize;
+            let after = fan_angle(&mesh, after_face, path.points[k + 1]);
+            let left = (after - before).rem_euclid(theta);
+            let right = theta - left;
+            assert!((left - right).abs() < 1e-4, "{name} from face {face}: left {left} right {right}");
+        }
+    }
+}
+
+#[test]
+fn boundary_stops_the_trace() {
+    let plane = surface(&shapes::grid(8, 8, 2.0)); // [-1, 1]²
+    let start = plane.closest_point(Vec3::new(0.3, 0.0, -0.2)).unwrap().point;
+    let dir = Vec3::new(1.0, 0.0, 0.5).normalize();
+    let trace = plane.trace(start, dir, 5.0, None).unwrap();
+    assert_eq!(trace.stop, TraceStop::Boundary);
+    let to_edge = 0.7 / dir.x;
+    assert!((trace.advance.length - to_edge).abs() < 1e-5);
+    let end = plane.position(trace.end).unwrap();
+    assert!((end.x - 1.0).abs() < 1e-6 && (end.z - (-0.2 + to_edge * dir.z)).abs() < 1e-5);
+    // A boundary vertex stops it too.
+    let corner = plane.closest_point(Vec3::new(0.5, 0.0, 0.5)).unwrap().point;
+    let trace = plane.trace(corner, Vec3::new(1.0, 0.0, 1.0), 5.0, None).unwrap();
+    assert_eq!(trace.stop, TraceStop::Boundary);
+    assert!((trace.advance.length - 0.5 * 2f32.sqrt()).abs() < 1e-5);
+    // Pointing off the surface from a boundary edge: zero length.
+    let on_edge = plane.closest_point(Vec3::new(1.0, 0.0, 0.1)).unwrap().point;
+    let trace = plane.trace(on_edge, Vec3::X, 1.0, None).unwrap();
+    assert_eq!(trace.stop, TraceStop::Boundary);
+    assert!(trace.advance.length < 1e-6);
+}
+
+#[test]
+fn trace_from_vertex_uses_normalised_polar_angle() {
+    // On a cone of angle sum θ, directions spread evenly by polar angle leave at spacing
+    // θ/n in the cone's own angle.
+    let mesh = shapes::vertex_fan(6, 0.6, 0.0);
+    let s = surface(&mesh);
+    let theta = s.angle_sum(0).unwrap();
+    let mut last = None;
+    for k in 0..6 {
+        let a = TAU * k as f32 / 6.0 + 0.1;
+        let dir = Vec3::new(a.cos(), 0.0, -a.sin());
+        let mut path = TracePath::default();
+        let trace = s.trace_from_vertex(0, dir, 0.3, Some(&mut path)).unwrap();
+        assert_eq!(trace.stop, TraceStop::Length);
+        let end = s.position(trace.end).unwrap();
+        let pos = fan_angle(&mesh, *path.faces.last().unwrap() as usize, end);
+        if let Some(prev) = last {
+            let step = (pos - prev as f64).rem_euclid(theta);
+            assert!((step - theta / 6.0).abs() < 1e-4, "step {step}");
+        }
+        last = Some(pos);
+        assert!((s.position(trace.end).unwrap().distance(mesh.positions[0]) - 0.3).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn bad_queries_are_errors() {
+    let plane = surface(&shapes::grid(2, 2, 1.0));
+    assert!(plane.trace(SurfacePoint::new(99, [1.0, 0.0, 0.0]), Vec3::X, 1.0, None).is_err());
+    assert!(plane.trace(SurfacePoint::new(0, [-0.5, 1.0, 0.5]), Vec3::X, 1.0, None).is_err());
+    assert!(plane.trace(SurfacePoint::new(0, [f32::NAN, 1.0, 0.5]), Vec3::X, 1.0, None).is_err());
+    assert!(plane.trace(SurfacePoint::new(0, [0.3; 3]), Vec3::NAN, 1.0, None).is_err());
+    assert!(plane.trace(SurfacePoint::new(0, [0.3; 3]), Vec3::Y, 1.0, None).is_err());
+    assert!(plane.trace(SurfacePoint::new(0, [0.3; 3]), Vec3::X, -1.0, None).is_err());
+    assert!(plane.trace(SurfacePoint::new(0, [0.3; 3]), Vec3::X, f32::INFINITY, None).is_err());
+    assert!(plane.trace_from_vertex(1000, Vec3::X, 1.0, None).is_err());
+    assert!(plane.closest_point(Vec3::new(f32::NAN, 0.0, 0.0)).is_err());
+}
