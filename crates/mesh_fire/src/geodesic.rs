@@ -205,7 +205,11 @@ impl Surface {
     ///
     /// At a corner or on an edge the state is moved into the face the direction points
     /// into, so the first step never starts by crossing backwards.
-    pub fn tangent_at(&self, point: SurfacePoint, direction: Vec3) -> Result<SurfaceTangent, QueryError> {
+    pub fn tangent_at(
+        &self,
+        point: SurfacePoint,
+        direction: Vec3,
+    ) -> Result<SurfaceTangent, QueryError> {
         let point = self.validate_point(point)?;
         if !direction.is_finite() {
             return Err(QueryError::NonFinite {
@@ -250,7 +254,11 @@ impl Surface {
     /// angle (see [`Surface::trace_from_vertex`]). Angles are measured from the vertex's
     /// first outgoing edge: in its lowest-numbered face, the edge to the next corner; at a
     /// boundary vertex, the boundary edge that starts its fan.
-    pub fn tangent_at_vertex(&self, vertex: u32, direction: Vec3) -> Result<SurfaceTangent, QueryError> {
+    pub fn tangent_at_vertex(
+        &self,
+        vertex: u32,
+        direction: Vec3,
+    ) -> Result<SurfaceTangent, QueryError> {
         let kind = self.check_vertex(vertex)?;
         if !direction.is_finite() {
             return Err(QueryError::NonFinite {
@@ -306,7 +314,9 @@ impl Surface {
     pub fn vertex_normal(&self, vertex: u32) -> DVec3 {
         self.vertex_faces(vertex)
             .iter()
-            .map(|&(f, c)| self.face_axes(f as usize)[2] * self.corner_angles[f as usize][c as usize])
+            .map(|&(f, c)| {
+                self.face_axes(f as usize)[2] * self.corner_angles[f as usize][c as usize]
+            })
             .sum::<DVec3>()
             .normalize_or_zero()
     }
@@ -325,7 +335,12 @@ impl Surface {
     /// point and direction. This is the hot loop fronts run every step: it does not
     /// allocate (unless `path` grows). An invalid tangent (bad face, NaN) or a negative
     /// length leaves it unchanged and reports zero length.
-    pub fn advance(&self, tangent: &mut SurfaceTangent, length: f32, path: Option<&mut TracePath>) -> Advance {
+    pub fn advance(
+        &self,
+        tangent: &mut SurfaceTangent,
+        length: f32,
+        path: Option<&mut TracePath>,
+    ) -> Advance {
         let mut path = path;
         if let Some(p) = path.as_deref_mut() {
             p.points.clear();
@@ -351,7 +366,8 @@ impl Surface {
             d: d.normalize(),
         };
         if let Some(p) = path.as_deref_mut() {
-            p.points.push(self.bary_position(s.face, DVec3::from(s.b)).as_vec3());
+            p.points
+                .push(self.bary_position(s.face, DVec3::from(s.b)).as_vec3());
         }
         let (traced, stop) = self.run(&mut s, f64::from(length), &mut out, path);
         out.length = traced as f32;
@@ -361,7 +377,13 @@ impl Surface {
     }
 
     /// The tracing loop proper.
-    fn run(&self, s: &mut State, length: f64, out: &mut Advance, mut path: Option<&mut TracePath>) -> (f64, TraceStop) {
+    fn run(
+        &self,
+        s: &mut State,
+        length: f64,
+        out: &mut Advance,
+        mut path: Option<&mut TracePath>,
+    ) -> (f64, TraceStop) {
         let mut remaining = length;
         let mut traced = 0.0;
         loop {

@@ -6,7 +6,7 @@
 //! run in seconds.
 //!
 //! Modules follow the data flow:
-//! - [`shapes`]: procedural meshes (the same triangle-soup shape a file or Bevy gives);
+//! - [`mesh`]: [`TriangleMesh`], the triangle soup a file, a Bevy mesh or [`shapes`] gives;
 //! - [`surface`]: welded topology, diagnostics, per-face frames and unfolding maps,
 //!   [`SurfacePoint`] — the one way to name a place on the surface;
 //! - `spatial`: the BVH behind [`Surface::closest_point`];
@@ -31,11 +31,15 @@
 #![warn(missing_docs)]
 
 pub mod geodesic;
+pub mod mesh;
 pub mod shapes;
 mod spatial;
 pub mod surface;
 
-pub use geodesic::{Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE};
+pub use geodesic::{
+    Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE,
+};
+pub use mesh::TriangleMesh;
 pub use surface::{
     ClosestPoint, QueryError, Surface, SurfaceDiagnostics, SurfaceError, SurfacePoint, VertexKind,
 };

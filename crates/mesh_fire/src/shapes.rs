@@ -9,21 +9,7 @@ use std::f32::consts::TAU;
 
 use glam::Vec3;
 
-/// Positions and a triangle index list (three indices a face).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TriangleMesh {
-    /// Vertex positions.
-    pub positions: Vec<Vec3>,
-    /// Three indices per triangle.
-    pub indices: Vec<u32>,
-}
-
-impl TriangleMesh {
-    /// Number of triangles.
-    pub fn triangle_count(&self) -> usize {
-        self.indices.len() / 3
-    }
-}
+pub use crate::mesh::TriangleMesh;
 
 /// A square of side `size` in the xz plane (y = 0, normal +y), centred at the origin, with
 /// `nx × nz` quads split into two triangles each.
@@ -63,7 +49,10 @@ pub fn heightfield(nx: u32, nz: u32, size: f32, height: impl Fn(f32, f32) -> f32
 pub fn terrain(n: u32, size: f32, amplitude: f32) -> TriangleMesh {
     heightfield(n, n, size, |x, z| {
         let (u, v) = (x / size * TAU, z / size * TAU);
-        amplitude * (0.5 * (3.0 * u).sin() * (2.0 * v).cos() + 0.3 * (7.0 * u + 5.0 * v).sin() + 0.2 * (13.0 * v).cos())
+        amplitude
+            * (0.5 * (3.0 * u).sin() * (2.0 * v).cos()
+                + 0.3 * (7.0 * u + 5.0 * v).sin()
+                + 0.2 * (13.0 * v).cos())
     })
 }
 
@@ -157,7 +146,8 @@ pub fn cube(n: u32) -> TriangleMesh {
         let base = mesh.positions.len() as u32;
         for j in 0..=n {
             for i in 0..=n {
-                mesh.positions.push(normal * 0.5 + u * coord(i) + v * coord(j));
+                mesh.positions
+                    .push(normal * 0.5 + u * coord(i) + v * coord(j));
             }
         }
         let id = |i: u32, j: u32| base + j * (n + 1) + i;
@@ -180,14 +170,16 @@ pub fn cylinder(segments: u32, rows: u32, radius: f32, height: f32) -> TriangleM
         for i in 0..segments {
             let a = TAU * i as f32 / segments as f32;
             let y = height * k as f32 / rows as f32;
-            mesh.positions.push(Vec3::new(radius * a.cos(), y, radius * a.sin()));
+            mesh.positions
+                .push(Vec3::new(radius * a.cos(), y, radius * a.sin()));
         }
     }
     let id = |i: u32, k: u32| k * segments + i % segments;
     for k in 0..rows {
         for i in 0..segments {
             let (v00, v10, v01, v11) = (id(i, k), id(i + 1, k), id(i, k + 1), id(i + 1, k + 1));
-            mesh.indices.extend_from_slice(&[v00, v01, v10, v10, v01, v11]);
+            mesh.indices
+                .extend_from_slice(&[v00, v01, v10, v10, v01, v11]);
         }
     }
     mesh
@@ -202,7 +194,8 @@ pub fn torus(rings: u32, sides: u32, major: f32, minor: f32) -> TriangleMesh {
         for j in 0..sides {
             let v = TAU * j as f32 / sides as f32;
             let r = major + minor * v.cos();
-            mesh.positions.push(Vec3::new(r * u.cos(), minor * v.sin(), r * u.sin()));
+            mesh.positions
+                .push(Vec3::new(r * u.cos(), minor * v.sin(), r * u.sin()));
         }
     }
     let id = |i: u32, j: u32| (i % rings) * sides + j % sides;
@@ -232,7 +225,8 @@ pub fn vertex_fan(ring: u32, apex: f32, wave: f32) -> TriangleMesh {
         mesh.positions.push(Vec3::new(a.cos(), y, -a.sin()));
     }
     for i in 0..ring {
-        mesh.indices.extend_from_slice(&[0, 1 + i, 1 + (i + 1) % ring]);
+        mesh.indices
+            .extend_from_slice(&[0, 1 + i, 1 + (i + 1) % ring]);
     }
     mesh
 }
@@ -259,7 +253,9 @@ mod tests {
             // Outward: for closed shapes the normals point away from the centroid.
             if closed {
                 for f in 0..s.face_count() as u32 {
-                    let c = s.position(crate::SurfacePoint::new(f, [1.0 / 3.0; 3])).unwrap();
+                    let c = s
+                        .position(crate::SurfacePoint::new(f, [1.0 / 3.0; 3]))
+                        .unwrap();
                     let n = s.face_normal(f).unwrap();
                     let radial = if is_torus {
                         c - Vec3::new(c.x, 0.0, c.z).normalize()

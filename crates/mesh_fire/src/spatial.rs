@@ -93,8 +93,17 @@ impl Bvh {
     }
 
     /// Closest point to `q`: face, barycentrics and squared distance.
-    pub(crate) fn closest(&self, positions: &[DVec3], faces: &[[u32; 3]], q: DVec3) -> (u32, DVec3, f64) {
-        let mut best = (self.order.first().copied().unwrap_or(0), DVec3::X, f64::INFINITY);
+    pub(crate) fn closest(
+        &self,
+        positions: &[DVec3],
+        faces: &[[u32; 3]],
+        q: DVec3,
+    ) -> (u32, DVec3, f64) {
+        let mut best = (
+            self.order.first().copied().unwrap_or(0),
+            DVec3::X,
+            f64::INFINITY,
+        );
         let mut stack: [u32; 64] = [0; 64];
         let mut top = 1usize;
         while top > 0 {

@@ -255,7 +255,10 @@ impl SurfaceDiagnostics {
             "non-manifold edges (treated as boundary)",
         );
         push(self.non_manifold_vertices, "non-manifold vertices");
-        push(self.inconsistent_winding_edges, "inconsistently wound edges");
+        push(
+            self.inconsistent_winding_edges,
+            "inconsistently wound edges",
+        );
         push(self.unused_vertices, "unused vertices");
         (!parts.is_empty()).then(|| parts.join(", "))
     }
@@ -325,8 +328,16 @@ impl Surface {
         Self::from_triangles(positions, &tris)
     }
 
+    /// Builds a surface from a [`TriangleMesh`].
+    pub fn from_mesh(mesh: &crate::TriangleMesh) -> Result<Self, SurfaceError> {
+        Self::new(&mesh.positions, &mesh.indices)
+    }
+
     /// Builds a surface from positions and triangles.
-    pub fn from_triangles(positions: &[Vec3], triangles: &[[u32; 3]]) -> Result<Self, SurfaceError> {
+    pub fn from_triangles(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+    ) -> Result<Self, SurfaceError> {
         if positions.is_empty() || triangles.is_empty() {
             return Err(SurfaceError::Empty {
                 positions: positions.len(),
@@ -604,7 +615,9 @@ impl Surface {
     /// is an interior manifold edge, with that edge's index in the neighbour.
     pub fn neighbour(&self, face: u32, edge: usize) -> Option<(u32, usize)> {
         let packed = *self.twins.get(face as usize)?.get(edge)?;
-        (packed != NO_TWIN).then(|| unpack_twin(packed)).map(|(g, k, _)| (g as u32, k))
+        (packed != NO_TWIN)
+            .then(|| unpack_twin(packed))
+            .map(|(g, k, _)| (g as u32, k))
     }
 
     /// Axis-aligned bounds of the usable faces.
@@ -714,7 +727,12 @@ impl Surface {
     /// to the corner that is neither `c` nor `from`. Returns the next face, the vertex's
     /// corner there and the corner at the far end of the edge we came through.
     #[inline]
-    pub(crate) fn fan_step(&self, face: usize, c: usize, from: usize) -> Option<(usize, usize, usize)> {
+    pub(crate) fn fan_step(
+        &self,
+        face: usize,
+        c: usize,
+        from: usize,
+    ) -> Option<(usize, usize, usize)> {
         let packed = self.twins[face][from];
         if packed == NO_TWIN {
             return None;
@@ -722,7 +740,11 @@ impl Surface {
         let (g, k, _) = unpack_twin(packed);
         let v = self.faces[face][c];
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-        let (cg, fromg) = if self.faces[g][a] == v { (a, b) } else { (b, a) };
+        let (cg, fromg) = if self.faces[g][a] == v {
+            (a, b)
+        } else {
+            (b, a)
+        };
         Some((g, cg, fromg))
     }
 
@@ -849,7 +871,10 @@ pub(crate) fn face_axes_of(p: [DVec3; 3]) -> [DVec3; 3] {
 /// The face's 2-D frame, or `None` when the face is degenerate.
 fn face_frame_2d(p: [DVec3; 3]) -> Option<FaceFrame> {
     let (e0, e1, e2) = (p[1] - p[0], p[2] - p[1], p[0] - p[2]);
-    let longest2 = e0.length_squared().max(e1.length_squared()).max(e2.length_squared());
+    let longest2 = e0
+        .length_squared()
+        .max(e1.length_squared())
+        .max(e2.length_squared());
     let double_area = e0.cross(p[2] - p[0]).length();
     if !(double_area > DEGENERATE_RELATIVE_AREA * longest2) || !double_area.is_finite() {
         return None;

@@ -13,7 +13,11 @@ fn surface(mesh: &shapes::TriangleMesh) -> Surface {
 
 fn random_unit(rng: &mut Pcg64) -> Vec3 {
     loop {
-        let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let v = Vec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
         let l = v.length();
         if l > 0.1 && l < 1.0 {
             return v / l;
@@ -27,7 +31,11 @@ fn flat_plane_traces_are_straight_lines() {
     let mut rng = Pcg64::seed_from_u64(1);
     let mut path = TracePath::default();
     for _ in 0..200 {
-        let start = Vec3::new(rng.random_range(-1.0..1.0), 0.0, rng.random_range(-1.0..1.0));
+        let start = Vec3::new(
+            rng.random_range(-1.0..1.0),
+            0.0,
+            rng.random_range(-1.0..1.0),
+        );
         let a = rng.random_range(0.0..TAU);
         let dir = Vec3::new(a.cos(), 0.0, a.sin());
         let length = rng.random_range(0.01..0.99);
@@ -55,7 +63,10 @@ fn flat_plane_traces_are_straight_lines() {
 fn flat_plane_through_vertices_stays_straight() {
     // Along the quads' diagonal the path runs through grid vertices (flat: angle sum 2π).
     let plane = surface(&shapes::grid(10, 10, 1.0));
-    let start = plane.closest_point(Vec3::new(-0.35, 0.0, -0.35)).unwrap().point;
+    let start = plane
+        .closest_point(Vec3::new(-0.35, 0.0, -0.35))
+        .unwrap()
+        .point;
     let dir = Vec3::new(1.0, 0.0, 1.0).normalize();
     let trace = plane.trace(start, dir, 0.9, None).unwrap();
     assert!(trace.advance.vertex_crossings >= 5, "{:?}", trace.advance);
@@ -92,7 +103,10 @@ fn cube_diagonal_unfolds_onto_the_next_side() {
     let s = 0.1 / 2f32.sqrt();
     let expected = Vec3::new(0.5, 0.5 - s, 0.3 + s);
     let end = cube.position(trace.end).unwrap();
-    assert!(end.distance(expected) < 1e-5, "end {end} expected {expected}");
+    assert!(
+        end.distance(expected) < 1e-5,
+        "end {end} expected {expected}"
+    );
 }
 
 #[test]
@@ -123,7 +137,10 @@ fn open_cylinder_trace_is_the_unrolled_helix() {
         assert_eq!(trace.stop, TraceStop::Length, "alpha {alpha}");
         let expected = unrolled(s0 + length * alpha.cos(), y0 + length * alpha.sin());
         let end = cyl.position(trace.end).unwrap();
-        assert!(end.distance(expected) < 1e-4, "alpha {alpha}: end {end} expected {expected}");
+        assert!(
+            end.distance(expected) < 1e-4,
+            "alpha {alpha}: end {end} expected {expected}"
+        );
     }
 }
 
@@ -167,10 +184,17 @@ fn fan_angle(mesh: &shapes::TriangleMesh, face: usize, toward: Vec3) -> f64 {
     let mut total = 0.0;
     for f in 0..face {
         let t = &mesh.indices[3 * f..3 * f + 3];
-        total += angle(mesh.positions[t[1] as usize].as_dvec3() - c, mesh.positions[t[2] as usize].as_dvec3() - c);
+        total += angle(
+            mesh.positions[t[1] as usize].as_dvec3() - c,
+            mesh.positions[t[2] as usize].as_dvec3() - c,
+        );
     }
     let t = &mesh.indices[3 * face..3 * face + 3];
-    total + angle(mesh.positions[t[1] as usize].as_dvec3() - c, toward.as_dvec3() - c)
+    total
+        + angle(
+            mesh.positions[t[1] as usize].as_dvec3() - c,
+            toward.as_dvec3() - c,
+        )
 }
 
 #[test]
@@ -188,20 +212,37 @@ fn vertex_crossing_leaves_with_equal_angles() {
             _ => assert!(theta > std::f64::consts::TAU + 0.1),
         }
         let ring = mesh.indices.len() / 3;
-        for (face, bary) in [(0usize, [0.2f32, 0.5, 0.3]), (2, [0.4, 0.1, 0.5]), (ring - 1, [0.1, 0.45, 0.45])] {
+        for (face, bary) in [
+            (0usize, [0.2f32, 0.5, 0.3]),
+            (2, [0.4, 0.1, 0.5]),
+            (ring - 1, [0.1, 0.45, 0.45]),
+        ] {
             let start = SurfacePoint::new(face as u32, bary);
             let p0 = s.position(start).unwrap();
             let dir = mesh.positions[0] - p0;
             let mut path = TracePath::default();
-            let trace = s.trace(start, dir, dir.length() + 0.3, Some(&mut path)).unwrap();
-            assert_eq!(trace.advance.vertex_crossings, 1, "{name}: {:?}", trace.advance);
-            let k = path.points.iter().position(|q| q.distance(mesh.positions[0]) < 1e-6).expect("passes the vertex");
+            let trace = s
+                .trace(start, dir, dir.length() + 0.3, Some(&mut path))
+                .unwrap();
+            assert_eq!(
+                trace.advance.vertex_crossings, 1,
+                "{name}: {:?}",
+                trace.advance
+            );
+            let k = path
+                .points
+                .iter()
+                .position(|q| q.distance(mesh.positions[0]) < 1e-6)
+                .expect("passes the vertex");
             let before = fan_angle(&mesh, path.faces[k - 1] as usize, path.points[k - 1]);
             let after_face = path.faces[k] as usize;
             let after = fan_angle(&mesh, after_face, path.points[k + 1]);
             let left = (after - before).rem_euclid(theta);
             let right = theta - left;
-            assert!((left - right).abs() < 1e-4, "{name} from face {face}: left {left} right {right}");
+            assert!(
+                (left - right).abs() < 1e-4,
+                "{name} from face {face}: left {left} right {right}"
+            );
         }
     }
 }
@@ -209,7 +250,10 @@ fn vertex_crossing_leaves_with_equal_angles() {
 #[test]
 fn boundary_stops_the_trace() {
     let plane = surface(&shapes::grid(8, 8, 2.0)); // [-1, 1]²
-    let start = plane.closest_point(Vec3::new(0.3, 0.0, -0.2)).unwrap().point;
+    let start = plane
+        .closest_point(Vec3::new(0.3, 0.0, -0.2))
+        .unwrap()
+        .point;
     let dir = Vec3::new(1.0, 0.0, 0.5).normalize();
     let trace = plane.trace(start, dir, 5.0, None).unwrap();
     assert_eq!(trace.stop, TraceStop::Boundary);
@@ -219,7 +263,9 @@ fn boundary_stops_the_trace() {
     assert!((end.x - 1.0).abs() < 1e-6 && (end.z - (-0.2 + to_edge * dir.z)).abs() < 1e-5);
     // A boundary vertex stops it too.
     let corner = plane.closest_point(Vec3::new(0.5, 0.0, 0.5)).unwrap().point;
-    let trace = plane.trace(corner, Vec3::new(1.0, 0.0, 1.0), 5.0, None).unwrap();
+    let trace = plane
+        .trace(corner, Vec3::new(1.0, 0.0, 1.0), 5.0, None)
+        .unwrap();
     assert_eq!(trace.stop, TraceStop::Boundary);
     assert!((trace.advance.length - 0.5 * 2f32.sqrt()).abs() < 1e-5);
     // Pointing off the surface from a boundary edge: zero length.
@@ -257,13 +303,46 @@ fn trace_from_vertex_uses_normalised_polar_angle() {
 #[test]
 fn bad_queries_are_errors() {
     let plane = surface(&shapes::grid(2, 2, 1.0));
-    assert!(plane.trace(SurfacePoint::new(99, [1.0, 0.0, 0.0]), Vec3::X, 1.0, None).is_err());
-    assert!(plane.trace(SurfacePoint::new(0, [-0.5, 1.0, 0.5]), Vec3::X, 1.0, None).is_err());
-    assert!(plane.trace(SurfacePoint::new(0, [f32::NAN, 1.0, 0.5]), Vec3::X, 1.0, None).is_err());
-    assert!(plane.trace(SurfacePoint::new(0, [0.3; 3]), Vec3::NAN, 1.0, None).is_err());
-    assert!(plane.trace(SurfacePoint::new(0, [0.3; 3]), Vec3::Y, 1.0, None).is_err());
-    assert!(plane.trace(SurfacePoint::new(0, [0.3; 3]), Vec3::X, -1.0, None).is_err());
-    assert!(plane.trace(SurfacePoint::new(0, [0.3; 3]), Vec3::X, f32::INFINITY, None).is_err());
+    assert!(
+        plane
+            .trace(SurfacePoint::new(99, [1.0, 0.0, 0.0]), Vec3::X, 1.0, None)
+            .is_err()
+    );
+    assert!(
+        plane
+            .trace(SurfacePoint::new(0, [-0.5, 1.0, 0.5]), Vec3::X, 1.0, None)
+            .is_err()
+    );
+    assert!(
+        plane
+            .trace(
+                SurfacePoint::new(0, [f32::NAN, 1.0, 0.5]),
+                Vec3::X,
+                1.0,
+                None
+            )
+            .is_err()
+    );
+    assert!(
+        plane
+            .trace(SurfacePoint::new(0, [0.3; 3]), Vec3::NAN, 1.0, None)
+            .is_err()
+    );
+    assert!(
+        plane
+            .trace(SurfacePoint::new(0, [0.3; 3]), Vec3::Y, 1.0, None)
+            .is_err()
+    );
+    assert!(
+        plane
+            .trace(SurfacePoint::new(0, [0.3; 3]), Vec3::X, -1.0, None)
+            .is_err()
+    );
+    assert!(
+        plane
+            .trace(SurfacePoint::new(0, [0.3; 3]), Vec3::X, f32::INFINITY, None)
+            .is_err()
+    );
     assert!(plane.trace_from_vertex(1000, Vec3::X, 1.0, None).is_err());
     assert!(plane.closest_point(Vec3::new(f32::NAN, 0.0, 0.0)).is_err());
 }

@@ -10,21 +10,43 @@ use rand_pcg::Pcg64;
 #[test]
 fn invalid_input_is_an_error() {
     let quad = [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
-    assert!(matches!(Surface::new(&[], &[0, 1, 2]), Err(SurfaceError::Empty { .. })));
-    assert!(matches!(Surface::new(&quad, &[]), Err(SurfaceError::Empty { .. })));
-    assert!(matches!(Surface::new(&quad, &[0, 1]), Err(SurfaceError::IndexCount(2))));
+    assert!(matches!(
+        Surface::new(&[], &[0, 1, 2]),
+        Err(SurfaceError::Empty { .. })
+    ));
+    assert!(matches!(
+        Surface::new(&quad, &[]),
+        Err(SurfaceError::Empty { .. })
+    ));
+    assert!(matches!(
+        Surface::new(&quad, &[0, 1]),
+        Err(SurfaceError::IndexCount(2))
+    ));
     assert!(matches!(
         Surface::new(&quad, &[0, 1, 2, 0, 2, 4]),
-        Err(SurfaceError::IndexOutOfRange { index: 4, face: 1, .. })
+        Err(SurfaceError::IndexOutOfRange {
+            index: 4,
+            face: 1,
+            ..
+        })
     ));
     let mut bad = quad;
     bad[2].y = f32::NAN;
-    assert!(matches!(Surface::new(&bad, &[0, 1, 2]), Err(SurfaceError::NonFinitePosition { vertex: 2, .. })));
+    assert!(matches!(
+        Surface::new(&bad, &[0, 1, 2]),
+        Err(SurfaceError::NonFinitePosition { vertex: 2, .. })
+    ));
     bad[2].y = f32::INFINITY;
-    assert!(matches!(Surface::new(&bad, &[0, 1, 2]), Err(SurfaceError::NonFinitePosition { .. })));
+    assert!(matches!(
+        Surface::new(&bad, &[0, 1, 2]),
+        Err(SurfaceError::NonFinitePosition { .. })
+    ));
     // Only degenerate faces: nothing to trace.
     let line = [Vec3::ZERO, Vec3::X, Vec3::X * 2.0];
-    assert!(matches!(Surface::new(&line, &[0, 1, 2]), Err(SurfaceError::AllFacesDegenerate(1))));
+    assert!(matches!(
+        Surface::new(&line, &[0, 1, 2]),
+        Err(SurfaceError::AllFacesDegenerate(1))
+    ));
 }
 
 #[test]
@@ -44,11 +66,21 @@ fn welding_keeps_the_input_map() {
     let corner = s.input_vertex_to_vertex(0).unwrap();
     assert!((s.angle_sum(corner).unwrap() - 1.5 * PI).abs() < 1e-9);
     // -0.0 and 0.0 weld.
-    let tris = [Vec3::new(0.0, 0.0, 0.0), Vec3::X, Vec3::Y, Vec3::new(-0.0, 0.0, -0.0), Vec3::Y, Vec3::NEG_X];
+    let tris = [
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::X,
+        Vec3::Y,
+        Vec3::new(-0.0, 0.0, -0.0),
+        Vec3::Y,
+        Vec3::NEG_X,
+    ];
     let s = Surface::new(&tris, &[0, 1, 2, 3, 4, 5]).unwrap();
     assert_eq!(s.vertex_count(), 4);
     assert_eq!(s.neighbour(0, 0).map(|(g, _)| g), None);
-    assert!(s.neighbour(0, 1).is_some(), "the two triangles share the edge (0,0,0)-(0,1,0)");
+    assert!(
+        s.neighbour(0, 1).is_some(),
+        "the two triangles share the edge (0,0,0)-(0,1,0)"
+    );
 }
 
 #[test]
@@ -56,15 +88,15 @@ fn diagnostics_report_ugly_meshes() {
     // A fan of three triangles on one edge (non-manifold), a bowtie vertex, a degenerate
     // face, an unused vertex and a flipped triangle.
     let p = vec![
-        Vec3::ZERO,                // 0
-        Vec3::X,                   // 1
-        Vec3::new(0.5, 1.0, 0.0),  // 2
-        Vec3::new(0.5, -1.0, 0.0), // 3
-        Vec3::new(0.5, 0.0, 1.0),  // 4
-        Vec3::new(-1.0, 1.0, 5.0), // 5 bowtie wing
+        Vec3::ZERO,                 // 0
+        Vec3::X,                    // 1
+        Vec3::new(0.5, 1.0, 0.0),   // 2
+        Vec3::new(0.5, -1.0, 0.0),  // 3
+        Vec3::new(0.5, 0.0, 1.0),   // 4
+        Vec3::new(-1.0, 1.0, 5.0),  // 5 bowtie wing
         Vec3::new(-1.0, -1.0, 5.0), // 6
-        Vec3::new(9.0, 9.0, 9.0),  // 7 unused
-        Vec3::new(2.0, 0.0, 0.0),  // 8 collinear with 0, 1
+        Vec3::new(9.0, 9.0, 9.0),   // 7 unused
+        Vec3::new(2.0, 0.0, 0.0),   // 8 collinear with 0, 1
     ];
     let idx = [
         0, 1, 2, // three faces on edge 0-1
@@ -105,7 +137,9 @@ fn angle_sums_and_vertex_kinds() {
     assert_eq!(s.vertex_kind(0), Some(VertexKind::Boundary));
     let sphere = shapes::icosphere(3);
     let s = Surface::new(&sphere.positions, &sphere.indices).unwrap();
-    let total: f64 = (0..s.vertex_count() as u32).map(|v| TAU - s.angle_sum(v).unwrap()).sum();
+    let total: f64 = (0..s.vertex_count() as u32)
+        .map(|v| TAU - s.angle_sum(v).unwrap())
+        .sum();
     assert!((total - 4.0 * PI).abs() < 1e-6, "Gauss-Bonnet: {total}"); // χ = 2
 }
 
@@ -115,14 +149,29 @@ fn closest_point_matches_brute_force() {
     let s = Surface::new(&mesh.positions, &mesh.indices).unwrap();
     let mut rng = Pcg64::seed_from_u64(3);
     for _ in 0..300 {
-        let q = Vec3::new(rng.random_range(-1.5..1.5), rng.random_range(-1.0..1.0), rng.random_range(-1.5..1.5));
+        let q = Vec3::new(
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.5..1.5),
+        );
         let hit = s.closest_point(q).unwrap();
         let brute = mesh
             .indices
             .chunks(3)
-            .map(|t| closest_on_triangle_brute(q, mesh.positions[t[0] as usize], mesh.positions[t[1] as usize], mesh.positions[t[2] as usize]))
+            .map(|t| {
+                closest_on_triangle_brute(
+                    q,
+                    mesh.positions[t[0] as usize],
+                    mesh.positions[t[1] as usize],
+                    mesh.positions[t[2] as usize],
+                )
+            })
             .fold(f32::INFINITY, f32::min);
-        assert!((hit.distance - brute).abs() < 1e-5, "bvh {} brute {brute}", hit.distance);
+        assert!(
+            (hit.distance - brute).abs() < 1e-5,
+            "bvh {} brute {brute}",
+            hit.distance
+        );
         assert!((s.position(hit.point).unwrap().distance(q) - hit.distance).abs() < 1e-5);
         assert!(hit.point.bary.iter().all(|&b| (0.0..=1.0).contains(&b)));
     }
@@ -136,7 +185,9 @@ fn closest_on_triangle_brute(q: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f32 {
     // Exact: project onto the plane; if inside use it, else the best edge point.
     let n = (b - a).cross(c - a).normalize();
     let p = q - n * (q - a).dot(n);
-    let inside = [(a, b), (b, c), (c, a)].iter().all(|&(u, v)| (v - u).cross(p - u).dot(n) >= 0.0);
+    let inside = [(a, b), (b, c), (c, a)]
+        .iter()
+        .all(|&(u, v)| (v - u).cross(p - u).dot(n) >= 0.0);
     if inside {
         return q.distance(p);
     }
@@ -154,8 +205,14 @@ fn huge_and_tiny_meshes_build() {
     let tri = [Vec3::ZERO, Vec3::X * 1e20, Vec3::Y * 1e20];
     let s = Surface::new(&tri, &[0, 1, 2]).unwrap();
     assert_eq!(s.face_count(), 1);
-    assert!(s.position(SurfacePoint::new(0, [0.2, 0.3, 0.5])).unwrap().is_finite());
-    let t = s.trace(SurfacePoint::new(0, [0.2, 0.3, 0.5]), Vec3::X, 1e19, None).unwrap();
+    assert!(
+        s.position(SurfacePoint::new(0, [0.2, 0.3, 0.5]))
+            .unwrap()
+            .is_finite()
+    );
+    let t = s
+        .trace(SurfacePoint::new(0, [0.2, 0.3, 0.5]), Vec3::X, 1e19, None)
+        .unwrap();
     assert!(t.advance.length > 0.0 && t.advance.length.is_finite());
     let tiny = [Vec3::ZERO, Vec3::X * 1e-20, Vec3::Y * 1e-20];
     // 1e-20 squared underflows f32 but not f64: still a valid triangle.

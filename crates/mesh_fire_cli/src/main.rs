@@ -1,1 +1,126 @@
-fn main(){}
+//! `mesh-fire`: headless traces and fire runs on mesh files. See `--help`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Mutex;
+
+use anyhow::{Result, bail};
+use clap::{Parser, Subcommand};
+use glam::Vec3;
+use mesh_fire_cli::spec::{PointSpec, parse_vec3};
+use mesh_fire_cli::{load_surface, trace, write_json};
+
+#[derive(Parser)]
+#[command(
+    name = "mesh-fire",
+    version,
+    about = "Fire spreading over triangle meshes, headless."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Trace discrete straightest geodesics on a mesh.
+    Trace(TraceArgs),
+}
+
+#[derive(clap::Args)]
+struct TraceArgs {
+    /// Mesh file (.obj, .gltf, .glb, .ply).
+    mesh: PathBuf,
+    /// Start: vertex:I, face:F:B0,B1,B2 or point:X,Y,Z (single trace).
+    #[arg(long, allow_hyphen_values = true)]
+    from: Option<PointSpec>,
+    /// Start direction X,Y,Z (single trace).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
+    dir: Option<Vec3>,
+    /// Arc length (single trace).
+    #[arg(long)]
+    length: Option<f32>,
+    /// STARTS.json with many traces: [{"face", "bary", "dir", "length"}, ...].
+    #[arg(long, conflicts_with_all = ["from", "dir", "length"])]
+    batch: Option<PathBuf>,
+    /// Output JSON file.
+    #[arg(long)]
+    out: PathBuf,
+    /// Threads for --batch.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let warn = |w: &str| eprintln!("mesh-fire: warning: {w}");
+    match cli.command {
+        Command::Trace(args) => {
+            if let Some(batch) = &args.batch {
+                let starts = trace::read_starts(batch)?;
+                let surface = load_surface(&args.mesh, warn)?;
+                let out = trace::batch(&surface, &starts, args.threads)?;
+                write_json(&args.out, &out)
+            } else {
+                let (Some(from), Some(dir), Some(length)) = (args.from, args.dir, args.length)
+                else {
+                    bail!("a single trace needs --from, --dir and --length (or use --batch)");
+                };
+                let surface = load_surface(&args.mesh, warn)?;
+                let out = trace::single(&surface, &from, dir, length)?;
+                write_json(&args.out, &out)
+            }
+        }
+    }
+}
+
+/// The last panic's message; the hook records it instead of printing a backtrace.
+static PANIC: Mutex<Option<String>> = Mutex::new(None);
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn main() -> ExitCode {
+    std::panic::set_hook(Box::new(|info| {
+        if let Ok(mut slot) = PANIC.lock() {
+            *slot = Some(info.to_string());
+        }
+    }));
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // clap's message without its usage block, on one line.
+            let text = e.render().to_string();
+            let message: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.starts_with("Usage:"))
+                .filter(|l| !l.trim().is_empty() && !l.starts_with("For more information"))
+                .collect();
+            let message = one_line(&message.join(" "));
+            let message = message.strip_prefix("error: ").unwrap_or(&message);
+            eprintln!("mesh-fire: error: {message}");
+            return ExitCode::from(2);
+        }
+    };
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            eprintln!("mesh-fire: error: {}", one_line(&format!("{e:#}")));
+            ExitCode::FAILURE
+        }
+        Err(_) => {
+            let msg = PANIC
+                .lock()
+                .ok()
+                .and_then(|m| m.clone())
+                .unwrap_or_default();
+            eprintln!("mesh-fire: error: internal error: {}", one_line(&msg));
+            ExitCode::FAILURE
+        }
+    }
+}

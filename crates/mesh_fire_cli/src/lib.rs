@@ -1,0 +1,31 @@
+//! The `mesh-fire` command-line tool as a library: mesh loading, argument values and the
+//! subcommands, so integration tests and other tools can call them directly.
+//!
+//! The command-line contract is `shared/docs/cli-contract.md`; `main.rs` only parses
+//! arguments and turns every error into the one line `mesh-fire: error: …`.
+
+pub mod load;
+pub mod spec;
+pub mod trace;
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use mesh_fire::Surface;
+
+/// Loads a mesh file and builds its surface; defects go to `warn` as one line.
+pub fn load_surface(path: &Path, warn: impl FnOnce(&str)) -> Result<Surface> {
+    let mesh = load::load_mesh(path)?;
+    let surface = Surface::from_mesh(&mesh).with_context(|| format!("{}", path.display()))?;
+    if let Some(w) = surface.diagnostics().warning() {
+        warn(&format!("{}: {w}", path.display()));
+    }
+    Ok(surface)
+}
+
+/// Writes `value` as JSON to `path` (only called once everything succeeded, so a failed
+/// run leaves no output file).
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let text = serde_json::to_string(value)?;
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
