@@ -51,15 +51,18 @@ struct TraceArgs {
     threads: usize,
 }
 
-fn run(cli: Cli) -> Result<()> {
-    let warn = |w: &str| eprintln!("mesh-fire: warning: {w}");
+/// Runs a command; warnings are returned so that they are printed only on success (a
+/// failed run prints exactly one line).
+fn run(cli: Cli) -> Result<Vec<String>> {
+    let mut warnings = Vec::new();
+    let warn = |w: &str| warnings.push(format!("mesh-fire: warning: {w}"));
     match cli.command {
         Command::Trace(args) => {
             if let Some(batch) = &args.batch {
                 let starts = trace::read_starts(batch)?;
                 let surface = load_surface(&args.mesh, warn)?;
                 let out = trace::batch(&surface, &starts, args.threads)?;
-                write_json(&args.out, &out)
+                write_json(&args.out, &out)?;
             } else {
                 let (Some(from), Some(dir), Some(length)) = (args.from, args.dir, args.length)
                 else {
@@ -67,10 +70,11 @@ fn run(cli: Cli) -> Result<()> {
                 };
                 let surface = load_surface(&args.mesh, warn)?;
                 let out = trace::single(&surface, &from, dir, length)?;
-                write_json(&args.out, &out)
+                write_json(&args.out, &out)?;
             }
         }
     }
+    Ok(warnings)
 }
 
 /// The last panic's message; the hook records it instead of printing a backtrace.
@@ -94,6 +98,10 @@ fn main() -> ExitCode {
                 let _ = e.print();
                 return ExitCode::SUCCESS;
             }
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                eprintln!("mesh-fire: error: a subcommand is required (try mesh-fire --help)");
+                return ExitCode::from(2);
+            }
             // clap's message without its usage block, on one line.
             let text = e.render().to_string();
             let message: Vec<&str> = text
@@ -108,7 +116,12 @@ fn main() -> ExitCode {
         }
     };
     match std::panic::catch_unwind(|| run(cli)) {
-        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Ok(warnings)) => {
+            for w in warnings {
+                eprintln!("{w}");
+            }
+            ExitCode::SUCCESS
+        }
         Ok(Err(e)) => {
             eprintln!("mesh-fire: error: {}", one_line(&format!("{e:#}")));
             ExitCode::FAILURE

@@ -1,0 +1,265 @@
+//! The `mesh-fire` binary against its contract (shared/docs/cli-contract.md).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn assets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes")
+}
+
+fn mesh_fire(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mesh-fire"))
+        .args(args)
+        .output()
+        .expect("run mesh-fire")
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("output written")).expect("valid JSON")
+}
+
+fn as_vec3(v: &Value) -> [f64; 3] {
+    let a = v.as_array().expect("array");
+    assert_eq!(a.len(), 3);
+    [0, 1, 2].map(|i| a[i].as_f64().expect("number"))
+}
+
+/// Checks the `end` object: face, barycentrics summing to 1, unit direction.
+fn check_end(end: &Value) {
+    assert!(end["face"].as_u64().is_some());
+    let b = as_vec3(&end["bary"]);
+    assert!((b.iter().sum::<f64>() - 1.0).abs() < 1e-5 && b.iter().all(|&x| (0.0..=1.0).contains(&x)));
+    let d = as_vec3(&end["dir"]);
+    assert!((d.iter().map(|x| x * x).sum::<f64>().sqrt() - 1.0).abs() < 1e-5);
+}
+
+#[test]
+fn single_trace_json_shape_for_every_format() {
+    let dir = tempfile::tempdir().unwrap();
+    for (file, from) in [
+        ("icosphere.obj", "point:0.3,0.9,0.1"),
+        ("terrain.ply", "face:100:1,2,3"),
+        ("crate.glb", "vertex:10"),
+    ] {
+        let out = dir.path().join(format!("{file}.json"));
+        let mesh = assets().join(file);
+        let o = mesh_fire(&[
+            "trace",
+            mesh.to_str().unwrap(),
+            "--from",
+            from,
+            "--dir=-1,0.2,0.5",
+            "--length",
+            "1.5",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{file}: {}", String::from_utf8_lossy(&o.stderr));
+        let j = read_json(&out);
+        let points = j["points"].as_array().unwrap();
+        let faces = j["faces"].as_array().unwrap();
+        assert!(points.len() >= 2);
+        assert_eq!(faces.len(), points.len() - 1);
+        let stopped = j["stopped_at_boundary"].as_bool().unwrap();
+        let length = j["length"].as_f64().unwrap();
+        if !stopped {
+            assert!((length - 1.5).abs() < 1e-5, "{file}: length {length}");
+        }
+        // The polyline's length is the traced arc length.
+        let poly: f64 = points
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (as_vec3(&w[0]), as_vec3(&w[1]));
+                (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
+            })
+            .sum();
+        assert!((poly - length).abs() < 1e-4, "{file}: polyline {poly} vs {length}");
+        check_end(&j["end"]);
+        assert_eq!(j["end"]["face"], *faces.last().unwrap());
+    }
+}
+
+#[test]
+fn boundary_stop_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.json");
+    let mesh = assets().join("terrain.ply");
+    let o = mesh_fire(&[
+        "trace",
+        mesh.to_str().unwrap(),
+        "--from",
+        "point:0,0,0",
+        "--dir",
+        "1,0,0",
+        "--length",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let j = read_json(&out);
+    assert_eq!(j["stopped_at_boundary"], true);
+    assert!(j["length"].as_f64().unwrap() < 100.0);
+}
+
+#[test]
+fn batch_traces_and_threads_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let starts: Vec<Value> = (0..200)
+        .map(|i| {
+            serde_json::json!({
+                "face": (i * 7) % 1280,
+                "bary": [0.2, 0.3, 0.5],
+                "dir": [((i as f64) * 0.7).cos(), 0.3, ((i as f64) * 0.7).sin()],
+                "length": 0.5 + (i % 5) as f64,
+            })
+        })
+        .collect();
+    let starts_path = dir.path().join("starts.json");
+    std::fs::write(&starts_path, serde_json::to_string(&starts).unwrap()).unwrap();
+    let mesh = assets().join("icosphere.obj");
+    let mut results = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("batch{threads}.json"));
+        let o = mesh_fire(&[
+            "trace",
+            mesh.to_str().unwrap(),
+            "--batch",
+            starts_path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j = read_json(&out);
+        assert_eq!(j["threads"].as_u64().unwrap().to_string(), threads);
+        assert!(j["wall_seconds"].as_f64().unwrap() >= 0.0);
+        let traces = j["traces"].as_array().unwrap();
+        assert_eq!(traces.len(), 200);
+        for (t, s) in traces.iter().zip(&starts) {
+            check_end(&t["end"]);
+            assert_eq!(t["stopped_at_boundary"], false);
+            assert!((t["length"].as_f64().unwrap() - s["length"].as_f64().unwrap()).abs() < 1e-4);
+            assert!(t["crossings"].as_u64().unwrap() > 0);
+        }
+        results.push(j["traces"].clone());
+    }
+    assert_eq!(results[0], results[1], "thread count must not change results");
+}
+
+/// Asserts a failed run: non-zero exit, exactly one `mesh-fire: error:` line, no output.
+fn assert_clean_error(args: &[&str], out: &Path, what: &str) {
+    let o = mesh_fire(args);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{what}: should fail");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{what}: stderr {stderr:?}");
+    assert!(lines[0].starts_with("mesh-fire: error: "), "{what}: {stderr:?}");
+    assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"), "{what}: {stderr:?}");
+    assert!(!out.exists(), "{what}: output file written");
+}
+
+#[test]
+fn invalid_input_fails_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let write = |name: &str, content: &[u8]| {
+        let p = d.join(name);
+        std::fs::write(&p, content).unwrap();
+        p.to_str().unwrap().to_owned()
+    };
+    let glb = std::fs::read(assets().join("crate.glb")).unwrap();
+    let ply = std::fs::read(assets().join("terrain.ply")).unwrap();
+    let cases = [
+        ("missing file", d.join("nope.obj").to_str().unwrap().to_owned()),
+        ("empty obj", write("empty.obj", b"")),
+        ("empty ply", write("empty.ply", b"")),
+        ("empty glb", write("empty.glb", b"")),
+        ("garbage obj", write("garbage.obj", &[0xff, 0xfe, 0x00, 0x13, 0x37])),
+        ("garbage glb", write("garbage.glb", b"glTF\x02\x00\x00\x00garbage")),
+        ("garbage ply", write("garbage.ply", b"ply\nformat banana 1.0\n")),
+        ("truncated glb", write("trunc.glb", &glb[..glb.len() / 2])),
+        ("truncated ply", write("trunc.ply", &ply[..ply.len() / 2])),
+        ("nan coordinate", write("nan.obj", b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")),
+        ("inf coordinate", write("inf.obj", b"v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n")),
+        ("bad index", write("idx.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")),
+        ("no faces", write("nofaces.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n")),
+        ("unknown format", write("mesh.xyz", b"hello")),
+        ("only degenerate faces", write("line.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")),
+    ];
+    let out = d.join("out.json");
+    let out_s = out.to_str().unwrap();
+    for (what, mesh) in &cases {
+        let args = ["trace", mesh, "--from", "point:0,0,0", "--dir", "1,0,0", "--length", "1", "--out", out_s];
+        assert_clean_error(&args, &out, what);
+    }
+    let good = assets().join("icosphere.obj");
+    let good = good.to_str().unwrap();
+    for (what, from, dir, length) in [
+        ("vertex out of range", "vertex:99999", "1,0,0", "1"),
+        ("face out of range", "face:99999:1,1,1", "1,0,0", "1"),
+        ("negative barycentric", "face:0:1,-1,1", "1,0,0", "1"),
+        ("garbage spec", "banana", "1,0,0", "1"),
+        ("nan point", "point:nan,0,0", "1,0,0", "1"),
+        ("bad dir", "point:1,0,0", "1,0", "1"),
+        ("nan dir", "point:1,0,0", "nan,0,0", "1"),
+        ("negative length", "point:1,0,0", "0,1,0", "-1"),
+        ("nan length", "point:1,0,0", "0,1,0", "nan"),
+    ] {
+        let args = ["trace", good, "--from", from, "--dir", dir, "--length", length, "--out", out_s];
+        assert_clean_error(&args, &out, what);
+    }
+    let cube = assets().join("crate.glb");
+    let args = ["trace", cube.to_str().unwrap(), "--from", "point:0.6,0.1,0.1", "--dir", "1,0,0", "--length", "1", "--out", out_s];
+    assert_clean_error(&args, &out, "direction along the normal");
+    assert_clean_error(&["trace", good, "--out", out_s], &out, "missing --from");
+    assert_clean_error(&["trace", good], &out, "missing --out");
+    assert_clean_error(&[], &out, "no subcommand");
+    assert_clean_error(&["burnish"], &out, "unknown subcommand");
+    let starts = write("bad_starts.json", b"[{\"face\": 0, \"bary\": [1, 0]}]");
+    assert_clean_error(&["trace", good, "--batch", &starts, "--out", out_s], &out, "bad batch file");
+    let starts = write("bad_face.json", b"[{\"face\": 123456, \"bary\": [1, 0, 0], \"dir\": [1, 0, 0], \"length\": 1}]");
+    assert_clean_error(&["trace", good, "--batch", &starts, "--out", out_s], &out, "bad batch face");
+    let starts = write("ok.json", b"[]");
+    assert_clean_error(&["trace", good, "--batch", &starts, "--out", out_s, "--threads", "0"], &out, "zero threads");
+    let unwritable = d.join("no/such/dir/out.json");
+    assert_clean_error(
+        &["trace", good, "--from", "vertex:0", "--dir", "1,0,0", "--length", "1", "--out", unwritable.to_str().unwrap()],
+        &unwritable,
+        "unwritable output",
+    );
+}
+
+#[test]
+fn ugly_meshes_run_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    // Three faces on edge 1-2 (non-manifold), a degenerate face, an unused vertex, a
+    // duplicated vertex (7 = 1).
+    let obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 5 5 5\nv 2 0 0\nv 1 0 0\n\
+f 1 2 3\nf 2 1 4\nf 1 8 5\nf 1 2 7\n";
+    let mesh = dir.path().join("ugly.obj");
+    std::fs::write(&mesh, obj).unwrap();
+    let out = dir.path().join("out.json");
+    let o = mesh_fire(&[
+        "trace",
+        mesh.to_str().unwrap(),
+        "--from",
+        "face:0:1,1,1",
+        "--dir",
+        "1,-1,0",
+        "--length",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.starts_with("mesh-fire: warning: "), "{stderr}");
+    assert!(stderr.contains("non-manifold") && stderr.contains("degenerate"), "{stderr}");
+    let j = read_json(&out);
+    // Toward the non-manifold edge 0-1: it acts as a boundary.
+    assert_eq!(j["stopped_at_boundary"], true);
+}
