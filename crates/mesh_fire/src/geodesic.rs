@@ -189,7 +189,7 @@ impl Surface {
         length: f32,
         path: Option<&mut TracePath>,
     ) -> Result<Trace, QueryError> {
-        if !(length >= 0.0) || !length.is_finite() {
+        if !length.is_finite() || length < 0.0 {
             return Err(QueryError::InvalidLength(length));
         }
         let advance = self.advance(&mut tangent, length, path);
@@ -221,7 +221,7 @@ impl Surface {
         let [ex, ey, _] = self.face_axes(f);
         let d3 = direction.as_dvec3();
         let d = DVec2::new(d3.dot(ex), d3.dot(ey));
-        if !(d.length() > 1e-9 * d3.length()) {
+        if d.length() <= 1e-9 * d3.length() {
             return Err(QueryError::DirectionNotTangent(direction.to_array()));
         }
         let d = d.normalize();
@@ -295,7 +295,7 @@ impl Surface {
         let e1 = normal.cross(e0);
         let d3 = direction.as_dvec3();
         let planar = DVec2::new(d3.dot(e0), d3.dot(e1));
-        if !(planar.length() > 1e-9 * d3.length()) || e0 == DVec3::ZERO {
+        if planar.length() <= 1e-9 * d3.length() || e0 == DVec3::ZERO {
             return Err(QueryError::DirectionNotTangent(direction.to_array()));
         }
         let polar = planar.y.atan2(planar.x).rem_euclid(std::f64::consts::TAU);
@@ -357,7 +357,7 @@ impl Surface {
             return out;
         };
         let d = tangent.dir.as_dvec2();
-        if !(length >= 0.0) || !d.is_finite() || d.length_squared() == 0.0 {
+        if length.is_nan() || length < 0.0 || !d.is_finite() || d.length_squared() == 0.0 {
             return out;
         }
         let mut s = State {
@@ -391,14 +391,14 @@ impl Surface {
             let mut db = [0.0; 3];
             let mut t_exit = f64::INFINITY;
             let mut j_exit = usize::MAX;
-            for j in 0..3 {
-                db[j] = frame.grad[j].dot(s.d);
-                if db[j] < 0.0 {
+            for (j, rate) in db.iter_mut().enumerate() {
+                *rate = frame.grad[j].dot(s.d);
+                if *rate < 0.0 {
                     // Lying on edge j and grazing along it is not an exit through it.
-                    if s.b[j] <= EDGE_TOLERANCE && db[j] > -1e-12 * frame.grad[j].length() {
+                    if s.b[j] <= EDGE_TOLERANCE && *rate > -1e-12 * frame.grad[j].length() {
                         continue;
                     }
-                    let t = s.b[j].max(0.0) / -db[j];
+                    let t = s.b[j].max(0.0) / -*rate;
                     if t < t_exit {
                         t_exit = t;
                         j_exit = j;

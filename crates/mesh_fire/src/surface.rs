@@ -318,7 +318,7 @@ impl Surface {
     /// assert!(matches!(Surface::new(&quad, &[0, 1, 9]), Err(SurfaceError::IndexOutOfRange { .. })));
     /// ```
     pub fn new(positions: &[Vec3], indices: &[u32]) -> Result<Self, SurfaceError> {
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(SurfaceError::IndexCount(indices.len()));
         }
         let tris: Vec<[u32; 3]> = indices
@@ -642,7 +642,7 @@ impl Surface {
         self.check_face(point.face)?;
         let b = point.bary;
         let sum: f32 = b.iter().sum();
-        if b.iter().any(|x| !x.is_finite() || *x < 0.0) || !(sum > 0.0) || !sum.is_finite() {
+        if b.iter().any(|x| !x.is_finite() || *x < 0.0) || !sum.is_finite() || sum <= 0.0 {
             return Err(QueryError::InvalidBarycentric(b));
         }
         Ok(SurfacePoint::new(point.face, b.map(|x| x / sum)))
@@ -876,7 +876,7 @@ fn face_frame_2d(p: [DVec3; 3]) -> Option<FaceFrame> {
         .max(e1.length_squared())
         .max(e2.length_squared());
     let double_area = e0.cross(p[2] - p[0]).length();
-    if !(double_area > DEGENERATE_RELATIVE_AREA * longest2) || !double_area.is_finite() {
+    if !double_area.is_finite() || double_area <= DEGENERATE_RELATIVE_AREA * longest2 {
         return None;
     }
     let [ex, ey, _] = face_axes_of(p);
@@ -887,7 +887,7 @@ fn face_frame_2d(p: [DVec3; 3]) -> Option<FaceFrame> {
         DVec2::new(rel.dot(ex), rel.dot(ey)),
     ];
     let twice_area = corners[1].perp_dot(corners[2]);
-    if !(twice_area > 0.0) {
+    if !twice_area.is_finite() || twice_area <= 0.0 {
         return None;
     }
     let grad = std::array::from_fn(|i| {

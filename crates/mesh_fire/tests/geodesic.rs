@@ -282,7 +282,7 @@ fn trace_from_vertex_uses_normalised_polar_angle() {
     let mesh = shapes::vertex_fan(6, 0.6, 0.0);
     let s = surface(&mesh);
     let theta = s.angle_sum(0).unwrap();
-    let mut last = None;
+    let mut last: Option<f64> = None;
     for k in 0..6 {
         let a = TAU * k as f32 / 6.0 + 0.1;
         let dir = Vec3::new(a.cos(), 0.0, -a.sin());
@@ -292,7 +292,7 @@ fn trace_from_vertex_uses_normalised_polar_angle() {
         let end = s.position(trace.end).unwrap();
         let pos = fan_angle(&mesh, *path.faces.last().unwrap() as usize, end);
         if let Some(prev) = last {
-            let step = (pos - prev as f64).rem_euclid(theta);
+            let step = (pos - prev).rem_euclid(theta);
             assert!((step - theta / 6.0).abs() < 1e-4, "step {step}");
         }
         last = Some(pos);

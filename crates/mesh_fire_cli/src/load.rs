@@ -241,7 +241,7 @@ fn parse_gltf_inner(bytes: &[u8], base: Option<&Path>) -> Result<TriangleMesh, S
         let tri = |a: u32, b: u32, c: u32| [a + base_index, b + base_index, c + base_index];
         match mode {
             Mode::Triangles => {
-                if local.len() % 3 != 0 {
+                if !local.len().is_multiple_of(3) {
                     return Err(format!("{} indices is not a multiple of 3", local.len()));
                 }
                 mesh.indices.extend(local.iter().map(|&i| i + base_index));

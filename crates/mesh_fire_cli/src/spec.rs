@@ -55,7 +55,7 @@ impl std::str::FromStr for PointSpec {
                 if b.min_element() < 0.0 {
                     return Err(format!("negative barycentric in {s:?}"));
                 }
-                if !(b.element_sum() > 0.0) {
+                if b.element_sum() <= 0.0 {
                     return Err(format!("barycentrics in {s:?} sum to zero"));
                 }
                 Ok(PointSpec::Face(face, (b / b.element_sum()).to_array()))

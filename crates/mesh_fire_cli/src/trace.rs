@@ -83,7 +83,7 @@ fn end_json(surface: &Surface, tangent: &SurfaceTangent) -> EndJson {
 }
 
 fn check_length(length: f32) -> Result<()> {
-    if !(length >= 0.0) || !length.is_finite() {
+    if !length.is_finite() || length < 0.0 {
         bail!("length {length} must be finite and >= 0");
     }
     Ok(())

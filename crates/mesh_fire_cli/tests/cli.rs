@@ -17,7 +17,8 @@ fn mesh_fire(args: &[&str]) -> Output {
 }
 
 fn read_json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("output written")).expect("valid JSON")
+    serde_json::from_str(&std::fs::read_to_string(path).expect("output written"))
+        .expect("valid JSON")
 }
 
 fn as_vec3(v: &Value) -> [f64; 3] {
@@ -30,7 +31,9 @@ fn as_vec3(v: &Value) -> [f64; 3] {
 fn check_end(end: &Value) {
     assert!(end["face"].as_u64().is_some());
     let b = as_vec3(&end["bary"]);
-    assert!((b.iter().sum::<f64>() - 1.0).abs() < 1e-5 && b.iter().all(|&x| (0.0..=1.0).contains(&x)));
+    assert!(
+        (b.iter().sum::<f64>() - 1.0).abs() < 1e-5 && b.iter().all(|&x| (0.0..=1.0).contains(&x))
+    );
     let d = as_vec3(&end["dir"]);
     assert!((d.iter().map(|x| x * x).sum::<f64>().sqrt() - 1.0).abs() < 1e-5);
 }
@@ -56,7 +59,11 @@ fn single_trace_json_shape_for_every_format() {
             "--out",
             out.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{file}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{file}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         let j = read_json(&out);
         let points = j["points"].as_array().unwrap();
         let faces = j["faces"].as_array().unwrap();
@@ -75,7 +82,10 @@ fn single_trace_json_shape_for_every_format() {
                 (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
             })
             .sum();
-        assert!((poly - length).abs() < 1e-4, "{file}: polyline {poly} vs {length}");
+        assert!(
+            (poly - length).abs() < 1e-4,
+            "{file}: polyline {poly} vs {length}"
+        );
         check_end(&j["end"]);
         assert_eq!(j["end"]["face"], *faces.last().unwrap());
     }
@@ -147,7 +157,10 @@ fn batch_traces_and_threads_agree() {
         }
         results.push(j["traces"].clone());
     }
-    assert_eq!(results[0], results[1], "thread count must not change results");
+    assert_eq!(
+        results[0], results[1],
+        "thread count must not change results"
+    );
 }
 
 /// Asserts a failed run: non-zero exit, exactly one `mesh-fire: error:` line, no output.
@@ -157,8 +170,14 @@ fn assert_clean_error(args: &[&str], out: &Path, what: &str) {
     assert!(!o.status.success(), "{what}: should fail");
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(lines.len(), 1, "{what}: stderr {stderr:?}");
-    assert!(lines[0].starts_with("mesh-fire: error: "), "{what}: {stderr:?}");
-    assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"), "{what}: {stderr:?}");
+    assert!(
+        lines[0].starts_with("mesh-fire: error: "),
+        "{what}: {stderr:?}"
+    );
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"),
+        "{what}: {stderr:?}"
+    );
     assert!(!out.exists(), "{what}: output file written");
 }
 
@@ -174,26 +193,64 @@ fn invalid_input_fails_with_one_line() {
     let glb = std::fs::read(assets().join("crate.glb")).unwrap();
     let ply = std::fs::read(assets().join("terrain.ply")).unwrap();
     let cases = [
-        ("missing file", d.join("nope.obj").to_str().unwrap().to_owned()),
+        (
+            "missing file",
+            d.join("nope.obj").to_str().unwrap().to_owned(),
+        ),
         ("empty obj", write("empty.obj", b"")),
         ("empty ply", write("empty.ply", b"")),
         ("empty glb", write("empty.glb", b"")),
-        ("garbage obj", write("garbage.obj", &[0xff, 0xfe, 0x00, 0x13, 0x37])),
-        ("garbage glb", write("garbage.glb", b"glTF\x02\x00\x00\x00garbage")),
-        ("garbage ply", write("garbage.ply", b"ply\nformat banana 1.0\n")),
+        (
+            "garbage obj",
+            write("garbage.obj", &[0xff, 0xfe, 0x00, 0x13, 0x37]),
+        ),
+        (
+            "garbage glb",
+            write("garbage.glb", b"glTF\x02\x00\x00\x00garbage"),
+        ),
+        (
+            "garbage ply",
+            write("garbage.ply", b"ply\nformat banana 1.0\n"),
+        ),
         ("truncated glb", write("trunc.glb", &glb[..glb.len() / 2])),
         ("truncated ply", write("trunc.ply", &ply[..ply.len() / 2])),
-        ("nan coordinate", write("nan.obj", b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")),
-        ("inf coordinate", write("inf.obj", b"v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n")),
-        ("bad index", write("idx.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")),
-        ("no faces", write("nofaces.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n")),
+        (
+            "nan coordinate",
+            write("nan.obj", b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"),
+        ),
+        (
+            "inf coordinate",
+            write("inf.obj", b"v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n"),
+        ),
+        (
+            "bad index",
+            write("idx.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"),
+        ),
+        (
+            "no faces",
+            write("nofaces.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
+        ),
         ("unknown format", write("mesh.xyz", b"hello")),
-        ("only degenerate faces", write("line.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")),
+        (
+            "only degenerate faces",
+            write("line.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"),
+        ),
     ];
     let out = d.join("out.json");
     let out_s = out.to_str().unwrap();
     for (what, mesh) in &cases {
-        let args = ["trace", mesh, "--from", "point:0,0,0", "--dir", "1,0,0", "--length", "1", "--out", out_s];
+        let args = [
+            "trace",
+            mesh,
+            "--from",
+            "point:0,0,0",
+            "--dir",
+            "1,0,0",
+            "--length",
+            "1",
+            "--out",
+            out_s,
+        ];
         assert_clean_error(&args, &out, what);
     }
     let good = assets().join("icosphere.obj");
@@ -209,25 +266,73 @@ fn invalid_input_fails_with_one_line() {
         ("negative length", "point:1,0,0", "0,1,0", "-1"),
         ("nan length", "point:1,0,0", "0,1,0", "nan"),
     ] {
-        let args = ["trace", good, "--from", from, "--dir", dir, "--length", length, "--out", out_s];
+        let args = [
+            "trace", good, "--from", from, "--dir", dir, "--length", length, "--out", out_s,
+        ];
         assert_clean_error(&args, &out, what);
     }
     let cube = assets().join("crate.glb");
-    let args = ["trace", cube.to_str().unwrap(), "--from", "point:0.6,0.1,0.1", "--dir", "1,0,0", "--length", "1", "--out", out_s];
+    let args = [
+        "trace",
+        cube.to_str().unwrap(),
+        "--from",
+        "point:0.6,0.1,0.1",
+        "--dir",
+        "1,0,0",
+        "--length",
+        "1",
+        "--out",
+        out_s,
+    ];
     assert_clean_error(&args, &out, "direction along the normal");
     assert_clean_error(&["trace", good, "--out", out_s], &out, "missing --from");
     assert_clean_error(&["trace", good], &out, "missing --out");
     assert_clean_error(&[], &out, "no subcommand");
     assert_clean_error(&["burnish"], &out, "unknown subcommand");
     let starts = write("bad_starts.json", b"[{\"face\": 0, \"bary\": [1, 0]}]");
-    assert_clean_error(&["trace", good, "--batch", &starts, "--out", out_s], &out, "bad batch file");
-    let starts = write("bad_face.json", b"[{\"face\": 123456, \"bary\": [1, 0, 0], \"dir\": [1, 0, 0], \"length\": 1}]");
-    assert_clean_error(&["trace", good, "--batch", &starts, "--out", out_s], &out, "bad batch face");
+    assert_clean_error(
+        &["trace", good, "--batch", &starts, "--out", out_s],
+        &out,
+        "bad batch file",
+    );
+    let starts = write(
+        "bad_face.json",
+        b"[{\"face\": 123456, \"bary\": [1, 0, 0], \"dir\": [1, 0, 0], \"length\": 1}]",
+    );
+    assert_clean_error(
+        &["trace", good, "--batch", &starts, "--out", out_s],
+        &out,
+        "bad batch face",
+    );
     let starts = write("ok.json", b"[]");
-    assert_clean_error(&["trace", good, "--batch", &starts, "--out", out_s, "--threads", "0"], &out, "zero threads");
+    assert_clean_error(
+        &[
+            "trace",
+            good,
+            "--batch",
+            &starts,
+            "--out",
+            out_s,
+            "--threads",
+            "0",
+        ],
+        &out,
+        "zero threads",
+    );
     let unwritable = d.join("no/such/dir/out.json");
     assert_clean_error(
-        &["trace", good, "--from", "vertex:0", "--dir", "1,0,0", "--length", "1", "--out", unwritable.to_str().unwrap()],
+        &[
+            "trace",
+            good,
+            "--from",
+            "vertex:0",
+            "--dir",
+            "1,0,0",
+            "--length",
+            "1",
+            "--out",
+            unwritable.to_str().unwrap(),
+        ],
         &unwritable,
         "unwritable output",
     );
@@ -258,7 +363,10 @@ f 1 2 3\nf 2 1 4\nf 1 8 5\nf 1 2 7\n";
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     assert!(stderr.starts_with("mesh-fire: warning: "), "{stderr}");
-    assert!(stderr.contains("non-manifold") && stderr.contains("degenerate"), "{stderr}");
+    assert!(
+        stderr.contains("non-manifold") && stderr.contains("degenerate"),
+        "{stderr}"
+    );
     let j = read_json(&out);
     // Toward the non-manifold edge 0-1: it acts as a boundary.
     assert_eq!(j["stopped_at_boundary"], true);
