@@ -11,7 +11,9 @@
 //!   [`SurfacePoint`] — the one way to name a place on the surface;
 //! - `spatial`: the BVH behind [`Surface::closest_point`];
 //! - [`geodesic`]: discrete straightest geodesics (Polthier & Schmies), the paths front
-//!   samples follow.
+//!   samples follow;
+//! - [`front`], [`burn`], [`fire`]: fire fronts, the burn state they leave, and
+//!   [`FireSim`], which lights and advances them; [`wind`] drives them.
 //!
 //! ```
 //! use glam::Vec3;
@@ -30,12 +32,21 @@
 //! [bevy_mesh_fire]: https://github.com/bevy-mesh-fire/bevy_mesh_fire
 #![warn(missing_docs)]
 
+pub mod burn;
+pub mod fire;
+pub mod front;
 pub mod geodesic;
 pub mod mesh;
 pub mod shapes;
 mod spatial;
 pub mod surface;
+pub mod wind;
 
+pub use burn::BurnState;
+pub use fire::{
+    FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
+};
+pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{
     Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE,
 };
@@ -43,3 +54,4 @@ pub use mesh::TriangleMesh;
 pub use surface::{
     ClosestPoint, QueryError, Surface, SurfaceDiagnostics, SurfaceError, SurfacePoint, VertexKind,
 };
+pub use wind::{UniformWind, WindSource};

@@ -1,0 +1,1382 @@
+//! [`FireSim`]: fire fronts spreading over one surface (paper §2.2, §3.2, §3.3, §3.5, §3.7).
+//!
+//! Each fixed step:
+//! 1. **Advance**: every live sample moves `v·dt` along its straightest geodesic, with
+//!    `v = max(0, 1 + k_wind d·w − k_slope d·g) · speed · fuel` (paper eq. 4 plus fuel).
+//!    A sample stopped by a boundary, on ground without fuel, or on wet ground dies.
+//! 2. **Burn**: the vertices of every face a sample crossed are tested against the sample's
+//!    front line: a vertex `x` behind the line through `p` (direction `d`, speed `v`) and
+//!    within the sample's lateral span burnt at `t + (x−p)·d / v` — exact for a straight
+//!    front on flat ground, interpolated within the step. Candidates are gathered over the
+//!    whole step and the earliest wins, so the result does not depend on sample order; a
+//!    vertex's arrival time and front id never change once set. A vertex left unburnt with
+//!    every neighbour burnt (the front passed between samples) is filled in one step later
+//!    from its neighbours' times.
+//! 3. **Merge**: a face is burnt when its three vertices are. A live sample in a burnt face
+//!    with a vertex still ahead of it (ground burnt by another front, or by its own front at
+//!    least [`SELF_MERGE_STEPS`] steps earlier) dies: that is how fronts merge with each
+//!    other and with themselves, and why no ground burns twice.
+//! 4. **Resample** each front: remove swallow-tail samples (direction differing from a
+//!    neighbour's by more than the threshold angle), delete samples closer than `h_min` to
+//!    their predecessor (never below the initial sample count), insert samples where
+//!    neighbours are farther than `h_max` apart (on the shared face, on one of two faces, or
+//!    by closest-point projection when far apart), and reconnect two chain ends separated
+//!    by dead samples when the ground between them is still unburnt.
+//!
+//! ```
+//! use std::sync::Arc;
+//! use mesh_fire::{shapes, FireSim, FireSimSettings, IgnitionSite, Surface};
+//!
+//! let sphere = Arc::new(Surface::from_mesh(&shapes::icosphere(3))?);
+//! let mut fire = FireSim::new(sphere, FireSimSettings::default())?;
+//! fire.ignite(IgnitionSite::Vertex(0))?;
+//! while !fire.is_finished() {
+//!     fire.step();
+//! }
+//! assert!(fire.burnt_fraction() > 0.999);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use std::sync::Arc;
+
+use glam::Vec3;
+use thiserror::Error;
+
+use crate::burn::BurnState;
+use crate::front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT, SampleState};
+use crate::geodesic::{SurfaceTangent, TracePath, TraceStop};
+use crate::surface::{QueryError, Surface, SurfacePoint};
+use crate::wind::{UniformWind, WindSource};
+
+/// A sample in a burnt face dies when a vertex ahead of it was burnt by its own front at
+/// least this many steps ago (ground burnt by another front kills it at once). The delay
+/// keeps curvature and lateral-span differences between neighbouring samples of one front
+/// from killing a sample that is merely a little behind its neighbours.
+pub const SELF_MERGE_STEPS: f32 = 4.0;
+/// How many segments ahead a front segment is tested for crossings.
+const LOCAL_CROSSING_SPAN: usize = 24;
+/// Largest cluster of unburnt vertices, enclosed by burnt ones, that is filled in.
+const ENCLOSED_CLUSTER: usize = 12;
+/// Interpolated fuel below which a sample dies (the ground is not flammable).
+const MIN_FUEL: f32 = 1e-3;
+/// Darkening of a vertex just ahead of the front (before it burns), at zero distance.
+const SCORCH: f32 = 0.6;
+
+/// Settings of a [`FireSim`]. Lengths are in mesh units, times in seconds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FireSimSettings {
+    /// Base front speed (mesh units per second).
+    pub speed: f32,
+    /// How strongly wind along the front direction speeds it up (paper eq. 3).
+    pub k_wind: f32,
+    /// How strongly slope speeds up climbing fronts (paper eq. 4).
+    pub k_slope: f32,
+    /// Gravity in the surface's local frame (only its direction and size matter for slope).
+    pub gravity: Vec3,
+    /// Fixed time step; `None` picks `0.5 · h_max / (speed · (1 + k_slope·|g|))`, so a sample
+    /// moves at most about half a sample spacing per step.
+    pub dt: Option<f32>,
+    /// Largest spacing between neighbouring samples; `None` picks
+    /// `min(0.75 · mean edge length, bounding-box diagonal / 20)`.
+    pub h_max: Option<f32>,
+    /// Smallest spacing, as a fraction of `h_max` (below one half, to avoid oscillation).
+    pub h_min_fraction: f32,
+    /// Swallow-tail threshold: neighbouring directions differing by more than this angle
+    /// (radians) remove both samples.
+    pub swallow_tail_angle: f32,
+    /// Samples of a new front (spread evenly by angle around the ignition point); also the
+    /// fewest a front keeps while deleting close samples.
+    pub initial_samples: u32,
+    /// Seconds a vertex burns per unit of fuel before it burns out.
+    pub burn_time: f32,
+    /// Seed for the simulation's random choices (flames); fronts themselves are
+    /// deterministic.
+    pub seed: u64,
+}
+
+impl Default for FireSimSettings {
+    fn default() -> Self {
+        Self {
+            speed: 1.0,
+            k_wind: 0.5,
+            k_slope: 0.0,
+            gravity: Vec3::NEG_Y,
+            dt: None,
+            h_max: None,
+            h_min_fraction: 0.4,
+            swallow_tail_angle: std::f32::consts::FRAC_PI_2,
+            initial_samples: 8,
+            burn_time: 5.0,
+            seed: 0,
+        }
+    }
+}
+
+/// Why a fire simulation call was rejected.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum FireError {
+    /// A point, vertex or face was invalid.
+    #[error(transparent)]
+    Query(#[from] QueryError),
+    /// A settings value is out of range.
+    #[error("invalid setting {name}: {value}")]
+    InvalidSetting {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: f32,
+    },
+    /// A fuel list of the wrong length.
+    #[error("fuel has {got} values, the surface has {expected} vertices")]
+    FuelLength {
+        /// Vertices expected.
+        expected: usize,
+        /// Values given.
+        got: usize,
+    },
+    /// A negative or non-finite fuel value.
+    #[error("fuel of vertex {vertex} is {value} (need finite and >= 0)")]
+    InvalidFuel {
+        /// The vertex.
+        vertex: usize,
+        /// Its value.
+        value: f32,
+    },
+}
+
+/// Where to light a fire.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IgnitionSite {
+    /// A welded vertex; samples spread over the vertex's total angle.
+    Vertex(u32),
+    /// A point on the surface.
+    Surface(SurfacePoint),
+    /// Any 3-D point (surface-local frame), projected to the closest surface point.
+    Point(Vec3),
+}
+
+/// What an ignition did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ignition {
+    /// A new front started, with this id.
+    Started(FrontId),
+    /// The ground there has already burnt: nothing happened.
+    AlreadyBurnt,
+    /// The ground there has no fuel or is wet: nothing happened.
+    NotFlammable,
+}
+
+/// What one [`FireSim::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepReport {
+    /// Simulated time after the step.
+    pub time: f32,
+    /// Live samples after the step.
+    pub live_samples: u32,
+    /// Vertices that burnt during the step.
+    pub newly_burnt: u32,
+    /// Fastest sample speed during the step (0 when every front stalled).
+    pub max_speed: f32,
+}
+
+/// Fire spreading over one surface: fronts, burn state, and the step that advances them.
+pub struct FireSim {
+    surface: Arc<Surface>,
+    settings: FireSimSettings,
+    h_max: f32,
+    h_min: f32,
+    dt: f32,
+    time: f64,
+    steps: u64,
+    fronts: Vec<Front>,
+    samples: FrontSamples,
+    next: FrontSamples,
+    next_front_id: FrontId,
+    next_sample_id: u32,
+    burn: BurnState,
+    wind: Box<dyn WindSource>,
+    vertex_pos: Vec<Vec3>,
+    face_area: Vec<f32>,
+    total_area: f64,
+    burnt_area: f64,
+    reachable: Vec<bool>,
+    unburnt_reachable: usize,
+    max_samples: usize,
+    // Scratch, reused every step.
+    path: TracePath,
+    span: Vec<f32>,
+    pending_time: Vec<f32>,
+    pending_front: Vec<FrontId>,
+    touched: Vec<u32>,
+    enclosed: Vec<u32>,
+    keep: Vec<u32>,
+    flagged: Vec<bool>,
+    stack: Vec<u32>,
+}
+
+impl std::fmt::Debug for FireSim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FireSim")
+            .field("time", &self.time)
+            .field("steps", &self.steps)
+            .field("fronts", &self.fronts.len())
+            .field("samples", &self.samples.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl FireSim {
+    /// A fire simulation on `surface`; nothing burns until [`FireSim::ignite`].
+    pub fn new(surface: Arc<Surface>, settings: FireSimSettings) -> Result<Self, FireError> {
+        let check = |name: &'static str, value: f32, ok: bool| {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(FireError::InvalidSetting { name, value })
+            }
+        };
+        check("speed", settings.speed, settings.speed > 0.0)?;
+        check("k_wind", settings.k_wind, true)?;
+        check("k_slope", settings.k_slope, true)?;
+        check("gravity", settings.gravity.length(), true)?;
+        check(
+            "h_min_fraction",
+            settings.h_min_fraction,
+            settings.h_min_fraction > 0.0 && settings.h_min_fraction < 0.5,
+        )?;
+        check(
+            "swallow_tail_angle",
+            settings.swallow_tail_angle,
+            settings.swallow_tail_angle > 0.0,
+        )?;
+        check("burn_time", settings.burn_time, settings.burn_time >= 0.0)?;
+        check(
+            "initial_samples",
+            settings.initial_samples as f32,
+            settings.initial_samples >= 3,
+        )?;
+        let [lo, hi] = surface.bounds();
+        let diagonal = (hi - lo).length();
+        let h_max = match settings.h_max {
+            Some(h) => {
+                check("h_max", h, h > 0.0)?;
+                h
+            }
+            None => (0.75 * surface.mean_edge_length()).min(diagonal / 20.0),
+        };
+        let dt = match settings.dt {
+            Some(dt) => {
+                check("dt", dt, dt > 0.0)?;
+                dt
+            }
+            None => {
+                0.5 * h_max
+                    / (settings.speed * (1.0 + settings.k_slope.abs() * settings.gravity.length()))
+            }
+        };
+        let vertices = surface.vertex_count();
+        let faces = surface.face_count();
+        let vertex_pos: Vec<Vec3> = (0..vertices as u32)
+            .map(|v| surface.vertex_position(v).unwrap_or(Vec3::ZERO))
+            .collect();
+        let face_area: Vec<f32> = (0..faces as u32)
+            .map(|f| match (surface.is_degenerate(f), surface.face(f)) {
+                (false, Some([a, b, c])) => {
+                    let (a, b, c) = (
+                        vertex_pos[a as usize],
+                        vertex_pos[b as usize],
+                        vertex_pos[c as usize],
+                    );
+                    0.5 * (b - a).cross(c - a).length()
+                }
+                _ => 0.0,
+            })
+            .collect();
+        let total_area = face_area.iter().map(|&a| f64::from(a)).sum();
+        Ok(Self {
+            h_min: h_max * settings.h_min_fraction,
+            h_max,
+            dt,
+            settings,
+            time: 0.0,
+            steps: 0,
+            fronts: Vec::new(),
+            samples: FrontSamples::default(),
+            next: FrontSamples::default(),
+            next_front_id: 0,
+            next_sample_id: 0,
+            burn: BurnState::new(vertices, faces),
+            wind: Box::new(UniformWind(Vec3::ZERO)),
+            vertex_pos,
+            face_area,
+            total_area,
+            burnt_area: 0.0,
+            reachable: vec![false; vertices],
+            unburnt_reachable: 0,
+            max_samples: 0,
+            path: TracePath::default(),
+            span: Vec::new(),
+            pending_time: vec![f32::INFINITY; vertices],
+            pending_front: vec![NO_FRONT; vertices],
+            touched: Vec::new(),
+            enclosed: Vec::new(),
+            keep: Vec::new(),
+            flagged: Vec::new(),
+            stack: Vec::new(),
+            surface,
+        })
+    }
+
+    /// The surface burning.
+    pub fn surface(&self) -> &Arc<Surface> {
+        &self.surface
+    }
+
+    /// The settings in force.
+    pub fn settings(&self) -> &FireSimSettings {
+        &self.settings
+    }
+
+    /// The fixed time step.
+    pub fn dt(&self) -> f32 {
+        self.dt
+    }
+
+    /// Largest and smallest sample spacing in force.
+    pub fn spacing(&self) -> (f32, f32) {
+        (self.h_min, self.h_max)
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f32 {
+        self.time as f32
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Replaces the wind driving the fronts (surface-local frame).
+    pub fn set_wind(&mut self, wind: impl WindSource + 'static) {
+        self.wind = Box::new(wind);
+    }
+
+    /// Sets per-vertex fuel (welded vertex order): 1 is the default, 0 not flammable.
+    pub fn set_fuel(&mut self, fuel: &[f32]) -> Result<(), FireError> {
+        if fuel.len() != self.burn.fuel.len() {
+            return Err(FireError::FuelLength {
+                expected: self.burn.fuel.len(),
+                got: fuel.len(),
+            });
+        }
+        if let Some((vertex, &value)) = fuel
+            .iter()
+            .enumerate()
+            .find(|(_, f)| !f.is_finite() || **f < 0.0)
+        {
+            return Err(FireError::InvalidFuel { vertex, value });
+        }
+        self.burn.fuel.copy_from_slice(fuel);
+        Ok(())
+    }
+
+    /// The burn state (per-vertex arrival times, front ids, levels, fuel; per-face flags).
+    pub fn burn(&self) -> &BurnState {
+        &self.burn
+    }
+
+    /// The sample pool of every front.
+    pub fn samples(&self) -> &FrontSamples {
+        &self.samples
+    }
+
+    /// Every front created so far (finished ones included), in id order.
+    pub fn fronts(&self) -> impl Iterator<Item = FrontView<'_>> {
+        self.fronts.iter().map(|front| {
+            let r = front.range();
+            FrontView {
+                front,
+                positions: &self.samples.position[r.clone()],
+                directions: &self.samples.direction[r.clone()],
+                alive: &self.samples.alive[r.clone()],
+                ids: &self.samples.id[r],
+            }
+        })
+    }
+
+    /// Number of fronts created.
+    pub fn front_count(&self) -> usize {
+        self.fronts.len()
+    }
+
+    /// Live samples over all fronts.
+    pub fn live_samples(&self) -> usize {
+        self.fronts.iter().map(|f| f.live as usize).sum()
+    }
+
+    /// The most samples (live and dead) the pool has held.
+    pub fn max_samples(&self) -> usize {
+        self.max_samples
+    }
+
+    /// True when no front has a live sample (nothing will change any more).
+    pub fn is_finished(&self) -> bool {
+        self.live_samples() == 0
+    }
+
+    /// Vertices that a front could still reach from the ignitions so far (connected through
+    /// flammable vertices) but that have not burnt yet.
+    pub fn unburnt_reachable(&self) -> usize {
+        self.unburnt_reachable
+    }
+
+    /// Burnt area over total area.
+    pub fn burnt_fraction(&self) -> f32 {
+        if self.total_area > 0.0 {
+            (self.burnt_area / self.total_area) as f32
+        } else {
+            0.0
+        }
+    }
+
+    /// Arrival time of a welded vertex (`None` while unburnt).
+    pub fn arrival_time(&self, vertex: u32) -> Option<f32> {
+        self.burn
+            .arrival
+            .get(vertex as usize)
+            .copied()
+            .filter(|t| t.is_finite())
+    }
+
+    /// Burn level of a welded vertex in `[0, 1]`.
+    pub fn burn_level(&self, vertex: u32) -> Option<f32> {
+        self.burn.level.get(vertex as usize).copied()
+    }
+
+    /// The front that burnt a welded vertex.
+    pub fn front_of(&self, vertex: u32) -> Option<FrontId> {
+        self.burn
+            .front
+            .get(vertex as usize)
+            .copied()
+            .filter(|&f| f != NO_FRONT)
+    }
+
+    /// Arrival time of each *input* vertex (the order the surface was built from).
+    pub fn arrival_times_input(&self) -> impl Iterator<Item = Option<f32>> + '_ {
+        self.surface
+            .input_vertex_map()
+            .iter()
+            .map(|&v| self.arrival_time(v))
+    }
+
+    /// Burning front id of each *input* vertex.
+    pub fn front_ids_input(&self) -> impl Iterator<Item = Option<FrontId>> + '_ {
+        self.surface
+            .input_vertex_map()
+            .iter()
+            .map(|&v| self.front_of(v))
+    }
+
+    /// Whether a surface point is burnt: its face is burnt, or the corners that are burnt
+    /// carry at least half of its barycentric weight.
+    pub fn is_burnt(&self, point: SurfacePoint) -> Result<bool, FireError> {
+        let p = self.surface.validate_point(point)?;
+        if self.burn.face_burnt[p.face as usize] {
+            return Ok(true);
+        }
+        Ok(self.corner_weight(p, |v| self.burn.is_burnt(v)) >= 0.5)
+    }
+
+    fn corner_weight(&self, p: SurfacePoint, pred: impl Fn(u32) -> bool) -> f32 {
+        let verts = self.surface.face(p.face).unwrap_or([0; 3]);
+        (0..3).filter(|&c| pred(verts[c])).map(|c| p.bary[c]).sum()
+    }
+
+    fn interpolate(&self, face: u32, bary: [f32; 3], values: &[f32]) -> f32 {
+        let v = self.surface.face(face).unwrap_or([0; 3]);
+        bary[0] * values[v[0] as usize]
+            + bary[1] * values[v[1] as usize]
+            + bary[2] * values[v[2] as usize]
+    }
+
+    /// Lights a fire. Igniting burnt, fuel-less or wet ground does nothing and says so.
+    pub fn ignite(&mut self, site: IgnitionSite) -> Result<Ignition, FireError> {
+        let time = self.time as f32;
+        let n = self.settings.initial_samples;
+        let mut tangents = Vec::with_capacity(n as usize);
+        let seed_vertices: Vec<u32> = match site {
+            IgnitionSite::Vertex(v) => {
+                self.surface.check_vertex(v)?;
+                if self.burn.is_burnt(v) {
+                    return Ok(Ignition::AlreadyBurnt);
+                }
+                if !self.burn.can_burn(v, time) {
+                    return Ok(Ignition::NotFlammable);
+                }
+                // Spread over the vertex's total angle: the polar map of the tangent plane.
+                let normal = self.surface.vertex_normal(v).as_vec3();
+                let (e0, e1) = normal.any_orthonormal_pair();
+                for k in 0..n {
+                    let a = std::f32::consts::TAU * k as f32 / n as f32;
+                    if let Ok(t) = self
+                        .surface
+                        .tangent_at_vertex(v, e0 * a.cos() + e1 * a.sin())
+                    {
+                        tangents.push(t);
+                    }
+                }
+                vec![v]
+            }
+            IgnitionSite::Surface(_) | IgnitionSite::Point(_) => {
+                let point = match site {
+                    IgnitionSite::Surface(p) => self.surface.validate_point(p)?,
+                    IgnitionSite::Point(q) => self.surface.closest_point(q)?.point,
+                    IgnitionSite::Vertex(_) => unreachable!("handled above"),
+                };
+                if self.is_burnt(point)? {
+                    return Ok(Ignition::AlreadyBurnt);
+                }
+                let wet = self.corner_weight(point, |v| self.burn.wet_until[v as usize] > time);
+                if self.interpolate(point.face, point.bary, &self.burn.fuel) < MIN_FUEL
+                    || wet >= 0.5
+                {
+                    return Ok(Ignition::NotFlammable);
+                }
+                let [ex, ey, _] = self
+                    .surface
+                    .face_axes(point.face as usize)
+                    .map(|a| a.as_vec3());
+                for k in 0..n {
+                    let a = std::f32::consts::TAU * k as f32 / n as f32;
+                    if let Ok(t) = self.surface.tangent_at(point, ex * a.cos() + ey * a.sin()) {
+                        tangents.push(t);
+                    }
+                }
+                self.surface
+                    .face(point.face)
+                    .map(Vec::from)
+                    .unwrap_or_default()
+            }
+        };
+        let id = self.next_front_id;
+        self.next_front_id += 1;
+        let start = self.samples.len() as u32;
+        for t in &tangents {
+            let s = self.sample_from(t, self.settings.speed);
+            self.samples.push(s);
+        }
+        self.fronts.push(Front {
+            id,
+            ignited_at: time,
+            closed: true,
+            start,
+            len: tangents.len() as u32,
+            live: tangents.len() as u32,
+        });
+        if let IgnitionSite::Vertex(v) = site {
+            self.pending_time[v as usize] = time;
+            self.pending_front[v as usize] = id;
+            self.touched.push(v);
+            self.commit();
+        }
+        self.mark_reachable(&seed_vertices);
+        self.max_samples = self.max_samples.max(self.samples.len());
+        Ok(Ignition::Started(id))
+    }
+
+    /// Kills the samples within `radius` of `center` and wets the vertices there for
+    /// `duration` seconds (they cannot burn, and burning ones stop). Returns the samples
+    /// killed.
+    pub fn extinguish(&mut self, center: Vec3, radius: f32, duration: f32) -> usize {
+        let time = self.time as f32;
+        let r2 = radius * radius;
+        let until = time + duration.max(0.0);
+        for (v, p) in self.vertex_pos.iter().enumerate() {
+            if p.distance_squared(center) <= r2 {
+                self.burn.wet_until[v] = self.burn.wet_until[v].max(until);
+                self.burn.burn_out[v] = self.burn.burn_out[v].min(time);
+            }
+        }
+        let mut killed = 0;
+        for front in &mut self.fronts {
+            for i in front.range() {
+                if self.samples.alive[i] && self.samples.position[i].distance_squared(center) <= r2
+                {
+                    self.samples.alive[i] = false;
+                    front.live -= 1;
+                    killed += 1;
+                }
+            }
+        }
+        killed
+    }
+
+    fn sample_from(&mut self, t: &SurfaceTangent, speed: f32) -> SampleState {
+        let id = self.next_sample_id;
+        self.next_sample_id += 1;
+        SampleState {
+            face: t.point.face,
+            bary: t.point.bary,
+            dir: t.dir,
+            position: self.point_position(t.point),
+            direction: self.surface.tangent_direction_3d(t),
+            speed,
+            id,
+            alive: true,
+        }
+    }
+
+    #[inline]
+    fn point_position(&self, p: SurfacePoint) -> Vec3 {
+        let v = self.surface.face(p.face).unwrap_or([0; 3]);
+        self.vertex_pos[v[0] as usize] * p.bary[0]
+            + self.vertex_pos[v[1] as usize] * p.bary[1]
+            + self.vertex_pos[v[2] as usize] * p.bary[2]
+    }
+
+    /// Flood-fills reachability from newly lit vertices through flammable vertices.
+    fn mark_reachable(&mut self, seeds: &[u32]) {
+        self.stack.clear();
+        for &v in seeds {
+            if !self.reachable[v as usize] && self.burn.fuel[v as usize] > 0.0 {
+                self.reachable[v as usize] = true;
+                self.unburnt_reachable += usize::from(!self.burn.is_burnt(v));
+                self.stack.push(v);
+            }
+        }
+        while let Some(v) = self.stack.pop() {
+            for &(f, _) in self.surface.vertex_faces(v) {
+                for w in self.surface.face(f).unwrap_or([v; 3]) {
+                    if !self.reachable[w as usize] && self.burn.fuel[w as usize] > 0.0 {
+                        self.reachable[w as usize] = true;
+                        self.unburnt_reachable += usize::from(!self.burn.is_burnt(w));
+                        self.stack.push(w);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Advances the fire by one fixed step.
+    pub fn step(&mut self) -> StepReport {
+        let dt = self.dt;
+        let t0 = self.time as f32;
+        self.time += f64::from(dt);
+        self.steps += 1;
+        let t1 = self.time as f32;
+        self.fill_enclosed();
+        self.compute_spans();
+        let max_speed = self.advance_samples(t0, t1, dt);
+        let newly_burnt = self.commit();
+        self.resample();
+        self.max_samples = self.max_samples.max(self.samples.len());
+        StepReport {
+            time: t1,
+            live_samples: self.live_samples() as u32,
+            newly_burnt,
+            max_speed,
+        }
+    }
+
+    /// Vertices found enclosed by burnt ones last step become candidates now (samples may
+    /// still give them a better time this step): each takes the earliest time a neighbour
+    /// burnt (or will burn, within the enclosed cluster) plus the edge length over its speed.
+    fn fill_enclosed(&mut self) {
+        let mut enclosed = std::mem::take(&mut self.enclosed);
+        // A few relaxation rounds carry times into clusters of several enclosed vertices.
+        for _ in 0..ENCLOSED_CLUSTER {
+            let mut progress = false;
+            for &y in &enclosed {
+                let yi = y as usize;
+                if self.burn.is_burnt(y) || self.pending_front[yi] != NO_FRONT {
+                    continue;
+                }
+                let fuel = self.burn.fuel[yi].max(MIN_FUEL);
+                let mut best = (f32::INFINITY, NO_FRONT);
+                for &(f, _) in self.surface.vertex_faces(y) {
+                    for n in self.surface.face(f).unwrap_or([y; 3]) {
+                        let ni = n as usize;
+                        let (time, front) = if self.burn.front[ni] != NO_FRONT {
+                            (self.burn.arrival[ni], self.burn.front[ni])
+                        } else {
+                            (self.pending_time[ni], self.pending_front[ni])
+                        };
+                        if n == y || front == NO_FRONT {
+                            continue;
+                        }
+                        let t = time
+                            + self.vertex_pos[yi].distance(self.vertex_pos[ni])
+                                / (self.settings.speed * fuel);
+                        if t < best.0 || (t == best.0 && front < best.1) {
+                            best = (t, front);
+                        }
+                    }
+                }
+                if best.1 != NO_FRONT {
+                    self.pending_time[yi] = best.0;
+                    self.pending_front[yi] = best.1;
+                    self.touched.push(y);
+                    progress = true;
+                }
+            }
+            if !progress {
+                break;
+            }
+        }
+        enclosed.clear();
+        self.enclosed = enclosed;
+    }
+
+    /// Collects the unburnt cluster around `y` into `enclosed` when it is small (at most
+    /// [`ENCLOSED_CLUSTER`] vertices) and surrounded by burnt (or unflammable) vertices:
+    /// ground the front passed around but no sample crossed.
+    fn collect_enclosed(&mut self, y: u32) {
+        let time = self.time as f32;
+        let mut cluster = std::mem::take(&mut self.stack);
+        cluster.clear();
+        cluster.push(y);
+        let mut k = 0;
+        let mut closed = true;
+        'flood: while k < cluster.len() {
+            let v = cluster[k];
+            k += 1;
+            for &(f, _) in self.surface.vertex_faces(v) {
+                for n in self.surface.face(f).unwrap_or([v; 3]) {
+                    if self.burn.is_burnt(n) || !self.burn.can_burn(n, time) || cluster.contains(&n)
+                    {
+                        continue;
+                    }
+                    if cluster.len() == ENCLOSED_CLUSTER {
+                        closed = false;
+                        break 'flood;
+                    }
+                    cluster.push(n);
+                }
+            }
+        }
+        if closed {
+            for &v in &cluster {
+                if !self.enclosed.contains(&v) {
+                    self.enclosed.push(v);
+                }
+            }
+        }
+        self.stack = cluster;
+    }
+
+    /// Neighbouring live sample indices of sample `i` of front `f` (None across dead samples
+    /// or a chain end).
+    fn neighbours(&self, front: &Front, i: usize) -> (Option<usize>, Option<usize>) {
+        let r = front.range();
+        let len = r.len();
+        if len < 2 {
+            return (None, None);
+        }
+        let local = i - r.start;
+        let prev = if local > 0 {
+            Some(i - 1)
+        } else if front.closed {
+            Some(r.end - 1)
+        } else {
+            None
+        };
+        let next = if local + 1 < len {
+            Some(i + 1)
+        } else if front.closed {
+            Some(r.start)
+        } else {
+            None
+        };
+        (prev.filter(|&j| j != i), next.filter(|&j| j != i))
+    }
+
+    /// Lateral span of every live sample: how far sideways its front line decides
+    /// arrival times (3/4 of the larger gap to its live neighbours, at least h_max / 2).
+    fn compute_spans(&mut self) {
+        self.span.clear();
+        self.span.resize(self.samples.len(), 0.0);
+        for front in &self.fronts {
+            for i in front.range() {
+                if !self.samples.alive[i] {
+                    continue;
+                }
+                let p = self.samples.position[i];
+                let mut span = 0.5 * self.h_max;
+                let (prev, next) = self.neighbours(front, i);
+                for j in [prev, next].into_iter().flatten() {
+                    if self.samples.alive[j] {
+                        span = span.max(0.75 * p.distance(self.samples.position[j]));
+                    }
+                }
+                self.span[i] = span;
+            }
+        }
+    }
+
+    /// Moves every live sample, gathers burn candidates, kills samples on dead ground.
+    fn advance_samples(&mut self, t0: f32, t1: f32, dt: f32) -> f32 {
+        let surface = Arc::clone(&self.surface);
+        let g = self.settings.gravity;
+        let (k_wind, k_slope, speed) = (
+            self.settings.k_wind,
+            self.settings.k_slope,
+            self.settings.speed,
+        );
+        let self_merge_before = t1 - SELF_MERGE_STEPS * dt;
+        let mut path = std::mem::take(&mut self.path);
+        let mut max_speed = 0.0f32;
+        for fi in 0..self.fronts.len() {
+            let front = self.fronts[fi];
+            let mut live = front.live;
+            for i in front.range() {
+                if !self.samples.alive[i] {
+                    continue;
+                }
+                let (face, bary) = (self.samples.face[i], self.samples.bary[i]);
+                let fuel = self.interpolate(face, bary, &self.burn.fuel);
+                let wet = self.corner_weight(SurfacePoint::new(face, bary), |v| {
+                    self.burn.wet_until[v as usize] > t0
+                });
+                if fuel < MIN_FUEL || wet >= 0.5 {
+                    self.samples.alive[i] = false;
+                    live -= 1;
+                    continue;
+                }
+                let d = self.samples.direction[i];
+                let w = self.wind.sample(self.samples.position[i], t0);
+                let v = (1.0 + k_wind * d.dot(w) - k_slope * d.dot(g)).max(0.0) * speed * fuel;
+                max_speed = max_speed.max(v);
+                let mut tangent = SurfaceTangent {
+                    point: SurfacePoint::new(face, bary),
+                    dir: self.samples.dir[i],
+                };
+                let adv = surface.advance(&mut tangent, v * dt, Some(&mut path));
+                let p1 = self.point_position(tangent.point);
+                let d1 = surface.tangent_direction_3d(&tangent);
+                self.samples.face[i] = tangent.point.face;
+                self.samples.bary[i] = tangent.point.bary;
+                self.samples.dir[i] = tangent.dir;
+                self.samples.position[i] = p1;
+                self.samples.direction[i] = d1;
+                self.samples.speed[i] = v;
+                // Burn candidates: the vertices of every face the sample swept.
+                let span = self.span[i];
+                let mut last_face = u32::MAX;
+                for k in 0..path.faces.len() {
+                    let f = path.faces[k];
+                    if f == last_face {
+                        continue;
+                    }
+                    last_face = f;
+                    for x in surface.face(f).unwrap_or([0; 3]) {
+                        self.consider(x, p1, d1, v, span, t1, front.id, front.ignited_at);
+                    }
+                }
+                let stopped = adv.stop != TraceStop::Length;
+                if stopped && v > 0.0 {
+                    // Dying on a boundary: the front line still sweeps the boundary vertices
+                    // of this face ahead of it; no later sample may pass them.
+                    for x in surface.face(tangent.point.face).unwrap_or([0; 3]) {
+                        if surface.vertex_kind(x) != Some(crate::VertexKind::Interior) {
+                            self.consider_ahead(x, p1, d1, v, span, t1, front.id);
+                        }
+                    }
+                }
+                let end_face = tangent.point.face as usize;
+                let merged = self.burn.face_burnt[end_face]
+                    && surface
+                        .face(end_face as u32)
+                        .unwrap_or([0; 3])
+                        .iter()
+                        .any(|&x| {
+                            let x = x as usize;
+                            (self.vertex_pos[x] - p1).dot(d1) > 1e-6 * self.h_max
+                                && (self.burn.front[x] != front.id
+                                    || self.burn.arrival[x] < self_merge_before)
+                        });
+                if stopped || merged {
+                    self.samples.alive[i] = false;
+                    live -= 1;
+                }
+            }
+            self.fronts[fi].live = live;
+        }
+        self.path = path;
+        max_speed
+    }
+
+    /// Offers vertex `x` to the front line through `p` (direction `d`, speed `v`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn consider(
+        &mut self,
+        x: u32,
+        p: Vec3,
+        d: Vec3,
+        v: f32,
+        span: f32,
+        t1: f32,
+        front: FrontId,
+        born: f32,
+    ) {
+        let xi = x as usize;
+        if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, t1) {
+            return;
+        }
+        let r = self.vertex_pos[xi] - p;
+        let ahead = r.dot(d);
+        let lateral = (r - d * ahead).length();
+        if lateral > span {
+            return;
+        }
+        if ahead > 0.0 {
+            // Not reached yet: scorch it a little (display only, monotone).
+            let reach = 2.0 * self.h_max;
+            if ahead < reach {
+                let s = SCORCH * (1.0 - ahead / reach).powi(2);
+                self.burn.level[xi] = self.burn.level[xi].max(s);
+            }
+            return;
+        }
+        let tau = if v > 0.0 {
+            (t1 + ahead / v).max(born)
+        } else {
+            t1
+        };
+        let pending = self.pending_time[xi];
+        if pending.is_infinite() {
+            self.touched.push(x);
+        }
+        if tau < pending || (tau == pending && front < self.pending_front[xi]) {
+            self.pending_time[xi] = tau;
+            self.pending_front[xi] = front;
+        }
+    }
+
+    /// Offers boundary vertex `x` ahead of a sample dying on the boundary: it burns when
+    /// the front line reaches it, `(x−p)·d / v` from now.
+    #[allow(clippy::too_many_arguments)]
+    fn consider_ahead(
+        &mut self,
+        x: u32,
+        p: Vec3,
+        d: Vec3,
+        v: f32,
+        span: f32,
+        t1: f32,
+        front: FrontId,
+    ) {
+        let xi = x as usize;
+        if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, t1) {
+            return;
+        }
+        let r = self.vertex_pos[xi] - p;
+        let ahead = r.dot(d);
+        if ahead <= 0.0 || (r - d * ahead).length() > span {
+            return;
+        }
+        let tau = t1 + ahead / v;
+        if self.pending_time[xi].is_infinite() {
+            self.touched.push(x);
+        }
+        if tau < self.pending_time[xi]
+            || (tau == self.pending_time[xi] && front < self.pending_front[xi])
+        {
+            self.pending_time[xi] = tau;
+            self.pending_front[xi] = front;
+        }
+    }
+
+    /// Commits this step's candidates: arrival times, front ids, burnt faces.
+    fn commit(&mut self) -> u32 {
+        let mut touched = std::mem::take(&mut self.touched);
+        let mut count = 0;
+        for &x in &touched {
+            let xi = x as usize;
+            let (t, f) = (self.pending_time[xi], self.pending_front[xi]);
+            self.pending_time[xi] = f32::INFINITY;
+            self.pending_front[xi] = NO_FRONT;
+            if f == NO_FRONT || self.burn.front[xi] != NO_FRONT {
+                continue;
+            }
+            count += 1;
+            self.burn.arrival[xi] = t;
+            self.burn.front[xi] = f;
+            self.burn.level[xi] = 1.0;
+            self.burn.burn_out[xi] = t + self.settings.burn_time * self.burn.fuel[xi];
+            if self.reachable[xi] {
+                self.unburnt_reachable -= 1;
+            }
+        }
+        // Faces and enclosed neighbours, once every vertex of the step is in.
+        let surface = Arc::clone(&self.surface);
+        for &x in &touched {
+            for &(face, _) in surface.vertex_faces(x) {
+                let fi = face as usize;
+                if self.burn.face_burnt[fi] {
+                    continue;
+                }
+                let verts = self.surface.face(face).unwrap_or([x; 3]);
+                if verts.iter().all(|&v| self.burn.is_burnt(v)) {
+                    self.burn.face_burnt[fi] = true;
+                    self.burnt_area += f64::from(self.face_area[fi]);
+                }
+                for y in verts {
+                    if !self.burn.is_burnt(y) && self.burn.can_burn(y, self.time as f32) {
+                        self.collect_enclosed(y);
+                    }
+                }
+            }
+        }
+        touched.clear();
+        self.touched = touched;
+        count
+    }
+
+    /// Rebuilds every front into the spare pool: swallow tails, h_min deletion, h_max
+    /// insertion, reconnection across dead samples.
+    fn resample(&mut self) {
+        let mut next = std::mem::take(&mut self.next);
+        next.clear();
+        let mut keep = std::mem::take(&mut self.keep);
+        let mut flagged = std::mem::take(&mut self.flagged);
+        let cos_limit = self.settings.swallow_tail_angle.cos();
+        let min_live = self.settings.initial_samples;
+        for fi in 0..self.fronts.len() {
+            let front = self.fronts[fi];
+            let r = front.range();
+            // Swallow tails: live samples whose direction jumps against a live neighbour.
+            flagged.clear();
+            flagged.resize(r.len(), false);
+            if front.live > 3 {
+                for i in r.clone() {
+                    if !self.samples.alive[i] {
+                        continue;
+                    }
+                    let (prev, next_i) = self.neighbours(&front, i);
+                    let n = self
+                        .surface
+                        .face_normal(self.samples.face[i])
+                        .unwrap_or(Vec3::Y);
+                    let di = self.samples.direction[i];
+                    for j in [prev, next_i].into_iter().flatten() {
+                        if !self.samples.alive[j] {
+                            continue;
+                        }
+                        let dj = self.samples.direction[j];
+                        let dj = (dj - n * n.dot(dj)).normalize_or_zero();
+                        if di.dot(dj) < cos_limit {
+                            flagged[i - r.start] = true;
+                        }
+                    }
+                }
+            }
+            if front.live > 3 {
+                self.flag_local_crossings(&front, &mut flagged);
+            }
+            // Closed loops with dead samples start after a dead one, so dead runs never wrap.
+            let len = r.len();
+            let rotation = if front.closed {
+                (0..len)
+                    .find(|&k| {
+                        !self.samples.alive[r.start + k]
+                            && self.samples.alive[r.start + (k + 1) % len]
+                    })
+                    .map_or(0, |k| (k + 1) % len)
+            } else {
+                0
+            };
+            let mut live = front.live;
+            keep.clear();
+            for k in 0..len {
+                let i = r.start + (k + rotation) % len;
+                if self.samples.alive[i] && flagged[i - r.start] {
+                    live -= 1;
+                    continue;
+                }
+                let Some(&last) = keep.last() else {
+                    keep.push(i as u32);
+                    continue;
+                };
+                let last = last as usize;
+                let p = self.samples.position[i];
+                if !self.samples.alive[i] {
+                    // Dead: thin the contour, but keep one dead sample after each live run
+                    // so the chain break survives.
+                    if self.samples.alive[last]
+                        || self.samples.position[last].distance(p) >= self.h_min
+                    {
+                        keep.push(i as u32);
+                    }
+                    continue;
+                }
+                let mut last = last;
+                if !self.samples.alive[last] {
+                    // A live sample after a dead run: reconnect to the previous chain end when
+                    // they are close and the ground between them has not burnt.
+                    let end = keep.iter().rposition(|&j| self.samples.alive[j as usize]);
+                    match end {
+                        Some(pos) if self.reconnects(keep[pos] as usize, i) => {
+                            keep.truncate(pos + 1);
+                            last = keep[pos] as usize;
+                        }
+                        _ => {
+                            keep.push(i as u32);
+                            continue;
+                        }
+                    }
+                }
+                if p.distance(self.samples.position[last]) < self.h_min && live > min_live {
+                    live -= 1;
+                    continue;
+                }
+                keep.push(i as u32);
+            }
+            // Wrap-around: the closing pair of a loop (and a trailing dead run).
+            let mut wrap = false;
+            if front.closed && keep.len() > 1 {
+                let first = keep[0] as usize;
+                if let (true, Some(pos)) = (
+                    self.samples.alive[first],
+                    keep.iter().rposition(|&j| self.samples.alive[j as usize]),
+                ) {
+                    let a = keep[pos] as usize;
+                    let trailing_dead = pos + 1 < keep.len();
+                    if !trailing_dead || self.reconnects(a, first) {
+                        keep.truncate(pos + 1);
+                        wrap = true;
+                        if a != first
+                            && self.samples.position[a].distance(self.samples.position[first])
+                                < self.h_min
+                            && live > min_live
+                            && keep.len() > 1
+                        {
+                            keep.pop();
+                            live -= 1;
+                        }
+                    }
+                }
+            }
+            // Write out, inserting samples into gaps wider than h_max.
+            let start = next.len() as u32;
+            for k in 0..keep.len() {
+                let a = keep[k] as usize;
+                next.push(self.samples.get(a));
+                let b = if k + 1 < keep.len() {
+                    keep[k + 1] as usize
+                } else if wrap && keep.len() > 1 {
+                    keep[0] as usize
+                } else {
+                    continue;
+                };
+                match (self.samples.alive[a], self.samples.alive[b]) {
+                    (true, true) => live += self.insert_between(a, b, &mut next),
+                    (true, false) => live += self.grow_chain_end(a, b, &mut next),
+                    (false, true) => live += self.grow_chain_end(b, a, &mut next),
+                    (false, false) => {}
+                }
+            }
+            let f = &mut self.fronts[fi];
+            f.start = start;
+            f.len = next.len() as u32 - start;
+            f.live = live;
+        }
+        std::mem::swap(&mut self.samples, &mut next);
+        self.next = next;
+        self.keep = keep;
+        self.flagged = flagged;
+    }
+
+    /// Swallow tails the angle test misses (a fold spread over several samples): where the
+    /// segment after sample `i` crosses one of the next few segments (in the tangent plane
+    /// at `i`), the loop between them is flagged for removal.
+    fn flag_local_crossings(&self, front: &Front, flagged: &mut [bool]) {
+        let r = front.range();
+        let len = r.len();
+        let at = |k: usize| r.start + k % len;
+        let limit = if front.closed {
+            len
+        } else {
+            len.saturating_sub(1)
+        };
+        for k in 0..limit {
+            let (i, i1) = (at(k), at(k + 1));
+            if !self.samples.alive[i] || !self.samples.alive[i1] || flagged[i - r.start] {
+                continue;
+            }
+            let n = self
+                .surface
+                .face_normal(self.samples.face[i])
+                .unwrap_or(Vec3::Y);
+            let (u, w) = n.any_orthonormal_pair();
+            let flat = |j: usize| {
+                let q = self.samples.position[j] - self.samples.position[i];
+                glam::Vec2::new(q.dot(u), q.dot(w))
+            };
+            let (a, b) = (flat(i), flat(i1));
+            for m in 2..=LOCAL_CROSSING_SPAN {
+                if !front.closed && k + m + 1 >= len || m + 2 > len {
+                    break;
+                }
+                let (j, j1) = (at(k + m), at(k + m + 1));
+                if !self.samples.alive[j] || !self.samples.alive[j1] {
+                    break;
+                }
+                // Segments farther apart than two spacings cannot cross: skip the projection.
+                if self.samples.position[j].distance_squared(self.samples.position[i])
+                    > 4.0 * self.h_max * self.h_max
+                {
+                    continue;
+                }
+                if segments_cross(a, b, flat(j), flat(j1)) {
+                    for l in 1..=m {
+                        flagged[at(k + l) - r.start] = true;
+                    }
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Whether chain ends `a` and `b` (separated by dead samples) should rejoin.
+    fn reconnects(&self, a: usize, b: usize) -> bool {
+        let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
+        if pa.distance(pb) > 2.0 * self.h_max {
+            return false;
+        }
+        let mid = self.project_between(a, b, 0.5);
+        matches!(self.is_burnt(mid), Ok(false))
+    }
+
+    /// The surface point at fraction `f` along the front from sample `a` to sample `b`.
+    ///
+    /// The front between two samples is taken as the circular arc their directions define
+    /// (the chord pushed out by its sagitta along the mean direction), so refining a
+    /// round front does not shrink it; then it is projected onto the surface: onto the
+    /// samples' own faces when close, through the BVH otherwise.
+    fn project_between(&self, a: usize, b: usize, f: f32) -> SurfacePoint {
+        let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
+        let (da, db) = (self.samples.direction[a], self.samples.direction[b]);
+        let chord = pb - pa;
+        let gap = chord.length();
+        let mean = (da + db).normalize_or_zero();
+        // Angle between the directions; positive when they diverge (a convex front).
+        let turn = da.angle_between(db).min(std::f32::consts::FRAC_PI_2);
+        let sign = if (db - da).dot(chord) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        let sagitta = 0.5 * gap * (0.25 * turn).tan() * sign;
+        let q = pa.lerp(pb, f) + mean * (sagitta * 4.0 * f * (1.0 - f));
+        self.project_near(q, a, b, gap)
+    }
+
+    /// Projects `q` onto the surface: onto the faces of samples `a` and `b` when it lands
+    /// there (within 5% of their gap), through the BVH otherwise.
+    fn project_near(&self, q: Vec3, a: usize, b: usize, gap: f32) -> SurfacePoint {
+        let (fa, fb) = (self.samples.face[a], self.samples.face[b]);
+        match self.surface.closest_point_among(q, &[fa, fb]) {
+            Some(hit) if hit.distance <= 0.05 * gap => hit.point,
+            _ => self
+                .surface
+                .closest_point(q)
+                .map(|h| h.point)
+                .unwrap_or(SurfacePoint::new(fa, self.samples.bary[a])),
+        }
+    }
+
+    /// Huygens at a chain end: when live sample `end` has moved more than h_max from its
+    /// dead neighbour `dead` and the ground beside it on that open side has not burnt (the
+    /// shadow behind an obstacle or a hole, a strip along a boundary, a gap between two
+    /// fronts), a new sample starts there, 3/4 h_max to the side, heading 45° toward the
+    /// open side. Fronts so wrap around obstacles instead of leaving their shadow unburnt.
+    fn grow_chain_end(&mut self, end: usize, dead: usize, out: &mut FrontSamples) -> u32 {
+        let (pe, pd) = (self.samples.position[end], self.samples.position[dead]);
+        let gap = pe.distance(pd);
+        if gap <= self.h_max || !gap.is_finite() {
+            return 0;
+        }
+        let d = self.samples.direction[end];
+        let side = pd - pe;
+        let side = (side - d * side.dot(d)).normalize_or_zero();
+        let q = pe + side * (0.75 * self.h_max);
+        let point = self.project_near(q, end, end, self.h_max);
+        // Off the surface (over a hole or past a boundary), or already burnt: nothing to do.
+        let on_surface = self
+            .surface
+            .position(point)
+            .is_ok_and(|p| p.distance(q) < 0.25 * self.h_max);
+        if !on_surface || !matches!(self.is_burnt(point), Ok(false)) {
+            return 0;
+        }
+        let Ok(t) = self.surface.tangent_at(point, d + side) else {
+            return 0;
+        };
+        let s = self.sample_from(&t, self.samples.speed[end]);
+        out.push(s);
+        1
+    }
+
+    /// Inserts samples between live neighbours `a` and `b` farther apart than h_max.
+    fn insert_between(&mut self, a: usize, b: usize, out: &mut FrontSamples) -> u32 {
+        let gap = self.samples.position[a].distance(self.samples.position[b]);
+        if gap <= self.h_max || !gap.is_finite() {
+            return 0;
+        }
+        // Enough pieces for each to be at most h_max; bounded for safety.
+        let pieces = ((gap / self.h_max).ceil() as u32).clamp(2, 1024);
+        let mut inserted = 0;
+        for k in 1..pieces {
+            let f = k as f32 / pieces as f32;
+            let point = self.project_between(a, b, f);
+            let dir = self.samples.direction[a].lerp(self.samples.direction[b], f);
+            if dir.length_squared() < 1e-12 {
+                continue;
+            }
+            let Ok(t) = self.surface.tangent_at(point, dir) else {
+                continue;
+            };
+            let speed = self.samples.speed[a] + (self.samples.speed[b] - self.samples.speed[a]) * f;
+            let s = self.sample_from(&t, speed);
+            out.push(s);
+            inserted += 1;
+        }
+        inserted
+    }
+}
+
+impl Surface {
+    /// The closest point to `q` on any of `faces` (degenerate and invalid faces skipped).
+    pub fn closest_point_among(&self, q: Vec3, faces: &[u32]) -> Option<crate::ClosestPoint> {
+        let qd = q.as_dvec3();
+        faces
+            .iter()
+            .filter(|&&f| !self.is_degenerate(f))
+            .map(|&f| {
+                let p = self.faces[f as usize].map(|v| self.positions[v as usize]);
+                let (bary, point) = crate::spatial::closest_on_triangle(qd, p[0], p[1], p[2]);
+                (f, bary, point, (point - qd).length_squared())
+            })
+            .min_by(|a, b| a.3.total_cmp(&b.3))
+            .map(|(f, bary, point, d2)| crate::ClosestPoint {
+                point: SurfacePoint::new(f, [bary.x as f32, bary.y as f32, bary.z as f32]),
+                position: point.as_vec3(),
+                distance: d2.sqrt() as f32,
+            })
+    }
+}
+
+/// True when segments `ab` and `cd` cross properly.
+fn segments_cross(a: glam::Vec2, b: glam::Vec2, c: glam::Vec2, d: glam::Vec2) -> bool {
+    let side = |p: glam::Vec2, q: glam::Vec2, r: glam::Vec2| (q - p).perp_dot(r - p);
+    side(a, b, c) * side(a, b, d) < 0.0 && side(c, d, a) * side(c, d, b) < 0.0
+}
+
+// A simulation moves between threads (Bevy's task pools) and is shared read-only.
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<FireSim>();
+};

@@ -1,0 +1,571 @@
+//! Fire fronts against analytic answers: distances, great circles, Voronoi regions, wind
+//! and slope factors, plus the front invariants (spacing, simplicity, coverage).
+
+use std::sync::Arc;
+
+use glam::Vec3;
+use mesh_fire::{
+    FireSim, FireSimSettings, Ignition, IgnitionSite, NO_FRONT, Surface, SurfacePoint,
+    TriangleMesh, UniformWind, shapes,
+};
+
+fn surface(mesh: &TriangleMesh) -> Arc<Surface> {
+    Arc::new(Surface::from_mesh(mesh).expect("valid mesh"))
+}
+
+fn sim(surface: &Arc<Surface>, settings: FireSimSettings) -> FireSim {
+    FireSim::new(Arc::clone(surface), settings).expect("valid settings")
+}
+
+/// Runs until every front is dead (bounded).
+fn burn_out(fire: &mut FireSim, max_steps: usize) {
+    for _ in 0..max_steps {
+        if fire.is_finished() {
+            return;
+        }
+        fire.step();
+    }
+    panic!("fire still running after {max_steps} steps");
+}
+
+/// Mean and max of |arrival − expected| over vertices accepted by `select`.
+fn arrival_errors(fire: &FireSim, expected: impl Fn(Vec3) -> Option<f32>) -> (f32, f32, usize) {
+    let s = fire.surface();
+    let (mut sum, mut max, mut n) = (0.0f32, 0.0f32, 0);
+    for v in 0..s.vertex_count() as u32 {
+        let Some(want) = expected(s.vertex_position(v).unwrap()) else {
+            continue;
+        };
+        let got = fire
+            .arrival_time(v)
+            .unwrap_or_else(|| panic!("vertex {v} never burnt"));
+        let e = (got - want).abs();
+        sum += e;
+        max = max.max(e);
+        n += 1;
+    }
+    (sum / n as f32, max, n)
+}
+
+#[test]
+fn flat_plane_arrival_is_distance_over_speed_and_the_front_stays_round() {
+    let plane = surface(&shapes::grid(60, 60, 2.0));
+    let speed = 0.7;
+    let mut fire = sim(
+        &plane,
+        FireSimSettings {
+            speed,
+            ..Default::default()
+        },
+    );
+    let c = Vec3::new(0.013, 0.0, -0.021);
+    assert_eq!(
+        fire.ignite(IgnitionSite::Point(c)).unwrap(),
+        Ignition::Started(0)
+    );
+    let radius = 0.95;
+    let mut checked_round = false;
+    while !fire.is_finished() {
+        fire.step();
+        let t = fire.time();
+        if !checked_round && t * speed > 0.6 {
+            // Live front: every sample at distance speed·t (within 2% spread).
+            let samples = fire.samples();
+            let d: Vec<f32> = (0..samples.len())
+                .filter(|&i| samples.alive[i])
+                .map(|i| samples.position[i].distance(c))
+                .collect();
+            let (lo, hi) = d
+                .iter()
+                .fold((f32::MAX, 0.0f32), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+            let mean = d.iter().sum::<f32>() / d.len() as f32;
+            assert!((hi - lo) / mean <= 0.02, "radius spread {lo}..{hi}");
+            assert!(
+                (mean - speed * t).abs() / (speed * t) < 0.01,
+                "mean radius {mean} vs {}",
+                speed * t
+            );
+            checked_round = true;
+        }
+    }
+    assert!(checked_round);
+    let edge = plane.mean_edge_length();
+    let (mean, max, n) = arrival_errors(&fire, |p| {
+        let d = p.distance(c);
+        (d > 3.0 * edge && d < radius).then_some(d / speed)
+    });
+    assert!(n > 1000);
+    let scale = radius / speed;
+    assert!(
+        mean <= 0.01 * scale && max <= 0.03 * scale,
+        "mean {mean} max {max} (scale {scale})"
+    );
+    assert!(fire.burnt_fraction() > 0.999);
+}
+
+#[test]
+fn sphere_lit_at_a_vertex_burns_along_great_circles_then_every_front_dies() {
+    let sphere = surface(&shapes::icosphere(5));
+    let mut fire = sim(&sphere, FireSimSettings::default());
+    let source = 17u32;
+    let c = sphere.vertex_position(source).unwrap().normalize();
+    fire.ignite(IgnitionSite::Vertex(source)).unwrap();
+    burn_out(&mut fire, 5000);
+    let edge = sphere.mean_edge_length();
+    let (mean, max, _) = arrival_errors(&fire, |p| {
+        let theta = p.normalize().dot(c).clamp(-1.0, 1.0).acos();
+        (theta > 3.0 * edge).then_some(theta)
+    });
+    let scale = std::f32::consts::PI;
+    assert!(
+        mean <= 0.01 * scale && max <= 0.03 * scale,
+        "mean {mean} max {max}"
+    );
+    let burnt = (0..sphere.vertex_count() as u32)
+        .filter(|&v| fire.arrival_time(v).is_some())
+        .count();
+    assert_eq!(burnt, sphere.vertex_count(), "every vertex burns");
+    assert_eq!(fire.unburnt_reachable(), 0);
+    assert!(fire.burnt_fraction() > 0.9999);
+    assert!(fire.fronts().all(|f| f.front.is_finished()));
+}
+
+/// Per-vertex area (a third of each incident face).
+fn vertex_areas(s: &Surface) -> Vec<f32> {
+    let mut area = vec![0.0; s.vertex_count()];
+    for f in 0..s.face_count() as u32 {
+        let Some(v) = s.face(f) else { continue };
+        let p = v.map(|i| s.vertex_position(i).unwrap());
+        let a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+        for i in v {
+            area[i as usize] += a / 3.0;
+        }
+    }
+    area
+}
+
+/// Lights `sources` together; checks each vertex's front id is its nearest source (by
+/// `distance`) for ≥ 98% of the area, and that ids never change once set.
+fn check_voronoi(s: &Arc<Surface>, sources: &[Vec3], distance: impl Fn(Vec3, Vec3) -> f32) {
+    let mut fire = sim(s, FireSimSettings::default());
+    for (k, &p) in sources.iter().enumerate() {
+        assert_eq!(
+            fire.ignite(IgnitionSite::Point(p)).unwrap(),
+            Ignition::Started(k as u32)
+        );
+    }
+    let mut seen = vec![NO_FRONT; s.vertex_count()];
+    let mut steps = 0;
+    while !fire.is_finished() {
+        fire.step();
+        steps += 1;
+        assert!(steps < 10_000);
+        for (v, seen) in seen.iter_mut().enumerate() {
+            let now = fire.front_of(v as u32).unwrap_or(NO_FRONT);
+            assert!(
+                *seen == NO_FRONT || *seen == now,
+                "vertex {v} changed front"
+            );
+            *seen = now;
+        }
+    }
+    let area = vertex_areas(s);
+    let (mut right, mut total) = (0.0, 0.0);
+    for (v, &a) in area.iter().enumerate() {
+        let p = s.vertex_position(v as u32).unwrap();
+        let nearest = (0..sources.len())
+            .min_by(|&a, &b| distance(p, sources[a]).total_cmp(&distance(p, sources[b])))
+            .unwrap();
+        total += a;
+        if fire.front_of(v as u32) == Some(nearest as u32) {
+            right += a;
+        }
+    }
+    assert!(right / total >= 0.98, "Voronoi agreement {}", right / total);
+}
+
+#[test]
+fn several_sources_split_a_plane_into_voronoi_regions() {
+    let plane = surface(&shapes::grid(50, 50, 2.0));
+    let flat = |a: Vec3, b: Vec3| a.distance(b);
+    check_voronoi(
+        &plane,
+        &[Vec3::new(-0.4, 0.0, -0.3), Vec3::new(0.5, 0.0, 0.2)],
+        flat,
+    );
+    check_voronoi(
+        &plane,
+        &[
+            Vec3::new(-0.5, 0.0, -0.5),
+            Vec3::new(0.6, 0.0, -0.2),
+            Vec3::new(-0.1, 0.0, 0.6),
+        ],
+        flat,
+    );
+}
+
+#[test]
+fn several_sources_split_a_sphere_into_voronoi_regions() {
+    let sphere = surface(&shapes::icosphere(5));
+    let great = |a: Vec3, b: Vec3| a.normalize().dot(b.normalize()).clamp(-1.0, 1.0).acos();
+    check_voronoi(
+        &sphere,
+        &[Vec3::new(1.0, 0.2, 0.1), Vec3::new(-0.3, -1.0, 0.4)],
+        great,
+    );
+    check_voronoi(
+        &sphere,
+        &[
+            Vec3::new(1.0, 0.2, 0.1),
+            Vec3::new(-0.3, -1.0, 0.4),
+            Vec3::new(0.1, 0.5, -1.0),
+        ],
+        great,
+    );
+}
+
+#[test]
+fn uniform_wind_scales_downwind_and_upwind_speed() {
+    let plane = surface(&shapes::grid(80, 16, 2.0));
+    let c = Vec3::new(0.0, 0.0, 0.0);
+    let run = |wind: Vec3| {
+        let mut fire = sim(
+            &plane,
+            FireSimSettings {
+                k_wind: 0.4,
+                ..Default::default()
+            },
+        );
+        fire.set_wind(UniformWind(wind));
+        fire.ignite(IgnitionSite::Point(c)).unwrap();
+        burn_out(&mut fire, 20_000);
+        fire
+    };
+    let calm = run(Vec3::ZERO);
+    let windy = run(Vec3::X * 1.5); // k·|w| = 0.6
+    // Along the x axis: downwind (x > 0) and upwind (x < 0).
+    let ratio = |sign: f32| {
+        let s = &plane;
+        let (mut num, mut den) = (0.0, 0.0);
+        for v in 0..s.vertex_count() as u32 {
+            let p = s.vertex_position(v).unwrap();
+            if p.z.abs() < 1e-4 && p.x * sign > 0.3 && p.x * sign < 0.9 {
+                num += calm.arrival_time(v).unwrap();
+                den += windy.arrival_time(v).unwrap();
+            }
+        }
+        num / den // = speed ratio windy / calm
+    };
+    let down = ratio(1.0);
+    let up = ratio(-1.0);
+    assert!((down - 1.6).abs() / 1.6 < 0.02, "downwind ratio {down}");
+    assert!((up - 0.4).abs() / 0.4 < 0.02, "upwind ratio {up}");
+}
+
+/// A floor (y = 0, z < 0) folded up into a wall (z = 0, y > 0) along the x axis.
+fn floor_and_wall(n: u32) -> TriangleMesh {
+    let mut m = shapes::grid(n, n, 2.0);
+    for p in &mut m.positions {
+        if p.z > 0.0 {
+            *p = Vec3::new(p.x, p.z, 0.0);
+        }
+    }
+    m
+}
+
+#[test]
+fn slope_speeds_up_climbing_by_eq_4() {
+    let mesh = floor_and_wall(60);
+    let s = surface(&mesh);
+    let k_slope = 0.8;
+    let mut fire = sim(
+        &s,
+        FireSimSettings {
+            k_slope,
+            ..Default::default()
+        },
+    );
+    let start = (0..s.vertex_count() as u32)
+        .find(|&v| s.vertex_position(v).unwrap().length() < 1e-6)
+        .expect("a vertex on the crease at the origin");
+    fire.ignite(IgnitionSite::Vertex(start)).unwrap();
+    burn_out(&mut fire, 20_000);
+    let (mut up, mut across) = (Vec::new(), Vec::new());
+    for v in 0..s.vertex_count() as u32 {
+        let p = s.vertex_position(v).unwrap();
+        if p.x.abs() < 1e-4 {
+            let t = fire.arrival_time(v).unwrap();
+            if p.y > 0.3 && p.y < 0.9 {
+                up.push(p.y / t);
+            }
+            if p.z < -0.3 && p.z > -0.9 {
+                across.push(-p.z / t);
+            }
+        }
+    }
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+    let factor = mean(&up) / mean(&across);
+    assert!(
+        (factor - (1.0 + k_slope)).abs() / (1.0 + k_slope) < 0.03,
+        "climb factor {factor}"
+    );
+}
+
+/// Checks after every step: live neighbours within [h_min, h_max] (the lower bound once a
+/// front has more than its initial samples), and no two non-neighbouring live segments
+/// crossing in the xz projection (for height-field meshes).
+fn check_front_invariants(fire: &FireSim, check_simple: bool) {
+    let (h_min, h_max) = fire.spacing();
+    for view in fire.fronts() {
+        let n = view.positions.len();
+        let live = view.alive.iter().filter(|&&a| a).count();
+        let mut segments = Vec::new();
+        for i in 0..n {
+            let j = (i + 1) % n;
+            if n < 2 || (j == 0 && !view.front.closed) || !view.alive[i] || !view.alive[j] {
+                continue;
+            }
+            let d = view.positions[i].distance(view.positions[j]);
+            assert!(d <= h_max * 1.001 + 1e-6, "gap {d} > h_max {h_max}");
+            if live > fire.settings().initial_samples as usize {
+                assert!(d >= h_min * 0.999 - 1e-6, "gap {d} < h_min {h_min}");
+            }
+            segments.push((i, j));
+        }
+        if !check_simple {
+            continue;
+        }
+        let flat = |i: usize| glam::Vec2::new(view.positions[i].x, view.positions[i].z);
+        for (a, &(i, j)) in segments.iter().enumerate() {
+            for &(k, l) in &segments[a + 1..] {
+                if i == k || i == l || j == k || j == l {
+                    continue;
+                }
+                assert!(
+                    !segments_cross(flat(i), flat(j), flat(k), flat(l)),
+                    "front crosses itself"
+                );
+            }
+        }
+    }
+}
+
+fn segments_cross(a: glam::Vec2, b: glam::Vec2, c: glam::Vec2, d: glam::Vec2) -> bool {
+    let side = |p: glam::Vec2, q: glam::Vec2, r: glam::Vec2| (q - p).perp_dot(r - p);
+    let (d1, d2) = (side(a, b, c), side(a, b, d));
+    let (d3, d4) = (side(c, d, a), side(c, d, b));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+#[test]
+fn front_past_a_cone_and_a_saddle_stays_simple_and_evenly_sampled() {
+    // A cone bump (raised vertex) and a saddle (alternating ring heights) in a plane.
+    let n = 48;
+    let mut mesh = shapes::grid(n, n, 2.0);
+    let step = 2.0 / n as f32;
+    for p in &mut mesh.positions {
+        let cone = Vec3::new(-0.3, 0.0, 0.0);
+        if p.distance(cone) < 1e-4 {
+            p.y = 0.25;
+        }
+        let saddle = Vec3::new(0.35, 0.0, 0.1);
+        let r = Vec3::new(p.x, 0.0, p.z) - saddle;
+        if r.length() < 2.5 * step {
+            p.y = 0.6 * (r.x * r.x - r.z * r.z) / (step * 2.5);
+        }
+    }
+    let s = surface(&mesh);
+    let mut fire = sim(&s, FireSimSettings::default());
+    fire.ignite(IgnitionSite::Point(Vec3::new(-0.8, 0.0, 0.05)))
+        .unwrap();
+    let mut steps = 0;
+    while !fire.is_finished() {
+        fire.step();
+        check_front_invariants(&fire, true);
+        steps += 1;
+        assert!(steps < 10_000);
+    }
+    assert!(fire.burnt_fraction() > 0.999);
+}
+
+#[test]
+fn adaptive_sampling_keeps_the_spacing_bound_from_eight_samples() {
+    let sphere = surface(&shapes::icosphere(4));
+    let mut fire = sim(&sphere, FireSimSettings::default());
+    fire.ignite(IgnitionSite::Surface(SurfacePoint::new(5, [0.2, 0.3, 0.5])))
+        .unwrap();
+    assert_eq!(fire.live_samples(), 8);
+    let mut grew = false;
+    while !fire.is_finished() {
+        fire.step();
+        check_front_invariants(&fire, false);
+        grew |= fire.live_samples() > 8;
+    }
+    assert!(grew, "refinement inserted samples");
+}
+
+fn check_coverage(mesh: &TriangleMesh, at: Vec3) {
+    let s = surface(mesh);
+    let mut fire = sim(&s, FireSimSettings::default());
+    fire.ignite(IgnitionSite::Point(at)).unwrap();
+    let mut steps = 0;
+    while !fire.is_finished() {
+        fire.step();
+        steps += 1;
+        assert!(steps < 20_000, "terminates");
+    }
+    // Reachable = connected to the source through usable faces.
+    let reachable = s.vertex_count()
+        - (0..s.vertex_count() as u32)
+            .filter(|&v| s.vertex_faces(v).is_empty())
+            .count();
+    let burnt = (0..s.vertex_count() as u32)
+        .filter(|&v| fire.arrival_time(v).is_some())
+        .count();
+    assert!(
+        burnt as f64 >= 0.999 * reachable as f64,
+        "burnt {burnt} of {reachable} (fronts died early)"
+    );
+    assert_eq!(fire.unburnt_reachable(), reachable - burnt);
+}
+
+#[test]
+fn coverage_on_torus_boundaries_and_slivers() {
+    check_coverage(&shapes::torus(64, 24, 1.0, 0.35), Vec3::new(1.35, 0.0, 0.0));
+    // A plane with a square hole: boundaries inside and out.
+    let mut holed = shapes::grid(40, 40, 2.0);
+    let keep: Vec<u32> = holed
+        .indices
+        .chunks(3)
+        .filter(|t| {
+            let c = t.iter().map(|&i| holed.positions[i as usize]).sum::<Vec3>() / 3.0;
+            !(c.x.abs() < 0.3 && c.z.abs() < 0.3)
+        })
+        .flatten()
+        .copied()
+        .collect();
+    holed.indices = keep;
+    check_coverage(&holed, Vec3::new(-0.7, 0.0, -0.6));
+    // A coarse, irregular mesh: jittered vertices make slivers.
+    let mut coarse = shapes::grid(14, 14, 2.0);
+    let mut state = 12345u32;
+    for p in &mut coarse.positions {
+        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        let jx = (state >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
+        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        let jz = (state >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
+        if p.x.abs() < 0.99 && p.z.abs() < 0.99 {
+            p.x += jx * 0.13;
+            p.z += jz * 0.13;
+        }
+    }
+    check_coverage(&coarse, Vec3::new(0.1, 0.0, 0.2));
+}
+
+#[test]
+fn same_input_and_seed_give_bit_identical_arrival_times() {
+    let s = surface(&shapes::terrain(40, 2.0, 0.3));
+    let run = || {
+        let mut fire = sim(
+            &s,
+            FireSimSettings {
+                k_slope: 0.3,
+                k_wind: 0.5,
+                seed: 9,
+                ..Default::default()
+            },
+        );
+        fire.set_wind(UniformWind(Vec3::new(0.5, 0.0, 0.2)));
+        fire.ignite(IgnitionSite::Point(Vec3::new(0.2, 0.3, -0.4)))
+            .unwrap();
+        fire.ignite(IgnitionSite::Vertex(100)).unwrap();
+        burn_out(&mut fire, 20_000);
+        (0..s.vertex_count() as u32)
+            .map(|v| fire.arrival_time(v).map(f32::to_bits))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn ignition_rules_fuel_and_extinguish() {
+    let plane = surface(&shapes::grid(30, 30, 2.0));
+    // Fuel 0 on the half x > 0.5: the fire never crosses into it.
+    let fuel: Vec<f32> = (0..plane.vertex_count() as u32)
+        .map(|v| {
+            if plane.vertex_position(v).unwrap().x > 0.5 {
+                0.0
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut fire = sim(&plane, FireSimSettings::default());
+    fire.set_fuel(&fuel).unwrap();
+    assert!(fire.set_fuel(&fuel[1..]).is_err());
+    assert_eq!(
+        fire.ignite(IgnitionSite::Point(Vec3::new(0.9, 0.0, 0.0)))
+            .unwrap(),
+        Ignition::NotFlammable
+    );
+    assert_eq!(
+        fire.ignite(IgnitionSite::Point(Vec3::new(-0.5, 0.0, 0.0)))
+            .unwrap(),
+        Ignition::Started(0)
+    );
+    burn_out(&mut fire, 10_000);
+    for v in 0..plane.vertex_count() as u32 {
+        let x = plane.vertex_position(v).unwrap().x;
+        assert_eq!(
+            fire.arrival_time(v).is_some(),
+            x <= 0.5,
+            "vertex at x = {x}"
+        );
+    }
+    assert_eq!(
+        fire.ignite(IgnitionSite::Point(Vec3::new(-0.5, 0.0, 0.1)))
+            .unwrap(),
+        Ignition::AlreadyBurnt
+    );
+    assert_eq!(
+        fire.ignite(IgnitionSite::Vertex(0)).unwrap(),
+        Ignition::AlreadyBurnt
+    );
+    assert!(fire.ignite(IgnitionSite::Vertex(1_000_000)).is_err());
+    assert!(fire.ignite(IgnitionSite::Point(Vec3::NAN)).is_err());
+
+    // Extinguish: samples in the sphere die, and the wet ground does not burn.
+    let mut fire = sim(&plane, FireSimSettings::default());
+    fire.ignite(IgnitionSite::Point(Vec3::new(-0.6, 0.0, 0.0)))
+        .unwrap();
+    for _ in 0..10 {
+        fire.step();
+    }
+    let reached = fire.time() * fire.settings().speed + 2.0 * fire.spacing().1;
+    assert!(reached < 0.4);
+    let killed = fire.extinguish(Vec3::new(-0.6, 0.0, 0.0), 0.5, 1000.0);
+    assert!(killed > 0);
+    burn_out(&mut fire, 10_000);
+    let wet_burnt = (0..plane.vertex_count() as u32)
+        .filter(|&v| {
+            let d = plane
+                .vertex_position(v)
+                .unwrap()
+                .distance(Vec3::new(-0.6, 0.0, 0.0));
+            d < 0.5 && d > reached
+        })
+        .filter(|&v| fire.arrival_time(v).is_some())
+        .count();
+    assert_eq!(wet_burnt, 0, "wet ground burnt");
+    // Burning now / burnt out.
+    let v = (0..plane.vertex_count() as u32)
+        .find(|&v| fire.arrival_time(v).is_some())
+        .unwrap();
+    let t = fire.arrival_time(v).unwrap();
+    assert!(fire.burn().is_burning(v, t + 0.1) || fire.burn().burn_out[v as usize] <= t + 0.1);
+    assert!(
+        !fire
+            .burn()
+            .is_burning(v, t + fire.settings().burn_time + 1.0)
+    );
+}
