@@ -208,6 +208,7 @@ pub struct FireSim {
     pending_time: Vec<f32>,
     pending_front: Vec<FrontId>,
     touched: Vec<u32>,
+    later: Vec<u32>,
     enclosed: Vec<u32>,
     keep: Vec<u32>,
     flagged: Vec<bool>,
@@ -319,6 +320,7 @@ impl FireSim {
             pending_time: vec![f32::INFINITY; vertices],
             pending_front: vec![NO_FRONT; vertices],
             touched: Vec::new(),
+            later: Vec::new(),
             enclosed: Vec::new(),
             keep: Vec::new(),
             flagged: Vec::new(),
@@ -420,9 +422,10 @@ impl FireSim {
         self.max_samples
     }
 
-    /// True when no front has a live sample (nothing will change any more).
+    /// True when no front has a live sample and no vertex is waiting to burn: nothing will
+    /// change any more.
     pub fn is_finished(&self) -> bool {
-        self.live_samples() == 0
+        self.live_samples() == 0 && self.touched.is_empty() && self.enclosed.is_empty()
     }
 
     /// Vertices that a front could still reach from the ignitions so far (connected through
@@ -506,23 +509,39 @@ impl FireSim {
         let time = self.time as f32;
         let n = self.settings.initial_samples;
         let mut tangents = Vec::with_capacity(n as usize);
+        // A surface point at a corner is that vertex: its samples spread over the fan.
+        let site = match site {
+            IgnitionSite::Surface(p) => {
+                let p = self.surface.validate_point(p)?;
+                match p
+                    .bary
+                    .iter()
+                    .position(|&b| f64::from(b) >= 1.0 - crate::VERTEX_TOLERANCE)
+                {
+                    Some(c) => IgnitionSite::Vertex(self.surface.face(p.face).map_or(0, |f| f[c])),
+                    None => IgnitionSite::Surface(p),
+                }
+            }
+            other => other,
+        };
+        let mut closed = true;
         let seed_vertices: Vec<u32> = match site {
             IgnitionSite::Vertex(v) => {
-                self.surface.check_vertex(v)?;
+                let kind = self.surface.check_vertex(v)?;
                 if self.burn.is_burnt(v) {
                     return Ok(Ignition::AlreadyBurnt);
                 }
                 if !self.burn.can_burn(v, time) {
                     return Ok(Ignition::NotFlammable);
                 }
-                // Spread over the vertex's total angle: the polar map of the tangent plane.
-                let normal = self.surface.vertex_normal(v).as_vec3();
-                let (e0, e1) = normal.any_orthonormal_pair();
+                // Spread evenly over the vertex's total angle; at a boundary vertex from one
+                // boundary edge to the other, as an open chain.
+                closed = kind == crate::VertexKind::Interior;
+                let steps = if closed { n } else { n - 1 };
                 for k in 0..n {
-                    let a = std::f32::consts::TAU * k as f32 / n as f32;
                     if let Ok(t) = self
                         .surface
-                        .tangent_at_vertex(v, e0 * a.cos() + e1 * a.sin())
+                        .tangent_at_vertex_fan(v, k as f32 / steps as f32)
                     {
                         tangents.push(t);
                     }
@@ -570,7 +589,7 @@ impl FireSim {
         self.fronts.push(Front {
             id,
             ignited_at: time,
-            closed: true,
+            closed,
             start,
             len: tangents.len() as u32,
             live: tangents.len() as u32,
@@ -992,7 +1011,22 @@ impl FireSim {
     /// Commits this step's candidates: arrival times, front ids, burnt faces.
     fn commit(&mut self) -> u32 {
         let mut touched = std::mem::take(&mut self.touched);
+        let now = self.time as f32;
         let mut count = 0;
+        // Candidates whose time has not come yet (a boundary vertex ahead of a dying sample,
+        // an enclosed vertex estimated from its neighbours) wait for a later step.
+        let mut later = std::mem::take(&mut self.later);
+        later.clear();
+        touched.retain(|&x| {
+            let xi = x as usize;
+            let (t, f) = (self.pending_time[xi], self.pending_front[xi]);
+            if f != NO_FRONT && self.burn.front[xi] == NO_FRONT && t > now {
+                later.push(x);
+                false
+            } else {
+                true
+            }
+        });
         for &x in &touched {
             let xi = x as usize;
             let (t, f) = (self.pending_time[xi], self.pending_front[xi]);
@@ -1031,7 +1065,9 @@ impl FireSim {
             }
         }
         touched.clear();
+        touched.extend_from_slice(&later);
         self.touched = touched;
+        self.later = later;
         count
     }
 

@@ -266,28 +266,7 @@ impl Surface {
                 value: direction.to_array(),
             });
         }
-        let &(f0, c0) = self
-            .vertex_faces(vertex)
-            .first()
-            .ok_or(QueryError::UnusedVertex(vertex))?;
-        let (mut f, mut c, mut from) = (f0 as usize, c0 as usize, (c0 as usize + 1) % 3);
-        let mut total = self.angle_sums[vertex as usize];
-        if kind != VertexKind::Interior {
-            // Walk backward to the start of this fan, summing its angles as we go.
-            (f, c, from) = (f, c, (c + 2) % 3);
-            total = self.corner_angles[f][c];
-            for _ in 0..self.vertex_faces(vertex).len() {
-                match self.fan_step(f, c, from) {
-                    Some((g, cg, fg)) if g != f0 as usize => {
-                        (f, c, from) = (g, cg, fg);
-                        total += self.corner_angles[f][c];
-                    }
-                    _ => break,
-                }
-            }
-            // Now measure from the far edge of the fan's first face.
-            from = 3 - c - from;
-        }
+        let (f, c, from, total) = self.vertex_fan_start(vertex, kind)?;
         let normal = self.vertex_normal(vertex);
         let p = self.positions[vertex as usize];
         let first = self.corner_position(f, from) - p;
@@ -308,6 +287,74 @@ impl Surface {
                 d: self.dir_in_corner(f, c, from, 0.0),
             });
         Ok(self.export(&state))
+    }
+
+    /// A traced-point state at welded vertex `vertex` heading at fraction `fraction` of the
+    /// way around its fan (`0` is the first outgoing edge, `1` a full turn — or, at a
+    /// boundary vertex, the other boundary edge). Fire fronts lit at a vertex use it to
+    /// spread their samples evenly over the vertex's total angle.
+    pub fn tangent_at_vertex_fan(
+        &self,
+        vertex: u32,
+        fraction: f32,
+    ) -> Result<SurfaceTangent, QueryError> {
+        let kind = self.check_vertex(vertex)?;
+        if !fraction.is_finite() {
+            return Err(QueryError::NonFinite {
+                what: "fan fraction",
+                value: [fraction; 3],
+            });
+        }
+        let (f, c, from, total) = self.vertex_fan_start(vertex, kind)?;
+        let psi = f64::from(fraction.clamp(0.0, 1.0)) * total;
+        let state = self
+            .place_around_vertex(f, c, from, psi)
+            .unwrap_or_else(|| State {
+                face: f,
+                b: corner_bary(c),
+                d: self.dir_in_corner(f, c, from, 0.0),
+            });
+        Ok(self.export(&state))
+    }
+
+    /// Where angles around a vertex are measured from, and the fan's total angle: the first
+    /// outgoing edge of the lowest-numbered face for interior vertices; the boundary edge
+    /// that starts the fan otherwise.
+    fn vertex_fan_start(
+        &self,
+        vertex: u32,
+        kind: VertexKind,
+    ) -> Result<(usize, usize, usize, f64), QueryError> {
+        let &(f0, c0) = self
+            .vertex_faces(vertex)
+            .first()
+            .ok_or(QueryError::UnusedVertex(vertex))?;
+        let (mut f, mut c, mut from) = (f0 as usize, c0 as usize, (c0 as usize + 1) % 3);
+        let mut total = self.angle_sums[vertex as usize];
+        if kind != VertexKind::Interior {
+            // Walk backward to the start of this fan.
+            from = (c + 2) % 3;
+            let valence = self.vertex_faces(vertex).len();
+            for _ in 0..valence {
+                match self.fan_step(f, c, from) {
+                    Some((g, cg, fg)) if g != f0 as usize => (f, c, from) = (g, cg, fg),
+                    _ => break,
+                }
+            }
+            // Measure from the far (boundary) edge of the fan's first face, and sum the
+            // fan's angles walking forward from there.
+            from = 3 - c - from;
+            total = 0.0;
+            let (mut g, mut cg, mut fg) = (f, c, from);
+            for _ in 0..valence {
+                total += self.corner_angles[g][cg];
+                match self.fan_step(g, cg, fg) {
+                    Some(next) if next.0 != f => (g, cg, fg) = next,
+                    _ => break,
+                }
+            }
+        }
+        Ok((f, c, from, total))
     }
 
     /// Angle-weighted unit normal at a welded vertex.

@@ -346,3 +346,30 @@ fn bad_queries_are_errors() {
     assert!(plane.trace_from_vertex(1000, Vec3::X, 1.0, None).is_err());
     assert!(plane.closest_point(Vec3::new(f32::NAN, 0.0, 0.0)).is_err());
 }
+
+#[test]
+fn boundary_vertex_fan_spans_the_whole_wedge() {
+    // A corner of a grid split into two 45° triangles: the fan from one boundary edge to
+    // the other is 90°, whichever face the vertex's numbering starts in.
+    let mut mesh = shapes::grid(4, 4, 2.0);
+    mesh.indices.clear();
+    for k in 0..4u32 {
+        for i in 0..4u32 {
+            let a = k * 5 + i;
+            mesh.indices
+                .extend_from_slice(&[a, a + 5, a + 6, a, a + 6, a + 1]);
+        }
+    }
+    let s = surface(&mesh);
+    assert!((s.angle_sum(0).unwrap() - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+    let dirs: Vec<Vec3> = [0.0, 0.5, 1.0]
+        .iter()
+        .map(|&f| s.tangent_direction_3d(&s.tangent_at_vertex_fan(0, f).unwrap()))
+        .collect();
+    assert!(dirs[0].dot(Vec3::Z).abs() > 0.9999 || dirs[0].dot(Vec3::X).abs() > 0.9999);
+    assert!(
+        dirs[0].dot(dirs[2]).abs() < 1e-5,
+        "the two boundary edges: {dirs:?}"
+    );
+    assert!((dirs[1].dot(dirs[0]) - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5);
+}

@@ -4,6 +4,7 @@
 //! The command-line contract is `shared/docs/cli-contract.md`; `main.rs` only parses
 //! arguments and turns every error into the one line `mesh-fire: error: …`.
 
+pub mod burn;
 pub mod load;
 pub mod spec;
 pub mod trace;

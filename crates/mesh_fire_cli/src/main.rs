@@ -8,7 +8,7 @@ use anyhow::{Result, bail};
 use clap::{Parser, Subcommand};
 use glam::Vec3;
 use mesh_fire_cli::spec::{PointSpec, parse_vec3};
-use mesh_fire_cli::{load_surface, trace, write_json};
+use mesh_fire_cli::{burn, load_surface, trace, write_json};
 
 #[derive(Parser)]
 #[command(
@@ -25,6 +25,56 @@ struct Cli {
 enum Command {
     /// Trace discrete straightest geodesics on a mesh.
     Trace(TraceArgs),
+    /// Run a headless fire simulation on a mesh.
+    Burn(BurnArgs),
+}
+
+#[derive(clap::Args)]
+struct BurnArgs {
+    /// Mesh file (.obj, .gltf, .glb, .ply).
+    mesh: PathBuf,
+    /// Ignition: vertex:I, face:F:B0,B1,B2 or point:X,Y,Z (repeatable; the k-th is front k-1).
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    ignite: Vec<PointSpec>,
+    /// Output JSON file.
+    #[arg(long)]
+    out: PathBuf,
+    /// Base front speed, mesh units per second.
+    #[arg(long, default_value_t = 1.0)]
+    speed: f32,
+    /// Uniform large-scale wind X,Y,Z.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,0,0")]
+    wind: Vec3,
+    /// Small-scale turbulence amplitude.
+    #[arg(long, default_value_t = 0.0)]
+    turbulence: f32,
+    /// Seed of the turbulence.
+    #[arg(long, default_value_t = 0)]
+    wind_seed: u64,
+    /// Wind coefficient k_wind.
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    k_wind: f32,
+    /// Slope coefficient k_slope.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    k_slope: f32,
+    /// Gravity X,Y,Z.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,-1,0")]
+    gravity: Vec3,
+    /// Fixed time step (automatic from the mesh size).
+    #[arg(long)]
+    dt: Option<f32>,
+    /// Stop at simulated time T.
+    #[arg(long)]
+    until: Option<f32>,
+    /// Simulation seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Enable flame particles and remote ignition.
+    #[arg(long)]
+    flames: bool,
+    /// Threads.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
 }
 
 #[derive(clap::Args)]
@@ -57,6 +107,26 @@ fn run(cli: Cli) -> Result<Vec<String>> {
     let mut warnings = Vec::new();
     let warn = |w: &str| warnings.push(format!("mesh-fire: warning: {w}"));
     match cli.command {
+        Command::Burn(args) => {
+            let options = burn::BurnOptions {
+                ignite: args.ignite,
+                speed: args.speed,
+                wind: args.wind,
+                turbulence: args.turbulence,
+                wind_seed: args.wind_seed,
+                k_wind: args.k_wind,
+                k_slope: args.k_slope,
+                gravity: args.gravity,
+                dt: args.dt,
+                until: args.until,
+                seed: args.seed,
+                flames: args.flames,
+                threads: args.threads,
+            };
+            let surface = load_surface(&args.mesh, warn)?;
+            let out = burn::burn(std::sync::Arc::new(surface), &options)?;
+            write_json(&args.out, &out)?;
+        }
         Command::Trace(args) => {
             if let Some(batch) = &args.batch {
                 let starts = trace::read_starts(batch)?;

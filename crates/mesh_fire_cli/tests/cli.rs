@@ -371,3 +371,173 @@ f 1 2 3\nf 2 1 4\nf 1 8 5\nf 1 2 7\n";
     // Toward the non-manifold edge 0-1: it acts as a boundary.
     assert_eq!(j["stopped_at_boundary"], true);
 }
+
+/// A flat grid as OBJ text: (n+1)² vertices in [-1, 1]², then one unreferenced vertex.
+fn grid_obj(n: usize) -> String {
+    let mut s = String::new();
+    for k in 0..=n {
+        for i in 0..=n {
+            let (x, z) = (
+                2.0 * i as f64 / n as f64 - 1.0,
+                2.0 * k as f64 / n as f64 - 1.0,
+            );
+            s += &format!("v {x} 0 {z}\n");
+        }
+    }
+    s += "v 50 50 50\n";
+    for k in 0..n {
+        for i in 0..n {
+            let a = k * (n + 1) + i + 1;
+            let (b, c, d) = (a + 1, a + n + 2, a + n + 1);
+            s += &format!("f {a} {d} {c} {b}\n");
+        }
+    }
+    s
+}
+
+fn burn_args<'a>(mesh: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["burn", mesh, "--out", out];
+    args.extend_from_slice(extra);
+    args
+}
+
+#[test]
+fn burn_json_shape_ids_and_distances() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("grid.obj");
+    std::fs::write(&mesh, grid_obj(40)).unwrap();
+    let out = dir.path().join("burn.json");
+    let (mesh_s, out_s) = (mesh.to_str().unwrap(), out.to_str().unwrap());
+    // Vertex 0 is the corner (-1, -1); 1680 is (1, 1): two fronts from opposite corners.
+    let o = mesh_fire(&burn_args(
+        mesh_s,
+        out_s,
+        &[
+            "--ignite",
+            "vertex:0",
+            "--ignite",
+            "point:1,0,1",
+            "--speed",
+            "2",
+        ],
+    ));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = read_json(&out);
+    let arrival = j["arrival_time"].as_array().unwrap();
+    let front = j["front_id"].as_array().unwrap();
+    assert_eq!(arrival.len(), 41 * 41 + 1);
+    assert_eq!(front.len(), arrival.len());
+    assert_eq!(j["fronts"], 2);
+    // The unreferenced vertex reports null.
+    assert!(arrival[41 * 41].is_null() && front[41 * 41].is_null());
+    assert_eq!(arrival[0].as_f64().unwrap(), 0.0);
+    assert_eq!(front[0], 0);
+    assert_eq!(front[41 * 41 - 1], 1);
+    let stats = &j["stats"];
+    assert!(stats["steps"].as_u64().unwrap() > 0 && stats["max_samples"].as_u64().unwrap() >= 8);
+    assert!(
+        stats["sim_seconds"].as_f64().unwrap() > 0.0
+            && stats["wall_seconds"].as_f64().unwrap() >= 0.0
+    );
+    // Arrival = distance to the nearer corner / speed, and the id is that corner's.
+    let mut worst: f64 = 0.0;
+    let mut wrong = 0;
+    for k in 0..=40 {
+        for i in 0..=40 {
+            let v = k * 41 + i;
+            let (x, z) = (i as f64 / 20.0 - 1.0, k as f64 / 20.0 - 1.0);
+            let (d0, d1) = (
+                ((x + 1.0).powi(2) + (z + 1.0).powi(2)).sqrt(),
+                ((x - 1.0).powi(2) + (z - 1.0).powi(2)).sqrt(),
+            );
+            if d0.min(d1) < 0.2 {
+                continue;
+            }
+            let t = arrival[v].as_f64().expect("every vertex burns");
+            worst = worst.max((t - d0.min(d1) / 2.0).abs());
+            let nearest = if d0 < d1 { 0 } else { 1 };
+            if (d0 - d1).abs() > 0.1 && front[v] != nearest {
+                wrong += 1;
+            }
+        }
+    }
+    assert!(worst < 0.03 * 1.42 / 2.0, "worst arrival error {worst}");
+    assert_eq!(wrong, 0);
+    // Welded twins report the shared value (the crate's sides share edge vertices).
+    let out2 = dir.path().join("crate.json");
+    let glb = assets().join("crate.glb");
+    let o = mesh_fire(&burn_args(
+        glb.to_str().unwrap(),
+        out2.to_str().unwrap(),
+        &["--ignite", "vertex:3"],
+    ));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = read_json(&out2);
+    assert_eq!(j["arrival_time"].as_array().unwrap().len(), 6 * 49);
+}
+
+#[test]
+fn burn_until_stops_at_that_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("burn.json");
+    let mesh = assets().join("icosphere.obj");
+    let o = mesh_fire(&burn_args(
+        mesh.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &["--ignite", "vertex:0", "--until", "0.5"],
+    ));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = read_json(&out);
+    let sim = j["stats"]["sim_seconds"].as_f64().unwrap();
+    assert!((sim - 0.5).abs() < 0.05, "sim_seconds {sim}");
+    let arrival = j["arrival_time"].as_array().unwrap();
+    assert!(
+        arrival.iter().any(Value::is_null),
+        "the fire was stopped early"
+    );
+    assert!(
+        arrival
+            .iter()
+            .filter_map(Value::as_f64)
+            .all(|t| t <= sim + 1e-6)
+    );
+}
+
+#[test]
+fn burn_errors_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.json");
+    let out_s = out.to_str().unwrap();
+    let mesh = assets().join("icosphere.obj");
+    let m = mesh.to_str().unwrap();
+    for (what, extra) in [
+        ("no ignite", vec![]),
+        ("bad spec", vec!["--ignite", "vertex:x"]),
+        ("vertex out of range", vec!["--ignite", "vertex:100000"]),
+        (
+            "same ground twice",
+            vec!["--ignite", "vertex:4", "--ignite", "vertex:4"],
+        ),
+        (
+            "zero threads",
+            vec!["--ignite", "vertex:4", "--threads", "0"],
+        ),
+        ("negative until", vec!["--ignite", "vertex:4", "--until=-1"]),
+        ("negative speed", vec!["--ignite", "vertex:4", "--speed=-1"]),
+        ("zero dt", vec!["--ignite", "vertex:4", "--dt", "0"]),
+        (
+            "nan wind",
+            vec!["--ignite", "vertex:4", "--wind", "nan,0,0"],
+        ),
+        (
+            "turbulence not yet available",
+            vec!["--ignite", "vertex:4", "--turbulence", "1"],
+        ),
+        (
+            "flames not yet available",
+            vec!["--ignite", "vertex:4", "--flames"],
+        ),
+    ] {
+        assert_clean_error(&burn_args(m, out_s, &extra), &out, what);
+    }
+}

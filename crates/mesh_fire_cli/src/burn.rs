@@ -1,0 +1,171 @@
+//! `mesh-fire burn`: a headless fire simulation on a mesh file.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+use glam::Vec3;
+use mesh_fire::{FireSim, FireSimSettings, Ignition, IgnitionSite, Surface, UniformWind};
+use serde::{Deserialize, Serialize};
+
+use crate::spec::{PointSpec, Start};
+
+/// Options of a burn (the contract's defaults in [`Default`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BurnOptions {
+    /// Ignition sites, in order (the k-th starts front k-1).
+    pub ignite: Vec<PointSpec>,
+    /// Base front speed.
+    pub speed: f32,
+    /// Uniform large-scale wind.
+    pub wind: Vec3,
+    /// Small-scale turbulence amplitude.
+    pub turbulence: f32,
+    /// Seed of the turbulence.
+    pub wind_seed: u64,
+    /// Wind coefficient.
+    pub k_wind: f32,
+    /// Slope coefficient.
+    pub k_slope: f32,
+    /// Gravity.
+    pub gravity: Vec3,
+    /// Fixed step (None: automatic from the mesh size).
+    pub dt: Option<f32>,
+    /// Stop at this simulated time.
+    pub until: Option<f32>,
+    /// Simulation seed.
+    pub seed: u64,
+    /// Flame particles and remote ignition.
+    pub flames: bool,
+    /// Threads.
+    pub threads: usize,
+}
+
+impl Default for BurnOptions {
+    fn default() -> Self {
+        Self {
+            ignite: Vec::new(),
+            speed: 1.0,
+            wind: Vec3::ZERO,
+            turbulence: 0.0,
+            wind_seed: 0,
+            k_wind: 0.5,
+            k_slope: 0.0,
+            gravity: Vec3::NEG_Y,
+            dt: None,
+            until: None,
+            seed: 0,
+            flames: false,
+            threads: 1,
+        }
+    }
+}
+
+/// Run statistics.
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+pub struct BurnStats {
+    /// Steps taken.
+    pub steps: u64,
+    /// Most front samples held at once.
+    pub max_samples: usize,
+    /// Simulated seconds.
+    pub sim_seconds: f32,
+    /// Wall-clock seconds of the simulation loop.
+    pub wall_seconds: f64,
+}
+
+/// Output of a burn.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct BurnJson {
+    /// Per input vertex: arrival time, or null.
+    pub arrival_time: Vec<Option<f32>>,
+    /// Per input vertex: the front that burnt it, or null.
+    pub front_id: Vec<Option<u32>>,
+    /// Fronts created.
+    pub fronts: usize,
+    /// Run statistics.
+    pub stats: BurnStats,
+}
+
+/// Runs a burn on `surface` until every reachable vertex has burnt, every front is dead,
+/// nothing can change any more, or `until`.
+pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
+    if options.ignite.is_empty() {
+        bail!("at least one --ignite is needed");
+    }
+    if options.threads == 0 {
+        bail!("--threads must be at least 1");
+    }
+    if options.turbulence != 0.0 {
+        bail!("--turbulence is not available yet: the turbulent wind field is still to come");
+    }
+    if options.flames {
+        bail!("--flames is not available yet: flame particles are still to come");
+    }
+    if let Some(t) = options.until
+        && (!t.is_finite() || t < 0.0)
+    {
+        bail!("--until {t} must be finite and >= 0");
+    }
+    let settings = FireSimSettings {
+        speed: options.speed,
+        k_wind: options.k_wind,
+        k_slope: options.k_slope,
+        gravity: options.gravity,
+        dt: options.dt,
+        seed: options.seed,
+        ..Default::default()
+    };
+    let mut fire = FireSim::new(Arc::clone(&surface), settings)?;
+    fire.set_wind(UniformWind(options.wind));
+    for (k, spec) in options.ignite.iter().enumerate() {
+        let site = match spec.resolve(&surface)? {
+            Start::Vertex(v) => IgnitionSite::Vertex(v),
+            Start::Point(p) => IgnitionSite::Surface(p),
+        };
+        match fire.ignite(site)? {
+            Ignition::Started(_) => {}
+            Ignition::AlreadyBurnt => bail!(
+                "--ignite #{} ({spec:?}): that ground has already burnt",
+                k + 1
+            ),
+            Ignition::NotFlammable => bail!(
+                "--ignite #{} ({spec:?}): that ground is not flammable",
+                k + 1
+            ),
+        }
+    }
+    // A stall guard: with nothing burning for long enough to cross the mesh four times,
+    // nothing ever will (every front stalled, e.g. against a strong headwind).
+    let [lo, hi] = surface.bounds();
+    let quiet_limit = (4.0 * (hi - lo).length() / (options.speed * fire.dt()))
+        .ceil()
+        .max(100.0) as u64;
+    let mut quiet = 0u64;
+    let clock = Instant::now();
+    while !fire.is_finished() && fire.unburnt_reachable() > 0 {
+        if let Some(until) = options.until
+            && fire.time() + 0.5 * fire.dt() >= until
+        {
+            break;
+        }
+        let report = fire.step();
+        quiet = if report.newly_burnt > 0 { 0 } else { quiet + 1 };
+        if report.max_speed == 0.0 && report.newly_burnt == 0 || quiet > quiet_limit {
+            break;
+        }
+    }
+    let wall_seconds = clock.elapsed().as_secs_f64();
+    let finite = |t: Option<f32>| t.filter(|t| t.is_finite());
+    Ok(BurnJson {
+        arrival_time: fire.arrival_times_input().map(finite).collect(),
+        front_id: fire.front_ids_input().collect(),
+        fronts: fire.front_count(),
+        stats: BurnStats {
+            steps: fire.steps(),
+            max_samples: fire.max_samples(),
+            sim_seconds: fire.time(),
+            wall_seconds,
+        },
+    })
+}
