@@ -54,7 +54,7 @@ use crate::wind::{UniformWind, WindSource};
 /// from killing a sample that is merely a little behind its neighbours.
 pub const SELF_MERGE_STEPS: f32 = 4.0;
 /// How many segments ahead a front segment is tested for crossings.
-const LOCAL_CROSSING_SPAN: usize = 24;
+const LOCAL_CROSSING_SPAN: usize = 16;
 /// Largest cluster of unburnt vertices, enclosed by burnt ones, that is filled in.
 const ENCLOSED_CLUSTER: usize = 12;
 /// Interpolated fuel below which a sample dies (the ground is not flammable).
@@ -210,6 +210,7 @@ pub struct FireSim {
     touched: Vec<u32>,
     later: Vec<u32>,
     enclosed: Vec<u32>,
+    checked: Vec<u64>,
     keep: Vec<u32>,
     flagged: Vec<bool>,
     stack: Vec<u32>,
@@ -315,13 +316,14 @@ impl FireSim {
             reachable: vec![false; vertices],
             unburnt_reachable: 0,
             max_samples: 0,
-            path: TracePath::default(),
+            path: TracePath::faces_only(),
             span: Vec::new(),
             pending_time: vec![f32::INFINITY; vertices],
             pending_front: vec![NO_FRONT; vertices],
             touched: Vec::new(),
             later: Vec::new(),
             enclosed: Vec::new(),
+            checked: vec![u64::MAX; vertices],
             keep: Vec::new(),
             flagged: Vec::new(),
             stack: Vec::new(),
@@ -753,6 +755,22 @@ impl FireSim {
     /// ground the front passed around but no sample crossed.
     fn collect_enclosed(&mut self, y: u32) {
         let time = self.time as f32;
+        // Cheap test first: a vertex on the front line has several unburnt neighbours
+        // ahead; only one with at most two is worth a flood.
+        let unburnt_neighbours = self
+            .surface
+            .vertex_faces(y)
+            .iter()
+            .flat_map(|&(f, c)| {
+                let v = self.surface.face(f).unwrap_or([y; 3]);
+                [v[(c as usize + 1) % 3], v[(c as usize + 2) % 3]]
+            })
+            .filter(|&n| !self.burn.is_burnt(n) && self.burn.can_burn(n, time))
+            .count();
+        // Interior edges are counted from both of their faces.
+        if unburnt_neighbours > 4 {
+            return;
+        }
         let mut cluster = std::mem::take(&mut self.stack);
         cluster.clear();
         cluster.push(y);
@@ -1058,6 +1076,12 @@ impl FireSim {
                     self.burnt_area += f64::from(self.face_area[fi]);
                 }
                 for y in verts {
+                    // Each unburnt neighbour is examined once a step.
+                    let stamp = &mut self.checked[y as usize];
+                    if *stamp == self.steps {
+                        continue;
+                    }
+                    *stamp = self.steps;
                     if !self.burn.is_burnt(y) && self.burn.can_burn(y, self.time as f32) {
                         self.collect_enclosed(y);
                     }
@@ -1231,44 +1255,38 @@ impl FireSim {
     fn flag_local_crossings(&self, front: &Front, flagged: &mut [bool]) {
         let r = front.range();
         let len = r.len();
-        let at = |k: usize| r.start + k % len;
-        let limit = if front.closed {
-            len
-        } else {
-            len.saturating_sub(1)
-        };
+        let (pos, alive) = (&self.samples.position[r.clone()], &self.samples.alive[r.clone()]);
+        // Local index k + m wrapped into the front (m < len), without a division.
+        let wrap = |k: usize| if k >= len { k - len } else { k };
+        let limit = if front.closed { len } else { len.saturating_sub(1) };
+        let reach2 = 4.0 * self.h_max * self.h_max;
         for k in 0..limit {
-            let (i, i1) = (at(k), at(k + 1));
-            if !self.samples.alive[i] || !self.samples.alive[i1] || flagged[i - r.start] {
+            let k1 = wrap(k + 1);
+            if !alive[k] || !alive[k1] || flagged[k] {
                 continue;
             }
-            let n = self
-                .surface
-                .face_normal(self.samples.face[i])
-                .unwrap_or(Vec3::Y);
-            let (u, w) = n.any_orthonormal_pair();
-            let flat = |j: usize| {
-                let q = self.samples.position[j] - self.samples.position[i];
-                glam::Vec2::new(q.dot(u), q.dot(w))
-            };
-            let (a, b) = (flat(i), flat(i1));
-            for m in 2..=LOCAL_CROSSING_SPAN {
-                if !front.closed && k + m + 1 >= len || m + 2 > len {
+            let p = pos[k];
+            let mut basis = None;
+            for m in 2..=LOCAL_CROSSING_SPAN.min(len.saturating_sub(2)) {
+                if !front.closed && k + m + 1 >= len {
                     break;
                 }
-                let (j, j1) = (at(k + m), at(k + m + 1));
-                if !self.samples.alive[j] || !self.samples.alive[j1] {
+                let (j, j1) = (wrap(k + m), wrap(k + m + 1));
+                if !alive[j] || !alive[j1] {
                     break;
                 }
                 // Segments farther apart than two spacings cannot cross: skip the projection.
-                if self.samples.position[j].distance_squared(self.samples.position[i])
-                    > 4.0 * self.h_max * self.h_max
-                {
+                if pos[j].distance_squared(p) > reach2 {
                     continue;
                 }
-                if segments_cross(a, b, flat(j), flat(j1)) {
+                let (u, w) = *basis.get_or_insert_with(|| {
+                    let n = self.surface.face_normal(self.samples.face[r.start + k]).unwrap_or(Vec3::Y);
+                    n.any_orthonormal_pair()
+                });
+                let flat = |q: Vec3| glam::Vec2::new((q - p).dot(u), (q - p).dot(w));
+                if segments_cross(glam::Vec2::ZERO, flat(pos[k1]), flat(pos[j]), flat(pos[j1])) {
                     for l in 1..=m {
-                        flagged[at(k + l) - r.start] = true;
+                        flagged[wrap(k + l)] = true;
                     }
                     break;
                 }

@@ -116,15 +116,35 @@ pub struct Trace {
 /// face each segment runs in (`faces.len() == points.len() - 1`).
 ///
 /// Reuse one across traces to avoid allocating: [`Surface::advance`] clears it first.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct TracePath {
-    /// 3-D points.
+    /// 3-D points (left empty by a [`TracePath::faces_only`] path).
     pub points: Vec<Vec3>,
     /// Face of each segment.
     pub faces: Vec<u32>,
+    record_points: bool,
+}
+
+impl Default for TracePath {
+    fn default() -> Self {
+        Self {
+            points: Vec::new(),
+            faces: Vec::new(),
+            record_points: true,
+        }
+    }
 }
 
 impl TracePath {
+    /// A path that records only the faces crossed (cheaper: no positions are computed).
+    /// Consecutive entries may repeat a face.
+    pub fn faces_only() -> Self {
+        Self {
+            record_points: false,
+            ..Self::default()
+        }
+    }
+
     /// Total 3-D length of the polyline.
     pub fn length(&self) -> f32 {
         self.points.windows(2).map(|w| w[0].distance(w[1])).sum()
@@ -370,12 +390,10 @@ impl Surface {
 
     /// The 3-D unit vector of a tangent's face-frame direction.
     pub fn tangent_direction_3d(&self, tangent: &SurfaceTangent) -> Vec3 {
-        let Some(_) = self.faces.get(tangent.point.face as usize) else {
+        let Some([ex, ey, _]) = self.axes.get(tangent.point.face as usize) else {
             return Vec3::ZERO;
         };
-        let [ex, ey, _] = self.face_axes(tangent.point.face as usize);
-        let d = tangent.dir.as_dvec2();
-        (ex * d.x + ey * d.y).normalize_or_zero().as_vec3()
+        (*ex * tangent.dir.x + *ey * tangent.dir.y).normalize_or_zero()
     }
 
     /// Moves `tangent` along its straightest geodesic by arc length `length`, updating its
@@ -412,7 +430,7 @@ impl Surface {
             b: point.bary.map(f64::from),
             d: d.normalize(),
         };
-        if let Some(p) = path.as_deref_mut() {
+        if let Some(p) = path.as_deref_mut().filter(|p| p.record_points) {
             p.points
                 .push(self.bary_position(s.face, DVec3::from(s.b)).as_vec3());
         }
@@ -510,6 +528,10 @@ impl Surface {
     fn push(&self, path: &mut Option<&mut TracePath>, s: &State, segment_face: Option<usize>) {
         if let Some(p) = path.as_deref_mut() {
             let face = segment_face.unwrap_or(s.face);
+            if !p.record_points {
+                p.faces.push(face as u32);
+                return;
+            }
             let point = self.bary_position(s.face, DVec3::from(s.b)).as_vec3();
             // The end point repeats the last crossing when the trace stopped on it.
             if segment_face.is_none() && p.points.last() == Some(&point) && !p.faces.is_empty() {

@@ -292,6 +292,9 @@ pub struct Surface {
     /// or [`NO_TWIN`]. `same_order` is set when the twin's corner `k+1` is our corner `j+1`.
     pub(crate) twins: Vec<[u32; 3]>,
     pub(crate) frames: Vec<FaceFrame>,
+    /// Per face, `f32` copies of the face axes (x, y, normal) for the hot paths that only
+    /// turn directions into 3-D.
+    pub(crate) axes: Vec<[Vec3; 3]>,
     /// Per face edge: the map taking 2-D vectors of this face to the twin face's frame.
     pub(crate) unfold: Vec<[DMat2; 3]>,
     pub(crate) corner_angles: Vec<[f64; 3]>,
@@ -487,6 +490,7 @@ impl Surface {
             degenerate,
             input_to_vertex,
             twins,
+            axes: Vec::new(),
             frames,
             unfold,
             corner_angles,
@@ -500,6 +504,9 @@ impl Surface {
             mean_edge_length: 0.0,
         };
 
+        surface.axes = (0..surface.faces.len())
+            .map(|f| surface.face_axes(f).map(|a| a.as_vec3()))
+            .collect();
         surface.vertex_kinds = (0..vertex_count as u32)
             .map(|v| surface.classify_vertex(v))
             .collect();
@@ -632,8 +639,7 @@ impl Surface {
 
     /// Unit normal of a face (zero for degenerate faces).
     pub fn face_normal(&self, face: u32) -> Option<Vec3> {
-        self.faces.get(face as usize)?;
-        Some(self.face_axes(face as usize)[2].as_vec3())
+        self.axes.get(face as usize).map(|a| a[2])
     }
 
     /// Checks a surface point: face in range and usable, barycentrics finite and
