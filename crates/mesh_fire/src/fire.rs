@@ -213,6 +213,7 @@ pub struct FireSim {
     checked: Vec<u64>,
     keep: Vec<u32>,
     flagged: Vec<bool>,
+    turn: Vec<f32>,
     stack: Vec<u32>,
 }
 
@@ -326,6 +327,7 @@ impl FireSim {
             checked: vec![u64::MAX; vertices],
             keep: Vec::new(),
             flagged: Vec::new(),
+            turn: Vec::new(),
             stack: Vec::new(),
             surface,
         })
@@ -757,19 +759,18 @@ impl FireSim {
         let time = self.time as f32;
         // Cheap test first: a vertex on the front line has several unburnt neighbours
         // ahead; only one with at most two is worth a flood.
-        let unburnt_neighbours = self
-            .surface
-            .vertex_faces(y)
-            .iter()
-            .flat_map(|&(f, c)| {
-                let v = self.surface.face(f).unwrap_or([y; 3]);
-                [v[(c as usize + 1) % 3], v[(c as usize + 2) % 3]]
-            })
-            .filter(|&n| !self.burn.is_burnt(n) && self.burn.can_burn(n, time))
-            .count();
-        // Interior edges are counted from both of their faces.
-        if unburnt_neighbours > 4 {
-            return;
+        let mut unburnt_neighbours = 0;
+        for &(f, c) in self.surface.vertex_faces(y) {
+            let v = self.surface.face(f).unwrap_or([y; 3]);
+            for n in [v[(c as usize + 1) % 3], v[(c as usize + 2) % 3]] {
+                if !self.burn.is_burnt(n) {
+                    unburnt_neighbours += 1;
+                    // Interior edges are counted from both of their faces.
+                    if unburnt_neighbours > 4 {
+                        return;
+                    }
+                }
+            }
         }
         let mut cluster = std::mem::take(&mut self.stack);
         cluster.clear();
@@ -1082,7 +1083,11 @@ impl FireSim {
                         continue;
                     }
                     *stamp = self.steps;
-                    if !self.burn.is_burnt(y) && self.burn.can_burn(y, self.time as f32) {
+                    // A vertex some sample is about to burn is no pocket.
+                    if !self.burn.is_burnt(y)
+                        && self.pending_front[y as usize] == NO_FRONT
+                        && self.burn.can_burn(y, self.time as f32)
+                    {
                         self.collect_enclosed(y);
                     }
                 }
@@ -1102,39 +1107,15 @@ impl FireSim {
         next.clear();
         let mut keep = std::mem::take(&mut self.keep);
         let mut flagged = std::mem::take(&mut self.flagged);
-        let cos_limit = self.settings.swallow_tail_angle.cos();
+        let mut turn = std::mem::take(&mut self.turn);
         let min_live = self.settings.initial_samples;
         for fi in 0..self.fronts.len() {
             let front = self.fronts[fi];
             let r = front.range();
-            // Swallow tails: live samples whose direction jumps against a live neighbour.
             flagged.clear();
             flagged.resize(r.len(), false);
             if front.live > 3 {
-                for i in r.clone() {
-                    if !self.samples.alive[i] {
-                        continue;
-                    }
-                    let (prev, next_i) = self.neighbours(&front, i);
-                    let n = self
-                        .surface
-                        .face_normal(self.samples.face[i])
-                        .unwrap_or(Vec3::Y);
-                    let di = self.samples.direction[i];
-                    for j in [prev, next_i].into_iter().flatten() {
-                        if !self.samples.alive[j] {
-                            continue;
-                        }
-                        let dj = self.samples.direction[j];
-                        let dj = (dj - n * n.dot(dj)).normalize_or_zero();
-                        if di.dot(dj) < cos_limit {
-                            flagged[i - r.start] = true;
-                        }
-                    }
-                }
-            }
-            if front.live > 3 {
-                self.flag_local_crossings(&front, &mut flagged);
+                self.flag_swallow_tails(&front, &mut flagged, &mut turn);
             }
             // Closed loops with dead samples start after a dead one, so dead runs never wrap.
             let len = r.len();
@@ -1247,22 +1228,61 @@ impl FireSim {
         self.next = next;
         self.keep = keep;
         self.flagged = flagged;
+        self.turn = turn;
     }
 
-    /// Swallow tails the angle test misses (a fold spread over several samples): where the
-    /// segment after sample `i` crosses one of the next few segments (in the tangent plane
-    /// at `i`), the loop between them is flagged for removal.
-    fn flag_local_crossings(&self, front: &Front, flagged: &mut [bool]) {
+    /// Flags swallow-tail samples for removal: both samples of a neighbouring pair whose
+    /// directions differ by more than the threshold angle (the paper's rule), and, for folds
+    /// spread over several samples that the angle test misses, the loop between a segment
+    /// and one of the next few segments it crosses (in the tangent plane of the first).
+    ///
+    /// Crossing tests are skipped where the front turns by less than 90° over the whole
+    /// window: there every direction is within 90° of the first, the curve is monotone
+    /// along its first tangent, and it cannot cross itself.
+    fn flag_swallow_tails(&self, front: &Front, flagged: &mut [bool], turn: &mut Vec<f32>) {
         let r = front.range();
         let len = r.len();
-        let (pos, alive) = (&self.samples.position[r.clone()], &self.samples.alive[r.clone()]);
+        let pos = &self.samples.position[r.clone()];
+        let dirs = &self.samples.direction[r.clone()];
+        let alive = &self.samples.alive[r.clone()];
+        let cos_limit = self.settings.swallow_tail_angle.cos();
         // Local index k + m wrapped into the front (m < len), without a division.
         let wrap = |k: usize| if k >= len { k - len } else { k };
-        let limit = if front.closed { len } else { len.saturating_sub(1) };
-        let reach2 = 4.0 * self.h_max * self.h_max;
-        for k in 0..limit {
+        let segments = if front.closed {
+            len
+        } else {
+            len.saturating_sub(1)
+        };
+        // Prefix sums of an upper bound of each segment's turning angle (π/2 · chord of the
+        // two unit directions bounds the angle between them).
+        turn.clear();
+        turn.push(0.0);
+        let mut total = 0.0;
+        for k in 0..segments {
             let k1 = wrap(k + 1);
-            if !alive[k] || !alive[k1] || flagged[k] {
+            if alive[k] && alive[k1] {
+                if dirs[k].dot(dirs[k1]) < cos_limit {
+                    flagged[k] = true;
+                    flagged[k1] = true;
+                }
+                total += std::f32::consts::FRAC_PI_2 * (dirs[k1] - dirs[k]).length();
+            }
+            turn.push(total);
+        }
+        let window = LOCAL_CROSSING_SPAN + 1;
+        let turning = |k: usize| {
+            if k + window <= segments {
+                turn[k + window] - turn[k]
+            } else if front.closed {
+                (total - turn[k]) + turn[(k + window - segments).min(segments)]
+            } else {
+                total - turn[k]
+            }
+        };
+        let reach2 = 4.0 * self.h_max * self.h_max;
+        for k in 0..segments {
+            let k1 = wrap(k + 1);
+            if !alive[k] || !alive[k1] || flagged[k] || turning(k) < std::f32::consts::FRAC_PI_2 {
                 continue;
             }
             let p = pos[k];
@@ -1280,7 +1300,10 @@ impl FireSim {
                     continue;
                 }
                 let (u, w) = *basis.get_or_insert_with(|| {
-                    let n = self.surface.face_normal(self.samples.face[r.start + k]).unwrap_or(Vec3::Y);
+                    let n = self
+                        .surface
+                        .face_normal(self.samples.face[r.start + k])
+                        .unwrap_or(Vec3::Y);
                     n.any_orthonormal_pair()
                 });
                 let flat = |q: Vec3| glam::Vec2::new((q - p).dot(u), (q - p).dot(w));

@@ -263,7 +263,7 @@ impl Surface {
             // Pointing off a boundary vertex: keep the state; the first step stops it.
         } else if let Some(j) = (0..3).find(|&j| b[j] <= EDGE_TOLERANCE) {
             // On edge j and pointing out through it: start in the neighbour instead.
-            if self.frames[f].grad[j].dot(d) < 0.0 && self.twins[f][j] != NO_TWIN {
+            if self.hot[f].grad[j].dot(d) < 0.0 && self.hot[f].twin[j] != NO_TWIN {
                 state = self.cross_edge(&state, j, b);
             }
         }
@@ -452,7 +452,7 @@ impl Surface {
         let mut remaining = length;
         let mut traced = 0.0;
         loop {
-            let frame = &self.frames[s.face];
+            let frame = &self.hot[s.face];
             let mut db = [0.0; 3];
             let mut t_exit = f64::INFINITY;
             let mut j_exit = usize::MAX;
@@ -515,7 +515,7 @@ impl Surface {
             let from_face = s.face;
             s.b = b;
             self.push(&mut path, s, Some(from_face));
-            if self.twins[s.face][j_exit] == NO_TWIN {
+            if self.hot[s.face].twin[j_exit] == NO_TWIN {
                 return (traced, TraceStop::Boundary);
             }
             *s = self.cross_edge(s, j_exit, b);
@@ -545,7 +545,8 @@ impl Surface {
     /// Moves a state sitting on edge `j` (barycentrics `b`, `b[j] == 0`) into the neighbour.
     #[inline]
     fn cross_edge(&self, s: &State, j: usize, b: [f64; 3]) -> State {
-        let (g, k, same) = unpack_twin(self.twins[s.face][j]);
+        let hot = &self.hot[s.face];
+        let (g, k, same) = unpack_twin(hot.twin[j]);
         let (a, c) = ((j + 1) % 3, (j + 2) % 3);
         let mut bg = [0.0; 3];
         let (ka, kc) = if same {
@@ -555,7 +556,12 @@ impl Surface {
         };
         bg[ka] = b[a];
         bg[kc] = b[c];
-        let d = self.unfold[s.face][j] * s.d;
+        let [c, sn] = hot.turn[j];
+        let d = if same {
+            DVec2::new(c * s.d.x + sn * s.d.y, sn * s.d.x - c * s.d.y)
+        } else {
+            DVec2::new(c * s.d.x - sn * s.d.y, sn * s.d.x + c * s.d.y)
+        };
         State {
             face: g,
             b: bg,
@@ -612,7 +618,7 @@ impl Surface {
     }
 
     fn corner_basis(&self, f: usize, c: usize, from: usize) -> (DVec2, DVec2) {
-        let k = &self.frames[f].corners;
+        let k = &self.corners[f];
         let other = 3 - c - from;
         let u = (k[from] - k[c]).normalize();
         let w = u.perp();

@@ -264,7 +264,24 @@ impl SurfaceDiagnostics {
     }
 }
 
-/// Per-face data the tracer reads on every step.
+/// Per-face data the tracer reads at every crossing, packed in one 128-byte block (two
+/// adjacent cache lines): on large meshes the tracer is bound by memory latency, and one
+/// block per face is the fewest misses a crossing can cost.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub(crate) struct FaceHot {
+    /// Gradient of barycentric `i` in the face's 2-D frame (points toward corner `i`).
+    pub grad: [DVec2; 3],
+    /// Per edge `j` (opposite corner `j`): `twin_face << 3 | twin_edge << 1 | same_order`,
+    /// or [`NO_TWIN`]. `same_order` is set when the twin's corner `k+1` is our corner `j+1`
+    /// (the two faces disagree on winding).
+    pub twin: [u32; 3],
+    /// Per edge: `(cos, sin)` of the unfolding map into the twin's frame, a rotation, or a
+    /// reflection `[[c, s], [s, −c]]` when `same_order` is set.
+    pub turn: [[f64; 2]; 3],
+}
+
+/// A face's 2-D frame, used while building.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct FaceFrame {
     /// Corner coordinates in the face's 2-D frame: corner 0 at the origin, corner 1 on +x.
@@ -288,15 +305,13 @@ pub struct Surface {
     pub(crate) faces: Vec<[u32; 3]>,
     pub(crate) degenerate: Vec<bool>,
     input_to_vertex: Vec<u32>,
-    /// Per face edge `j` (opposite corner `j`): `twin_face << 3 | twin_edge << 1 | same_order`,
-    /// or [`NO_TWIN`]. `same_order` is set when the twin's corner `k+1` is our corner `j+1`.
-    pub(crate) twins: Vec<[u32; 3]>,
-    pub(crate) frames: Vec<FaceFrame>,
+    /// Hot per-face tracer data: gradients, twins, unfolding maps.
+    pub(crate) hot: Vec<FaceHot>,
+    /// Corner coordinates in each face's 2-D frame (corner 0 at the origin, 1 on +x).
+    pub(crate) corners: Vec<[DVec2; 3]>,
     /// Per face, `f32` copies of the face axes (x, y, normal) for the hot paths that only
     /// turn directions into 3-D.
     pub(crate) axes: Vec<[Vec3; 3]>,
-    /// Per face edge: the map taking 2-D vectors of this face to the twin face's frame.
-    pub(crate) unfold: Vec<[DMat2; 3]>,
     pub(crate) corner_angles: Vec<[f64; 3]>,
     pub(crate) angle_sums: Vec<f64>,
     pub(crate) vertex_kinds: Vec<VertexKind>,
@@ -484,15 +499,22 @@ impl Surface {
             }
         }
 
+        let hot = (0..faces.len())
+            .map(|f| FaceHot {
+                grad: frames[f].grad,
+                twin: twins[f],
+                turn: unfold[f].map(|m| [m.x_axis.x, m.x_axis.y]),
+            })
+            .collect();
+        let corners = frames.iter().map(|f| f.corners).collect();
         let mut surface = Surface {
             positions: welded_positions,
             faces,
             degenerate,
             input_to_vertex,
-            twins,
+            hot,
+            corners,
             axes: Vec::new(),
-            frames,
-            unfold,
             corner_angles,
             angle_sums,
             vertex_kinds: Vec::new(),
@@ -621,7 +643,7 @@ impl Surface {
     /// The face across edge `edge` (the edge opposite corner `edge`) of `face`, if the edge
     /// is an interior manifold edge, with that edge's index in the neighbour.
     pub fn neighbour(&self, face: u32, edge: usize) -> Option<(u32, usize)> {
-        let packed = *self.twins.get(face as usize)?.get(edge)?;
+        let packed = *self.hot.get(face as usize)?.twin.get(edge)?;
         (packed != NO_TWIN)
             .then(|| unpack_twin(packed))
             .map(|(g, k, _)| (g as u32, k))
@@ -739,7 +761,7 @@ impl Surface {
         c: usize,
         from: usize,
     ) -> Option<(usize, usize, usize)> {
-        let packed = self.twins[face][from];
+        let packed = self.hot[face].twin[from];
         if packed == NO_TWIN {
             return None;
         }
