@@ -48,15 +48,19 @@ use crate::geodesic::{SurfaceTangent, TracePath, TraceStop};
 use crate::surface::{QueryError, Surface, SurfacePoint};
 use crate::wind::{UniformWind, WindSource};
 
-/// A sample in a burnt face dies when a vertex ahead of it was burnt by its own front at
-/// least this many steps ago (ground burnt by another front kills it at once). The delay
-/// keeps curvature and lateral-span differences between neighbouring samples of one front
-/// from killing a sample that is merely a little behind its neighbours.
+/// A sample in a face its own front burnt dies when all three vertices burnt at least this
+/// many steps (plus the time the sample needs to cross one spacing) before now; ground
+/// ahead burnt by another front kills it at once. The delay keeps curvature and
+/// lateral-span differences between neighbouring samples of one front (a slow upwind
+/// sample beside fast ones) from killing a sample that is merely behind its neighbours.
 pub const SELF_MERGE_STEPS: f32 = 4.0;
 /// How many segments ahead a front segment is tested for crossings.
 const LOCAL_CROSSING_SPAN: usize = 16;
 /// Largest cluster of unburnt vertices, enclosed by burnt ones, that is filled in.
 const ENCLOSED_CLUSTER: usize = 12;
+/// Largest unburnt pocket filled where samples died (at boundaries and merges, where
+/// fronts leave pockets behind most often).
+const POCKET_CLUSTER: usize = 64;
 /// Interpolated fuel below which a sample dies (the ground is not flammable).
 const MIN_FUEL: f32 = 1e-3;
 /// Darkening of a vertex just ahead of the front (before it burns), at zero distance.
@@ -200,6 +204,10 @@ pub struct FireSim {
     total_area: f64,
     burnt_area: f64,
     reachable: Vec<bool>,
+    /// `Some(f)` while every vertex has fuel `f` (no per-sample interpolation needed).
+    uniform_fuel: Option<f32>,
+    /// The latest time any vertex stays wet (no wetness lookups before or after).
+    wet_until: f32,
     unburnt_reachable: usize,
     max_samples: usize,
     // Scratch, reused every step.
@@ -211,6 +219,10 @@ pub struct FireSim {
     later: Vec<u32>,
     enclosed: Vec<u32>,
     checked: Vec<u64>,
+    /// Flood-fill membership stamps for [`FireSim::collect_enclosed`].
+    in_flood: Vec<u32>,
+    death_seeds: Vec<u32>,
+    flood_id: u32,
     keep: Vec<u32>,
     flagged: Vec<bool>,
     turn: Vec<f32>,
@@ -315,6 +327,8 @@ impl FireSim {
             total_area,
             burnt_area: 0.0,
             reachable: vec![false; vertices],
+            uniform_fuel: Some(1.0),
+            wet_until: f32::NEG_INFINITY,
             unburnt_reachable: 0,
             max_samples: 0,
             path: TracePath::faces_only(),
@@ -325,6 +339,9 @@ impl FireSim {
             later: Vec::new(),
             enclosed: Vec::new(),
             checked: vec![u64::MAX; vertices],
+            in_flood: vec![0; vertices],
+            death_seeds: Vec::new(),
+            flood_id: 0,
             keep: Vec::new(),
             flagged: Vec::new(),
             turn: Vec::new(),
@@ -384,6 +401,10 @@ impl FireSim {
             return Err(FireError::InvalidFuel { vertex, value });
         }
         self.burn.fuel.copy_from_slice(fuel);
+        self.uniform_fuel = fuel
+            .first()
+            .copied()
+            .filter(|&f0| fuel.iter().all(|&f| f == f0));
         Ok(())
     }
 
@@ -619,6 +640,7 @@ impl FireSim {
         for (v, p) in self.vertex_pos.iter().enumerate() {
             if p.distance_squared(center) <= r2 {
                 self.burn.wet_until[v] = self.burn.wet_until[v].max(until);
+                self.wet_until = self.wet_until.max(until);
                 self.burn.burn_out[v] = self.burn.burn_out[v].min(time);
             }
         }
@@ -709,7 +731,7 @@ impl FireSim {
     fn fill_enclosed(&mut self) {
         let mut enclosed = std::mem::take(&mut self.enclosed);
         // A few relaxation rounds carry times into clusters of several enclosed vertices.
-        for _ in 0..ENCLOSED_CLUSTER {
+        for _ in 0..POCKET_CLUSTER {
             let mut progress = false;
             for &y in &enclosed {
                 let yi = y as usize;
@@ -755,10 +777,15 @@ impl FireSim {
     /// Collects the unburnt cluster around `y` into `enclosed` when it is small (at most
     /// [`ENCLOSED_CLUSTER`] vertices) and surrounded by burnt (or unflammable) vertices:
     /// ground the front passed around but no sample crossed.
-    fn collect_enclosed(&mut self, y: u32) {
+    fn collect_enclosed(&mut self, y: u32, limit: usize) {
         let time = self.time as f32;
         // Cheap test first: a vertex on the front line has several unburnt neighbours
-        // ahead; only one with at most two is worth a flood.
+        // ahead; only one with at most two is worth a small flood.
+        let max_unburnt = if limit > ENCLOSED_CLUSTER {
+            usize::MAX
+        } else {
+            4
+        };
         let mut unburnt_neighbours = 0;
         for &(f, c) in self.surface.vertex_faces(y) {
             let v = self.surface.face(f).unwrap_or([y; 3]);
@@ -766,7 +793,7 @@ impl FireSim {
                 if !self.burn.is_burnt(n) {
                     unburnt_neighbours += 1;
                     // Interior edges are counted from both of their faces.
-                    if unburnt_neighbours > 4 {
+                    if unburnt_neighbours > max_unburnt {
                         return;
                     }
                 }
@@ -775,6 +802,13 @@ impl FireSim {
         let mut cluster = std::mem::take(&mut self.stack);
         cluster.clear();
         cluster.push(y);
+        self.flood_id = self.flood_id.wrapping_add(1);
+        if self.flood_id == 0 {
+            self.in_flood.fill(0);
+            self.flood_id = 1;
+        }
+        let flood = self.flood_id;
+        self.in_flood[y as usize] = flood;
         let mut k = 0;
         let mut closed = true;
         'flood: while k < cluster.len() {
@@ -782,14 +816,17 @@ impl FireSim {
             k += 1;
             for &(f, _) in self.surface.vertex_faces(v) {
                 for n in self.surface.face(f).unwrap_or([v; 3]) {
-                    if self.burn.is_burnt(n) || !self.burn.can_burn(n, time) || cluster.contains(&n)
+                    if self.in_flood[n as usize] == flood
+                        || self.burn.is_burnt(n)
+                        || !self.burn.can_burn(n, time)
                     {
                         continue;
                     }
-                    if cluster.len() == ENCLOSED_CLUSTER {
+                    if cluster.len() == limit {
                         closed = false;
                         break 'flood;
                     }
+                    self.in_flood[n as usize] = flood;
                     cluster.push(n);
                 }
             }
@@ -873,11 +910,15 @@ impl FireSim {
                     continue;
                 }
                 let (face, bary) = (self.samples.face[i], self.samples.bary[i]);
-                let fuel = self.interpolate(face, bary, &self.burn.fuel);
-                let wet = self.corner_weight(SurfacePoint::new(face, bary), |v| {
-                    self.burn.wet_until[v as usize] > t0
-                });
-                if fuel < MIN_FUEL || wet >= 0.5 {
+                // Uniform fuel and no wet ground (the common case) need no lookups.
+                let fuel = self
+                    .uniform_fuel
+                    .unwrap_or_else(|| self.interpolate(face, bary, &self.burn.fuel));
+                let wet = self.wet_until > t0
+                    && self.corner_weight(SurfacePoint::new(face, bary), |v| {
+                        self.burn.wet_until[v as usize] > t0
+                    }) >= 0.5;
+                if fuel < MIN_FUEL || wet {
                     self.samples.alive[i] = false;
                     live -= 1;
                     continue;
@@ -923,18 +964,31 @@ impl FireSim {
                     }
                 }
                 let end_face = tangent.point.face as usize;
-                let merged = self.burn.face_burnt[end_face]
-                    && surface
-                        .face(end_face as u32)
-                        .unwrap_or([0; 3])
-                        .iter()
-                        .any(|&x| {
-                            let x = x as usize;
-                            (self.vertex_pos[x] - p1).dot(d1) > 1e-6 * self.h_max
-                                && (self.burn.front[x] != front.id
-                                    || self.burn.arrival[x] < self_merge_before)
-                        });
+                let merged = self.burn.face_burnt[end_face] && {
+                    let verts = surface.face(end_face as u32).unwrap_or([0; 3]);
+                    // Another front's ground ahead: merge at once.
+                    let other = verts.iter().any(|&x| {
+                        let x = x as usize;
+                        self.burn.front[x] != front.id
+                            && (self.vertex_pos[x] - p1).dot(d1) > 1e-6 * self.h_max
+                    });
+                    // Our own front's ground, burnt well before we could have got here (a
+                    // slow sample gets the time it needs to cross a spacing).
+                    let own_before = self_merge_before
+                        - if v > 0.0 {
+                            self.h_max / v
+                        } else {
+                            f32::INFINITY
+                        };
+                    other
+                        || verts
+                            .iter()
+                            .all(|&x| self.burn.arrival[x as usize] < own_before)
+                };
                 if stopped || merged {
+                    // Where a sample dies, a pocket may be left: look there after the commit.
+                    self.death_seeds
+                        .extend(surface.face(tangent.point.face).unwrap_or([0; 3]));
                     self.samples.alive[i] = false;
                     live -= 1;
                 }
@@ -1088,11 +1142,22 @@ impl FireSim {
                         && self.pending_front[y as usize] == NO_FRONT
                         && self.burn.can_burn(y, self.time as f32)
                     {
-                        self.collect_enclosed(y);
+                        self.collect_enclosed(y, ENCLOSED_CLUSTER);
                     }
                 }
             }
         }
+        let seeds = std::mem::take(&mut self.death_seeds);
+        for &y in &seeds {
+            if !self.burn.is_burnt(y)
+                && self.pending_front[y as usize] == NO_FRONT
+                && self.burn.can_burn(y, now)
+            {
+                self.collect_enclosed(y, POCKET_CLUSTER);
+            }
+        }
+        self.death_seeds = seeds;
+        self.death_seeds.clear();
         touched.clear();
         touched.extend_from_slice(&later);
         self.touched = touched;
@@ -1116,6 +1181,12 @@ impl FireSim {
             flagged.resize(r.len(), false);
             if front.live > 3 {
                 self.flag_swallow_tails(&front, &mut flagged, &mut turn);
+                // Never prune a front below its initial samples: a young, small front is
+                // coarse, not folded.
+                let removed = flagged.iter().filter(|&&f| f).count() as u32;
+                if front.live.saturating_sub(removed) < self.settings.initial_samples {
+                    flagged.fill(false);
+                }
             }
             // Closed loops with dead samples start after a dead one, so dead runs never wrap.
             let len = r.len();
@@ -1207,7 +1278,7 @@ impl FireSim {
                 next.push(self.samples.get(a));
                 let b = if k + 1 < keep.len() {
                     keep[k + 1] as usize
-                } else if wrap && keep.len() > 1 {
+                } else if wrap && keep.len() > 2 {
                     keep[0] as usize
                 } else {
                     continue;
@@ -1287,7 +1358,8 @@ impl FireSim {
             }
             let p = pos[k];
             let mut basis = None;
-            for m in 2..=LOCAL_CROSSING_SPAN.min(len.saturating_sub(2)) {
+            // A loop spanning a third of the front or more is the front itself, not a tail.
+            for m in 2..=LOCAL_CROSSING_SPAN.min(len / 3) {
                 if !front.closed && k + m + 1 >= len {
                     break;
                 }

@@ -96,6 +96,11 @@ fn flat_plane_arrival_is_distance_over_speed_and_the_front_stays_round() {
     });
     assert!(n > 1000);
     let scale = radius / speed;
+    eprintln!(
+        "plane: mean error {:.3}%, max {:.3}% of the radius",
+        100.0 * mean / scale,
+        100.0 * max / scale
+    );
     assert!(
         mean <= 0.01 * scale && max <= 0.03 * scale,
         "mean {mean} max {max} (scale {scale})"
@@ -117,6 +122,11 @@ fn sphere_lit_at_a_vertex_burns_along_great_circles_then_every_front_dies() {
         (theta > 3.0 * edge).then_some(theta)
     });
     let scale = std::f32::consts::PI;
+    eprintln!(
+        "sphere: mean error {:.3}%, max {:.3}% of πR",
+        100.0 * mean / scale,
+        100.0 * max / scale
+    );
     assert!(
         mean <= 0.01 * scale && max <= 0.03 * scale,
         "mean {mean} max {max}"
@@ -181,6 +191,11 @@ fn check_voronoi(s: &Arc<Surface>, sources: &[Vec3], distance: impl Fn(Vec3, Vec
             right += a;
         }
     }
+    eprintln!(
+        "Voronoi agreement {:.4} ({} sources)",
+        right / total,
+        sources.len()
+    );
     assert!(right / total >= 0.98, "Voronoi agreement {}", right / total);
 }
 
@@ -258,6 +273,7 @@ fn uniform_wind_scales_downwind_and_upwind_speed() {
     };
     let down = ratio(1.0);
     let up = ratio(-1.0);
+    eprintln!("wind: downwind factor {down} (1.6), upwind {up} (0.4)");
     assert!((down - 1.6).abs() / 1.6 < 0.02, "downwind ratio {down}");
     assert!((up - 0.4).abs() / 0.4 < 0.02, "upwind ratio {up}");
 }
@@ -305,6 +321,7 @@ fn slope_speeds_up_climbing_by_eq_4() {
     }
     let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
     let factor = mean(&up) / mean(&across);
+    eprintln!("slope: climb factor {factor} ({})", 1.0 + k_slope);
     assert!(
         (factor - (1.0 + k_slope)).abs() / (1.0 + k_slope) < 0.03,
         "climb factor {factor}"
@@ -568,4 +585,31 @@ fn ignition_rules_fuel_and_extinguish() {
             .burn()
             .is_burning(v, t + fire.settings().burn_time + 1.0)
     );
+}
+
+#[test]
+fn wind_and_slope_on_terrain_still_burn_everything_reachable() {
+    // Two fronts on bumpy terrain, pushed by wind and slope into boundary corners.
+    let s = surface(&shapes::terrain(32, 4.0, 0.4));
+    for wind in [Vec3::new(0.8, 0.0, 0.0), Vec3::new(-0.5, 0.0, 0.9)] {
+        let mut fire = sim(
+            &s,
+            FireSimSettings {
+                k_slope: 0.5,
+                ..Default::default()
+            },
+        );
+        fire.set_wind(UniformWind(wind));
+        fire.ignite(IgnitionSite::Point(Vec3::new(-1.0, 0.0, -1.0)))
+            .unwrap();
+        fire.ignite(IgnitionSite::Point(Vec3::new(1.2, 0.0, 0.3)))
+            .unwrap();
+        burn_out(&mut fire, 20_000);
+        assert_eq!(fire.unburnt_reachable(), 0, "wind {wind}");
+    }
+}
+
+#[test]
+fn a_front_sample_fits_in_64_bytes() {
+    assert!(mesh_fire::FrontSamples::BYTES_PER_SAMPLE <= 64);
 }
