@@ -125,6 +125,9 @@ impl FrontSamples {
     }
 }
 
+// A design budget: one front sample's storage fits in a cache line.
+const _: () = assert!(FrontSamples::BYTES_PER_SAMPLE <= 64);
+
 /// One sample's columns, for moving samples between pools.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SampleState {

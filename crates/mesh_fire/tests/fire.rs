@@ -608,8 +608,3 @@ fn wind_and_slope_on_terrain_still_burn_everything_reachable() {
         assert_eq!(fire.unburnt_reachable(), 0, "wind {wind}");
     }
 }
-
-#[test]
-fn a_front_sample_fits_in_64_bytes() {
-    assert!(mesh_fire::FrontSamples::BYTES_PER_SAMPLE <= 64);
-}
