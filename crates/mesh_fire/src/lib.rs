@@ -54,4 +54,4 @@ pub use mesh::TriangleMesh;
 pub use surface::{
     ClosestPoint, QueryError, Surface, SurfaceDiagnostics, SurfaceError, SurfacePoint, VertexKind,
 };
-pub use wind::{UniformWind, WindSource};
+pub use wind::{Turbulence, TurbulenceSettings, UniformWind, WindField, WindPrimitive, WindSource};

@@ -335,7 +335,10 @@ fn check_front_invariants(fire: &FireSim, check_simple: bool) {
     let (h_min, h_max) = fire.spacing();
     for view in fire.fronts() {
         let n = view.positions.len();
+        // Thinning never takes a front below its initial samples, and the same step's
+        // insertions can lift it back above: the lower bound holds from twice that count.
         let live = view.alive.iter().filter(|&&a| a).count();
+        let thinned = live > 2 * fire.settings().initial_samples as usize;
         let mut segments = Vec::new();
         for i in 0..n {
             let j = (i + 1) % n;
@@ -344,7 +347,7 @@ fn check_front_invariants(fire: &FireSim, check_simple: bool) {
             }
             let d = view.positions[i].distance(view.positions[j]);
             assert!(d <= h_max * 1.001 + 1e-6, "gap {d} > h_max {h_max}");
-            if live > fire.settings().initial_samples as usize {
+            if thinned {
                 assert!(d >= h_min * 0.999 - 1e-6, "gap {d} < h_min {h_min}");
             }
             segments.push((i, j));

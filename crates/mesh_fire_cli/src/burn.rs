@@ -5,7 +5,10 @@ use std::time::Instant;
 
 use anyhow::{Result, bail};
 use glam::Vec3;
-use mesh_fire::{FireSim, FireSimSettings, Ignition, IgnitionSite, Surface, UniformWind};
+use mesh_fire::{
+    FireSim, FireSimSettings, Ignition, IgnitionSite, Surface, Turbulence, TurbulenceSettings,
+    WindField, WindPrimitive,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::spec::{PointSpec, Start};
@@ -96,8 +99,11 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
     if options.threads == 0 {
         bail!("--threads must be at least 1");
     }
-    if options.turbulence != 0.0 {
-        bail!("--turbulence is not available yet: the turbulent wind field is still to come");
+    if !options.turbulence.is_finite() || options.turbulence < 0.0 {
+        bail!(
+            "--turbulence {} must be finite and >= 0",
+            options.turbulence
+        );
     }
     if options.flames {
         bail!("--flames is not available yet: flame particles are still to come");
@@ -117,7 +123,23 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
         ..Default::default()
     };
     let mut fire = FireSim::new(Arc::clone(&surface), settings)?;
-    fire.set_wind(UniformWind(options.wind));
+    let [lo, hi] = surface.bounds();
+    let mut wind = WindField::new();
+    wind.add(WindPrimitive::Uniform {
+        velocity: options.wind,
+    });
+    if options.turbulence > 0.0 {
+        // One tile of turbulence spans the mesh's largest extent; eddies from that size
+        // down to an eighth of it; the pattern repeats every 8 seconds.
+        wind.set_turbulence(Turbulence::new(TurbulenceSettings {
+            amplitude: options.turbulence,
+            period: (hi - lo).max_element().max(1e-6),
+            time_period: 8.0,
+            seed: options.wind_seed,
+            ..Default::default()
+        }));
+    }
+    fire.set_wind(wind);
     for (k, spec) in options.ignite.iter().enumerate() {
         let site = match spec.resolve(&surface)? {
             Start::Vertex(v) => IgnitionSite::Vertex(v),
@@ -137,7 +159,6 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
     }
     // A stall guard: with nothing burning for long enough to cross the mesh four times,
     // nothing ever will (every front stalled, e.g. against a strong headwind).
-    let [lo, hi] = surface.bounds();
     let quiet_limit = (4.0 * (hi - lo).length() / (options.speed * fire.dt()))
         .ceil()
         .max(100.0) as u64;

@@ -45,7 +45,8 @@ struct BurnArgs {
     /// Uniform large-scale wind X,Y,Z.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,0,0")]
     wind: Vec3,
-    /// Small-scale turbulence amplitude.
+    /// Small-scale turbulence: RMS speed of a Stam–Fiume field tiling the mesh's largest
+    /// extent (eddies down to 1/8 of it), repeating every 8 s.
     #[arg(long, default_value_t = 0.0)]
     turbulence: f32,
     /// Seed of the turbulence.

@@ -530,8 +530,8 @@ fn burn_errors_are_one_line() {
             vec!["--ignite", "vertex:4", "--wind", "nan,0,0"],
         ),
         (
-            "turbulence not yet available",
-            vec!["--ignite", "vertex:4", "--turbulence", "1"],
+            "negative turbulence",
+            vec!["--ignite", "vertex:4", "--turbulence=-1"],
         ),
         (
             "flames not yet available",
@@ -540,4 +540,34 @@ fn burn_errors_are_one_line() {
     ] {
         assert_clean_error(&burn_args(m, out_s, &extra), &out, what);
     }
+}
+
+#[test]
+fn burn_with_turbulence_depends_on_the_wind_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = assets().join("terrain.ply");
+    let run = |seed: &str, name: &str| {
+        let out = dir.path().join(name);
+        let o = mesh_fire(&burn_args(
+            mesh.to_str().unwrap(),
+            out.to_str().unwrap(),
+            &[
+                "--ignite",
+                "point:0,0,0",
+                "--turbulence",
+                "1.5",
+                "--wind-seed",
+                seed,
+            ],
+        ));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        read_json(&out)["arrival_time"].clone()
+    };
+    let (a, b, c) = (run("1", "a.json"), run("1", "b.json"), run("2", "c.json"));
+    assert_eq!(a, b, "same seed, same fire");
+    assert_ne!(a, c, "another seed, another fire");
+    assert!(
+        a.as_array().unwrap().iter().all(|t| t.is_number()),
+        "everything burns"
+    );
 }
