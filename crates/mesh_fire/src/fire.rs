@@ -1303,7 +1303,8 @@ impl FireSim {
     }
 
     /// Flags swallow-tail samples for removal: both samples of a neighbouring pair whose
-    /// directions differ by more than the threshold angle (the paper's rule), and, for folds
+    /// directions differ by more than the threshold angle and converge (the paper's rule;
+    /// diverging pairs are a convex front, not a fold), and, for folds
     /// spread over several samples that the angle test misses, the loop between a segment
     /// and one of the next few segments it crosses (in the tangent plane of the first).
     ///
@@ -1332,7 +1333,11 @@ impl FireSim {
         for k in 0..segments {
             let k1 = wrap(k + 1);
             if alive[k] && alive[k1] {
-                if dirs[k].dot(dirs[k1]) < cos_limit {
+                // A tail is where neighbours' directions converge (the front folds over
+                // itself); a large but diverging jump is only a coarse convex front (a short
+                // upwind arc), which insertion refines.
+                let converging = (dirs[k1] - dirs[k]).dot(pos[k1] - pos[k]) < 0.0;
+                if converging && dirs[k].dot(dirs[k1]) < cos_limit {
                     flagged[k] = true;
                     flagged[k1] = true;
                 }

@@ -610,4 +610,28 @@ fn wind_and_slope_on_terrain_still_burn_everything_reachable() {
         burn_out(&mut fire, 20_000);
         assert_eq!(fire.unburnt_reachable(), 0, "wind {wind}");
     }
+    // Upwind and downhill with turbulence: short upwind arcs must not be pruned away.
+    let mut wind = mesh_fire::WindField::new();
+    wind.add(mesh_fire::WindPrimitive::Uniform {
+        velocity: Vec3::new(0.8, 0.0, 0.0),
+    });
+    wind.set_turbulence(mesh_fire::Turbulence::new(mesh_fire::TurbulenceSettings {
+        amplitude: 0.6,
+        period: 4.0,
+        ..Default::default()
+    }));
+    let mut fire = sim(
+        &s,
+        FireSimSettings {
+            k_slope: 0.5,
+            ..Default::default()
+        },
+    );
+    fire.set_wind(wind);
+    fire.ignite(IgnitionSite::Point(Vec3::new(-1.0, 0.0, -1.0)))
+        .unwrap();
+    fire.ignite(IgnitionSite::Point(Vec3::new(1.2, 0.0, 0.3)))
+        .unwrap();
+    burn_out(&mut fire, 20_000);
+    assert_eq!(fire.unburnt_reachable(), 0, "turbulent wind");
 }
