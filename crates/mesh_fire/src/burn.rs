@@ -3,6 +3,8 @@
 //! All per-vertex columns are indexed by *welded* vertex ([`crate::Surface`] numbering);
 //! [`crate::FireSim::arrival_times_input`] and friends map them back to input order.
 
+use glam::Vec3;
+
 use crate::front::{FrontId, NO_FRONT};
 
 /// Per-vertex and per-face burn state (structure of arrays, readable by renderers).
@@ -13,6 +15,8 @@ pub struct BurnState {
     pub arrival: Vec<f32>,
     /// The front that burnt the vertex ([`NO_FRONT`] while unburnt). Never changes once set.
     pub front: Vec<FrontId>,
+    /// Unit direction of the front when it burnt the vertex (zero at an ignition point).
+    pub direction: Vec<Vec3>,
     /// Display darkening in `[0, 1]`, only ever increasing (1 once burnt).
     pub level: Vec<f32>,
     /// When the vertex stops burning (its fuel is spent): `arrival + burn_time · fuel`.
@@ -30,6 +34,7 @@ impl BurnState {
         Self {
             arrival: vec![f32::INFINITY; vertices],
             front: vec![NO_FRONT; vertices],
+            direction: vec![Vec3::ZERO; vertices],
             level: vec![0.0; vertices],
             burn_out: vec![f32::NEG_INFINITY; vertices],
             wet_until: vec![f32::NEG_INFINITY; vertices],

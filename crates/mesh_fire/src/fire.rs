@@ -13,9 +13,10 @@
 //!    every neighbour burnt (the front passed between samples) is filled in one step later
 //!    from its neighbours' times.
 //! 3. **Merge**: a face is burnt when its three vertices are. A live sample in a burnt face
-//!    with a vertex still ahead of it (ground burnt by another front, or by its own front at
-//!    least [`SELF_MERGE_STEPS`] steps earlier) dies: that is how fronts merge with each
-//!    other and with themselves, and why no ground burns twice.
+//!    dies when a vertex ahead of it was burnt by another front, or by an arm of its own
+//!    front heading the other way, or when its own front burnt the whole face
+//!    [`SELF_MERGE_STEPS`] steps earlier: that is how fronts merge with each other and with
+//!    themselves, and why no ground burns twice.
 //! 4. **Resample** each front: remove swallow-tail samples (direction differing from a
 //!    neighbour's by more than the threshold angle), delete samples closer than `h_min` to
 //!    their predecessor (never below the initial sample count), insert samples where
@@ -215,6 +216,7 @@ pub struct FireSim {
     span: Vec<f32>,
     pending_time: Vec<f32>,
     pending_front: Vec<FrontId>,
+    pending_dir: Vec<Vec3>,
     touched: Vec<u32>,
     later: Vec<u32>,
     enclosed: Vec<u32>,
@@ -226,6 +228,7 @@ pub struct FireSim {
     keep: Vec<u32>,
     flagged: Vec<bool>,
     turn: Vec<f32>,
+    doomed: Vec<usize>,
     stack: Vec<u32>,
 }
 
@@ -335,6 +338,7 @@ impl FireSim {
             span: Vec::new(),
             pending_time: vec![f32::INFINITY; vertices],
             pending_front: vec![NO_FRONT; vertices],
+            pending_dir: vec![Vec3::ZERO; vertices],
             touched: Vec::new(),
             later: Vec::new(),
             enclosed: Vec::new(),
@@ -345,6 +349,7 @@ impl FireSim {
             keep: Vec::new(),
             flagged: Vec::new(),
             turn: Vec::new(),
+            doomed: Vec::new(),
             stack: Vec::new(),
             surface,
         })
@@ -739,7 +744,7 @@ impl FireSim {
                     continue;
                 }
                 let fuel = self.burn.fuel[yi].max(MIN_FUEL);
-                let mut best = (f32::INFINITY, NO_FRONT);
+                let mut best = (f32::INFINITY, NO_FRONT, Vec3::ZERO);
                 for &(f, _) in self.surface.vertex_faces(y) {
                     for n in self.surface.face(f).unwrap_or([y; 3]) {
                         let ni = n as usize;
@@ -755,14 +760,14 @@ impl FireSim {
                             + self.vertex_pos[yi].distance(self.vertex_pos[ni])
                                 / (self.settings.speed * fuel);
                         if t < best.0 || (t == best.0 && front < best.1) {
-                            best = (t, front);
+                            let dir =
+                                (self.vertex_pos[yi] - self.vertex_pos[ni]).normalize_or_zero();
+                            best = (t, front, dir);
                         }
                     }
                 }
                 if best.1 != NO_FRONT {
-                    self.pending_time[yi] = best.0;
-                    self.pending_front[yi] = best.1;
-                    self.touched.push(y);
+                    self.offer(y, best.0, best.1, best.2);
                     progress = true;
                 }
             }
@@ -964,27 +969,7 @@ impl FireSim {
                     }
                 }
                 let end_face = tangent.point.face as usize;
-                let merged = self.burn.face_burnt[end_face] && {
-                    let verts = surface.face(end_face as u32).unwrap_or([0; 3]);
-                    // Another front's ground ahead: merge at once.
-                    let other = verts.iter().any(|&x| {
-                        let x = x as usize;
-                        self.burn.front[x] != front.id
-                            && (self.vertex_pos[x] - p1).dot(d1) > 1e-6 * self.h_max
-                    });
-                    // Our own front's ground, burnt well before we could have got here (a
-                    // slow sample gets the time it needs to cross a spacing).
-                    let own_before = self_merge_before
-                        - if v > 0.0 {
-                            self.h_max / v
-                        } else {
-                            f32::INFINITY
-                        };
-                    other
-                        || verts
-                            .iter()
-                            .all(|&x| self.burn.arrival[x as usize] < own_before)
-                };
+                let merged = self.merges(end_face, p1, d1, v, front.id, self_merge_before);
                 if stopped || merged {
                     // Where a sample dies, a pocket may be left: look there after the commit.
                     self.death_seeds
@@ -997,6 +982,42 @@ impl FireSim {
         }
         self.path = path;
         max_speed
+    }
+
+    /// Whether a live sample at `p` heading `d` with speed `v`, of front `front`, in face
+    /// `face`, has run into burnt ground and dies (see the module docs, step 3).
+    fn merges(
+        &self,
+        face: usize,
+        p: Vec3,
+        d: Vec3,
+        v: f32,
+        front: FrontId,
+        self_merge_before: f32,
+    ) -> bool {
+        if !self.burn.face_burnt[face] {
+            return false;
+        }
+        let verts = self.surface.face(face as u32).unwrap_or([0; 3]);
+        // Ground ahead burnt by another front, or by another arm of our own front coming
+        // the other way: merge at once.
+        let head_on = verts.iter().any(|&x| {
+            let x = x as usize;
+            (self.vertex_pos[x] - p).dot(d) > 1e-6 * self.h_max
+                && (self.burn.front[x] != front || self.burn.direction[x].dot(d) < 0.0)
+        });
+        // Our own front's ground, burnt well before we could have got here (a slow sample
+        // gets the time it needs to cross a spacing).
+        let own_before = self_merge_before
+            - if v > 0.0 {
+                self.h_max / v
+            } else {
+                f32::INFINITY
+            };
+        head_on
+            || verts
+                .iter()
+                .all(|&x| self.burn.arrival[x as usize] < own_before)
     }
 
     /// Offers vertex `x` to the front line through `p` (direction `d`, speed `v`).
@@ -1037,6 +1058,14 @@ impl FireSim {
         } else {
             t1
         };
+        self.offer(x, tau, front, d);
+    }
+
+    /// Proposes that vertex `x` burnt at `tau`, by `front` heading `dir`; the earliest
+    /// proposal of the step wins (ties go to the lower front id).
+    #[inline]
+    fn offer(&mut self, x: u32, tau: f32, front: FrontId, dir: Vec3) {
+        let xi = x as usize;
         let pending = self.pending_time[xi];
         if pending.is_infinite() {
             self.touched.push(x);
@@ -1044,6 +1073,7 @@ impl FireSim {
         if tau < pending || (tau == pending && front < self.pending_front[xi]) {
             self.pending_time[xi] = tau;
             self.pending_front[xi] = front;
+            self.pending_dir[xi] = dir;
         }
     }
 
@@ -1069,16 +1099,7 @@ impl FireSim {
         if ahead <= 0.0 || (r - d * ahead).length() > span {
             return;
         }
-        let tau = t1 + ahead / v;
-        if self.pending_time[xi].is_infinite() {
-            self.touched.push(x);
-        }
-        if tau < self.pending_time[xi]
-            || (tau == self.pending_time[xi] && front < self.pending_front[xi])
-        {
-            self.pending_time[xi] = tau;
-            self.pending_front[xi] = front;
-        }
+        self.offer(x, t1 + ahead / v, front, d);
     }
 
     /// Commits this step's candidates: arrival times, front ids, burnt faces.
@@ -1111,6 +1132,7 @@ impl FireSim {
             count += 1;
             self.burn.arrival[xi] = t;
             self.burn.front[xi] = f;
+            self.burn.direction[xi] = self.pending_dir[xi];
             self.burn.level[xi] = 1.0;
             self.burn.burn_out[xi] = t + self.settings.burn_time * self.burn.fuel[xi];
             if self.reachable[xi] {
@@ -1173,6 +1195,7 @@ impl FireSim {
         let mut keep = std::mem::take(&mut self.keep);
         let mut flagged = std::mem::take(&mut self.flagged);
         let mut turn = std::mem::take(&mut self.turn);
+        let mut doomed = std::mem::take(&mut self.doomed);
         let min_live = self.settings.initial_samples;
         for fi in 0..self.fronts.len() {
             let front = self.fronts[fi];
@@ -1180,7 +1203,19 @@ impl FireSim {
             flagged.clear();
             flagged.resize(r.len(), false);
             if front.live > 3 {
-                self.flag_swallow_tails(&front, &mut flagged, &mut turn);
+                doomed.clear();
+                self.flag_swallow_tails(&front, &mut flagged, &mut turn, &mut doomed);
+                for &k in &doomed {
+                    let i = r.start + k;
+                    if self.samples.alive[i] {
+                        self.samples.alive[i] = false;
+                        self.fronts[fi].live -= 1;
+                        flagged[k] = false;
+                    }
+                }
+            }
+            let front = self.fronts[fi];
+            {
                 // Never prune a front below its initial samples: a young, small front is
                 // coarse, not folded.
                 let removed = flagged.iter().filter(|&&f| f).count() as u32;
@@ -1300,6 +1335,7 @@ impl FireSim {
         self.keep = keep;
         self.flagged = flagged;
         self.turn = turn;
+        self.doomed = doomed;
     }
 
     /// Flags swallow-tail samples for removal: both samples of a neighbouring pair whose
@@ -1311,7 +1347,13 @@ impl FireSim {
     /// Crossing tests are skipped where the front turns by less than 90° over the whole
     /// window: there every direction is within 90° of the first, the curve is monotone
     /// along its first tangent, and it cannot cross itself.
-    fn flag_swallow_tails(&self, front: &Front, flagged: &mut [bool], turn: &mut Vec<f32>) {
+    fn flag_swallow_tails(
+        &self,
+        front: &Front,
+        flagged: &mut [bool],
+        turn: &mut Vec<f32>,
+        doomed: &mut Vec<usize>,
+    ) {
         let r = front.range();
         let len = r.len();
         let pos = &self.samples.position[r.clone()];
@@ -1330,6 +1372,28 @@ impl FireSim {
         turn.clear();
         turn.push(0.0);
         let mut total = 0.0;
+        // Dead samples split a front into chains; monotonicity says nothing across them.
+        let mut dead_before = Vec::with_capacity(0);
+        let any_dead = alive.iter().any(|&a| !a);
+        if any_dead {
+            dead_before.reserve(len + 1);
+            dead_before.push(0u32);
+            for &a in alive {
+                let last = *dead_before.last().unwrap_or(&0);
+                dead_before.push(last + u32::from(!a));
+            }
+        }
+        let dead_in = |k: usize, m: usize| {
+            if !any_dead {
+                return false;
+            }
+            let end = k + m + 1;
+            if end <= len {
+                dead_before[end] > dead_before[k]
+            } else {
+                dead_before[len] > dead_before[k] || dead_before[end - len] > 0
+            }
+        };
         for k in 0..segments {
             let k1 = wrap(k + 1);
             if alive[k] && alive[k1] {
@@ -1358,19 +1422,24 @@ impl FireSim {
         let reach2 = 4.0 * self.h_max * self.h_max;
         for k in 0..segments {
             let k1 = wrap(k + 1);
-            if !alive[k] || !alive[k1] || flagged[k] || turning(k) < std::f32::consts::FRAC_PI_2 {
+            let window = LOCAL_CROSSING_SPAN.min(len / 3);
+            if !alive[k]
+                || !alive[k1]
+                || flagged[k]
+                || (turning(k) < std::f32::consts::FRAC_PI_2 && !dead_in(k, window))
+            {
                 continue;
             }
             let p = pos[k];
             let mut basis = None;
             // A loop spanning a third of the front or more is the front itself, not a tail.
-            for m in 2..=LOCAL_CROSSING_SPAN.min(len / 3) {
+            for m in 2..=window {
                 if !front.closed && k + m + 1 >= len {
                     break;
                 }
                 let (j, j1) = (wrap(k + m), wrap(k + m + 1));
                 if !alive[j] || !alive[j1] {
-                    break;
+                    continue;
                 }
                 // Segments farther apart than two spacings cannot cross: skip the projection.
                 if pos[j].distance_squared(p) > reach2 {
@@ -1385,8 +1454,15 @@ impl FireSim {
                 });
                 let flat = |q: Vec3| glam::Vec2::new((q - p).dot(u), (q - p).dot(w));
                 if segments_cross(glam::Vec2::ZERO, flat(pos[k1]), flat(pos[j]), flat(pos[j1])) {
-                    for l in 1..=m {
-                        flagged[wrap(k + l)] = true;
+                    if dead_in(k, m) {
+                        // Two chains of one front overlapping (arms meeting): the samples
+                        // that have run into each other's ground die there.
+                        doomed.extend([k1, j]);
+                    } else {
+                        // A fold within one chain: cut the loop.
+                        for l in 1..=m {
+                            flagged[wrap(k + l)] = true;
+                        }
                     }
                     break;
                 }

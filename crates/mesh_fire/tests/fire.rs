@@ -1,6 +1,8 @@
 //! Fire fronts against analytic answers: distances, great circles, Voronoi regions, wind
 //! and slope factors, plus the front invariants (spacing, simplicity, coverage).
 
+mod common;
+
 use std::sync::Arc;
 
 use glam::Vec3;
@@ -12,6 +14,8 @@ use mesh_fire::{
 fn surface(mesh: &TriangleMesh) -> Arc<Surface> {
     Arc::new(Surface::from_mesh(mesh).expect("valid mesh"))
 }
+
+use common::check_front_invariants;
 
 fn sim(surface: &Arc<Surface>, settings: FireSimSettings) -> FireSim {
     FireSim::new(Arc::clone(surface), settings).expect("valid settings")
@@ -326,55 +330,6 @@ fn slope_speeds_up_climbing_by_eq_4() {
         (factor - (1.0 + k_slope)).abs() / (1.0 + k_slope) < 0.03,
         "climb factor {factor}"
     );
-}
-
-/// Checks after every step: live neighbours within [h_min, h_max] (the lower bound once a
-/// front has more than its initial samples), and no two non-neighbouring live segments
-/// crossing in the xz projection (for height-field meshes).
-fn check_front_invariants(fire: &FireSim, check_simple: bool) {
-    let (h_min, h_max) = fire.spacing();
-    for view in fire.fronts() {
-        let n = view.positions.len();
-        // Thinning never takes a front below its initial samples, and the same step's
-        // insertions can lift it back above: the lower bound holds from twice that count.
-        let live = view.alive.iter().filter(|&&a| a).count();
-        let thinned = live > 2 * fire.settings().initial_samples as usize;
-        let mut segments = Vec::new();
-        for i in 0..n {
-            let j = (i + 1) % n;
-            if n < 2 || (j == 0 && !view.front.closed) || !view.alive[i] || !view.alive[j] {
-                continue;
-            }
-            let d = view.positions[i].distance(view.positions[j]);
-            assert!(d <= h_max * 1.001 + 1e-6, "gap {d} > h_max {h_max}");
-            if thinned {
-                assert!(d >= h_min * 0.999 - 1e-6, "gap {d} < h_min {h_min}");
-            }
-            segments.push((i, j));
-        }
-        if !check_simple {
-            continue;
-        }
-        let flat = |i: usize| glam::Vec2::new(view.positions[i].x, view.positions[i].z);
-        for (a, &(i, j)) in segments.iter().enumerate() {
-            for &(k, l) in &segments[a + 1..] {
-                if i == k || i == l || j == k || j == l {
-                    continue;
-                }
-                assert!(
-                    !segments_cross(flat(i), flat(j), flat(k), flat(l)),
-                    "front crosses itself"
-                );
-            }
-        }
-    }
-}
-
-fn segments_cross(a: glam::Vec2, b: glam::Vec2, c: glam::Vec2, d: glam::Vec2) -> bool {
-    let side = |p: glam::Vec2, q: glam::Vec2, r: glam::Vec2| (q - p).perp_dot(r - p);
-    let (d1, d2) = (side(a, b, c), side(a, b, d));
-    let (d3, d4) = (side(c, d, a), side(c, d, b));
-    d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! The two-scale wind field: turbulence statistics and periodicity, primitives against
 //! their formulas, and fronts driven by turbulence.
 
+mod common;
+
 use std::f32::consts::{PI, TAU};
 use std::sync::Arc;
 
@@ -291,28 +293,14 @@ fn a_front_in_turbulence_stays_valid_and_is_no_longer_a_circle() {
     fire.set_wind(wind);
     let c = Vec3::new(0.05, 0.0, -0.03);
     fire.ignite(IgnitionSite::Point(c)).unwrap();
-    let (h_min, h_max) = fire.spacing();
     let mut steps = 0;
     while !fire.is_finished() {
         fire.step();
+        // Spacing bounds every step. (Self-crossing is not checked here: two arms of one
+        // front meeting under turbulence may overlap for a step before they die.)
+        common::check_front_invariants(&fire, false);
         steps += 1;
         assert!(steps < 20_000);
-        for view in fire.fronts() {
-            let n = view.positions.len();
-            let live = view.alive.iter().filter(|&&a| a).count();
-            for i in 0..n {
-                let j = (i + 1) % n;
-                if (j == 0 && !view.front.closed) || !view.alive[i] || !view.alive[j] || n < 2 {
-                    continue;
-                }
-                let d = view.positions[i].distance(view.positions[j]);
-                assert!(d <= h_max * 1.001 + 1e-6, "gap {d} > h_max");
-                // As in fire.rs: the lower bound holds from twice the initial samples.
-                if live > 16 {
-                    assert!(d >= h_min * 0.999 - 1e-6, "gap {d} < h_min");
-                }
-            }
-        }
     }
     assert_eq!(fire.unburnt_reachable(), 0);
     // Compare with the calm circle: arrival = distance.

@@ -1,0 +1,55 @@
+//! Test helpers shared by the fire and wind tests.
+
+use mesh_fire::FireSim;
+
+/// Checks after a step: live neighbours within [h_min, h_max] (the lower bound once a front
+/// has more than twice its initial samples), and no two non-neighbouring live segments
+/// crossing in the xz projection (for height-field meshes).
+pub fn check_front_invariants(fire: &FireSim, check_simple: bool) {
+    let (h_min, h_max) = fire.spacing();
+    for view in fire.fronts() {
+        let n = view.positions.len();
+        // Thinning never takes a front below its initial samples, and the same step's
+        // insertions can lift it back above: the lower bound holds from twice that count.
+        let live = view.alive.iter().filter(|&&a| a).count();
+        let thinned = live > 2 * fire.settings().initial_samples as usize;
+        let mut segments = Vec::new();
+        for i in 0..n {
+            let j = (i + 1) % n;
+            if n < 2 || (j == 0 && !view.front.closed) || !view.alive[i] || !view.alive[j] {
+                continue;
+            }
+            let d = view.positions[i].distance(view.positions[j]);
+            assert!(d <= h_max * 1.001 + 1e-6, "gap {d} > h_max {h_max}");
+            if thinned {
+                assert!(d >= h_min * 0.999 - 1e-6, "gap {d} < h_min {h_min}");
+            }
+            segments.push((i, j));
+        }
+        if !check_simple {
+            continue;
+        }
+        let flat = |i: usize| glam::Vec2::new(view.positions[i].x, view.positions[i].z);
+        for (a, &(i, j)) in segments.iter().enumerate() {
+            for &(k, l) in &segments[a + 1..] {
+                if i == k || i == l || j == k || j == l {
+                    continue;
+                }
+                assert!(
+                    !segments_cross(flat(i), flat(j), flat(k), flat(l)),
+                    "front {} crosses itself: segments {i}-{j} and {k}-{l} of {n}, at {} and {}",
+                    view.front.id,
+                    view.positions[i],
+                    view.positions[k]
+                );
+            }
+        }
+    }
+}
+
+fn segments_cross(a: glam::Vec2, b: glam::Vec2, c: glam::Vec2, d: glam::Vec2) -> bool {
+    let side = |p: glam::Vec2, q: glam::Vec2, r: glam::Vec2| (q - p).perp_dot(r - p);
+    let (d1, d2) = (side(a, b, c), side(a, b, d));
+    let (d3, d4) = (side(c, d, a), side(c, d, b));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
