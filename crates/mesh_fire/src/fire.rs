@@ -760,8 +760,13 @@ impl FireSim {
                             + self.vertex_pos[yi].distance(self.vertex_pos[ni])
                                 / (self.settings.speed * fuel);
                         if t < best.0 || (t == best.0 && front < best.1) {
-                            let dir =
-                                (self.vertex_pos[yi] - self.vertex_pos[ni]).normalize_or_zero();
+                            // The front's own heading there, not the edge's: a pocket filled
+                            // from its far side must not look like an arm coming back.
+                            let dir = if self.burn.front[ni] != NO_FRONT {
+                                self.burn.direction[ni]
+                            } else {
+                                self.pending_dir[ni]
+                            };
                             best = (t, front, dir);
                         }
                     }
@@ -969,7 +974,7 @@ impl FireSim {
                     }
                 }
                 let end_face = tangent.point.face as usize;
-                let merged = self.merges(end_face, p1, d1, v, front.id, self_merge_before);
+                let merged = self.merges(end_face, p1, d1, v, &front, self_merge_before);
                 if stopped || merged {
                     // Where a sample dies, a pocket may be left: look there after the commit.
                     self.death_seeds
@@ -992,19 +997,24 @@ impl FireSim {
         p: Vec3,
         d: Vec3,
         v: f32,
-        front: FrontId,
+        front: &Front,
         self_merge_before: f32,
     ) -> bool {
         if !self.burn.face_burnt[face] {
             return false;
         }
+        // A young front (still within a few spacings of its ignition point) has all its
+        // directions in the same faces: its arms cannot meet yet.
+        let grown = self.time as f32 - front.ignited_at
+            > SELF_MERGE_STEPS * self.dt + 2.0 * self.h_max / self.settings.speed;
         let verts = self.surface.face(face as u32).unwrap_or([0; 3]);
         // Ground ahead burnt by another front, or by another arm of our own front coming
         // the other way: merge at once.
         let head_on = verts.iter().any(|&x| {
             let x = x as usize;
             (self.vertex_pos[x] - p).dot(d) > 1e-6 * self.h_max
-                && (self.burn.front[x] != front || self.burn.direction[x].dot(d) < 0.0)
+                && (self.burn.front[x] != front.id
+                    || (grown && self.burn.direction[x].dot(d) < 0.0))
         });
         // Our own front's ground, burnt well before we could have got here (a slow sample
         // gets the time it needs to cross a spacing).
