@@ -951,7 +951,15 @@ impl FireSim {
                 self.samples.direction[i] = d1;
                 self.samples.speed[i] = v;
                 // Burn candidates: the vertices of every face the sample swept.
-                let span = self.span[i];
+                let line = FrontLine {
+                    p: p1,
+                    d: d1,
+                    v,
+                    span: self.span[i],
+                    t1,
+                    front: front.id,
+                    born: front.ignited_at,
+                };
                 let mut last_face = u32::MAX;
                 for k in 0..path.faces.len() {
                     let f = path.faces[k];
@@ -960,7 +968,7 @@ impl FireSim {
                     }
                     last_face = f;
                     for x in surface.face(f).unwrap_or([0; 3]) {
-                        self.consider(x, p1, d1, v, span, t1, front.id, front.ignited_at);
+                        self.consider(x, &line, false);
                     }
                 }
                 let stopped = adv.stop != TraceStop::Length;
@@ -969,7 +977,7 @@ impl FireSim {
                     // of this face ahead of it; no later sample may pass them.
                     for x in surface.face(tangent.point.face).unwrap_or([0; 3]) {
                         if surface.vertex_kind(x) != Some(crate::VertexKind::Interior) {
-                            self.consider_ahead(x, p1, d1, v, span, t1, front.id);
+                            self.consider(x, &line, true);
                         }
                     }
                 }
@@ -1030,31 +1038,26 @@ impl FireSim {
                 .all(|&x| self.burn.arrival[x as usize] < own_before)
     }
 
-    /// Offers vertex `x` to the front line through `p` (direction `d`, speed `v`).
-    #[allow(clippy::too_many_arguments)]
+    /// Offers vertex `x` to a sample's front line: behind the line (and within its lateral
+    /// span) it burnt `(x−p)·d / v` ago; ahead of it, it is only scorched — unless the sample
+    /// is dying on the boundary (`boundary_end`), whose line still sweeps the boundary
+    /// vertices ahead of it: those burn when the line reaches them.
     #[inline]
-    fn consider(
-        &mut self,
-        x: u32,
-        p: Vec3,
-        d: Vec3,
-        v: f32,
-        span: f32,
-        t1: f32,
-        front: FrontId,
-        born: f32,
-    ) {
+    fn consider(&mut self, x: u32, line: &FrontLine, boundary_end: bool) {
         let xi = x as usize;
-        if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, t1) {
+        if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, line.t1) {
             return;
         }
-        let r = self.vertex_pos[xi] - p;
-        let ahead = r.dot(d);
-        let lateral = (r - d * ahead).length();
-        if lateral > span {
+        let r = self.vertex_pos[xi] - line.p;
+        let ahead = r.dot(line.d);
+        if (r - line.d * ahead).length() > line.span {
             return;
         }
         if ahead > 0.0 {
+            if boundary_end && line.v > 0.0 {
+                self.offer(x, line.t1 + ahead / line.v, line.front, line.d);
+                return;
+            }
             // Not reached yet: scorch it a little (display only, monotone).
             let reach = 2.0 * self.h_max;
             if ahead < reach {
@@ -1063,12 +1066,12 @@ impl FireSim {
             }
             return;
         }
-        let tau = if v > 0.0 {
-            (t1 + ahead / v).max(born)
+        let tau = if line.v > 0.0 {
+            (line.t1 + ahead / line.v).max(line.born)
         } else {
-            t1
+            line.t1
         };
-        self.offer(x, tau, front, d);
+        self.offer(x, tau, line.front, line.d);
     }
 
     /// Proposes that vertex `x` burnt at `tau`, by `front` heading `dir`; the earliest
@@ -1085,31 +1088,6 @@ impl FireSim {
             self.pending_front[xi] = front;
             self.pending_dir[xi] = dir;
         }
-    }
-
-    /// Offers boundary vertex `x` ahead of a sample dying on the boundary: it burns when
-    /// the front line reaches it, `(x−p)·d / v` from now.
-    #[allow(clippy::too_many_arguments)]
-    fn consider_ahead(
-        &mut self,
-        x: u32,
-        p: Vec3,
-        d: Vec3,
-        v: f32,
-        span: f32,
-        t1: f32,
-        front: FrontId,
-    ) {
-        let xi = x as usize;
-        if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, t1) {
-            return;
-        }
-        let r = self.vertex_pos[xi] - p;
-        let ahead = r.dot(d);
-        if ahead <= 0.0 || (r - d * ahead).length() > span {
-            return;
-        }
-        self.offer(x, t1 + ahead / v, front, d);
     }
 
     /// Commits this step's candidates: arrival times, front ids, burnt faces.
@@ -1607,6 +1585,24 @@ impl Surface {
                 distance: d2.sqrt() as f32,
             })
     }
+}
+
+/// A sample's front line at the end of a step: what burn candidates are measured against.
+struct FrontLine {
+    /// Where the sample is.
+    p: Vec3,
+    /// Its unit direction.
+    d: Vec3,
+    /// Its speed.
+    v: f32,
+    /// Its lateral span.
+    span: f32,
+    /// The time at the end of the step.
+    t1: f32,
+    /// Its front.
+    front: FrontId,
+    /// When its front was lit (no vertex burns earlier).
+    born: f32,
 }
 
 /// True when segments `ab` and `cd` cross properly.

@@ -231,12 +231,7 @@ impl Surface {
         direction: Vec3,
     ) -> Result<SurfaceTangent, QueryError> {
         let point = self.validate_point(point)?;
-        if !direction.is_finite() {
-            return Err(QueryError::NonFinite {
-                what: "direction",
-                value: direction.to_array(),
-            });
-        }
+        finite_direction(direction)?;
         let f = point.face as usize;
         let [ex, ey, _] = self.face_axes(f);
         let d3 = direction.as_dvec3();
@@ -280,12 +275,7 @@ impl Surface {
         direction: Vec3,
     ) -> Result<SurfaceTangent, QueryError> {
         let kind = self.check_vertex(vertex)?;
-        if !direction.is_finite() {
-            return Err(QueryError::NonFinite {
-                what: "direction",
-                value: direction.to_array(),
-            });
-        }
+        finite_direction(direction)?;
         let (f, c, from, total) = self.vertex_fan_start(vertex, kind)?;
         let normal = self.vertex_normal(vertex);
         let p = self.positions[vertex as usize];
@@ -631,6 +621,17 @@ impl Surface {
             point: SurfacePoint::new(s.face as u32, s.b.map(|x| x as f32)),
             dir: s.d.as_vec2(),
         }
+    }
+}
+
+fn finite_direction(direction: Vec3) -> Result<(), QueryError> {
+    if direction.is_finite() {
+        Ok(())
+    } else {
+        Err(QueryError::NonFinite {
+            what: "direction",
+            value: direction.to_array(),
+        })
     }
 }
 
