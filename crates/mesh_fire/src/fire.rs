@@ -55,6 +55,9 @@ use crate::wind::{UniformWind, WindSource};
 /// lateral-span differences between neighbouring samples of one front (a slow upwind
 /// sample beside fast ones) from killing a sample that is merely behind its neighbours.
 pub const SELF_MERGE_STEPS: f32 = 4.0;
+/// Added to cell coordinates so that truncation floors them (positions within a million
+/// cells of the origin; farther ones saturate, which only merges buckets).
+const CELL_OFFSET: f32 = 1_048_576.0;
 /// How many segments ahead a front segment is tested for crossings.
 const LOCAL_CROSSING_SPAN: usize = 16;
 /// Largest cluster of unburnt vertices, enclosed by burnt ones, that is filled in.
@@ -229,6 +232,8 @@ pub struct FireSim {
     flagged: Vec<bool>,
     turn: Vec<f32>,
     doomed: Vec<usize>,
+    /// Bucketed live segments for [`FireSim::untangle`].
+    grid: SegmentGrid,
     stack: Vec<u32>,
 }
 
@@ -350,6 +355,7 @@ impl FireSim {
             flagged: Vec::new(),
             turn: Vec::new(),
             doomed: Vec::new(),
+            grid: SegmentGrid::default(),
             stack: Vec::new(),
             surface,
         })
@@ -721,6 +727,7 @@ impl FireSim {
         let max_speed = self.advance_samples(t0, t1, dt);
         let newly_burnt = self.commit();
         self.resample();
+        self.untangle();
         self.max_samples = self.max_samples.max(self.samples.len());
         StepReport {
             time: t1,
@@ -1326,6 +1333,120 @@ impl FireSim {
         self.doomed = doomed;
     }
 
+    /// Global crossing pass: live segments anywhere (two arms of one front, or of two
+    /// fronts, that have run into each other; folds longer than the local scan) that cross
+    /// another live segment kill their four endpoints — the arms have met and stop there.
+    ///
+    /// Segments are bucketed in a uniform grid of cells `2·h_max` wide (each segment, at
+    /// most `h_max` long, lands in 1 to 8 cells) through a fixed hash table of chained
+    /// buckets (stamped, so it is never cleared); only segments sharing a bucket are tested.
+    /// Deterministic (a fixed hash, insertion order), no allocation in steady state.
+    fn untangle(&mut self) {
+        let mut grid = std::mem::take(&mut self.grid);
+        grid.entries.clear();
+        let live = self.live_samples();
+        let slots = (4 * live).next_power_of_two().max(64);
+        if grid.heads.len() < slots {
+            grid.heads = vec![(0, 0); slots];
+        }
+        let mask = grid.heads.len() - 1;
+        grid.stamp = grid.stamp.wrapping_add(1);
+        if grid.stamp == 0 {
+            grid.heads.fill((0, 0));
+            grid.stamp = 1;
+        }
+        let stamp = grid.stamp;
+        let inv = 1.0 / (2.0 * self.h_max);
+        // Cell coordinates by truncation of offset values: a float floor is a libm call here
+        // (no SSE4.1 in the baseline target) and dominated this pass.
+        let cell_of = |q: Vec3| {
+            let v = q * inv + Vec3::splat(CELL_OFFSET);
+            glam::IVec3::new(v.x as i32, v.y as i32, v.z as i32)
+        };
+        let hash = |c: glam::IVec3| {
+            let h = (c.x as u32).wrapping_mul(0x9E37_79B1)
+                ^ (c.y as u32).wrapping_mul(0x85EB_CA77)
+                ^ (c.z as u32).wrapping_mul(0xC2B2_AE3D);
+            (h ^ (h >> 15)) as usize & mask
+        };
+        for front in &self.fronts {
+            let r = front.range();
+            let n = r.len();
+            if n < 4 {
+                continue;
+            }
+            let segments = if front.closed { n } else { n - 1 };
+            for k in 0..segments {
+                let b = if k + 1 == n { r.start } else { r.start + k + 1 };
+                let a = r.start + k;
+                if !self.samples.alive[a] || !self.samples.alive[b] {
+                    continue;
+                }
+                let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
+                let (lo, hi) = (cell_of(pa.min(pb)), cell_of(pa.max(pb)));
+                for x in lo.x..=hi.x {
+                    for y in lo.y..=hi.y {
+                        for z in lo.z..=hi.z {
+                            let slot = hash(glam::IVec3::new(x, y, z));
+                            let (head_stamp, head) = grid.heads[slot];
+                            let next = if head_stamp == stamp { head } else { u32::MAX };
+                            grid.heads[slot] = (stamp, grid.entries.len() as u32);
+                            grid.entries.push((a as u32, b as u32, next));
+                        }
+                    }
+                }
+            }
+        }
+        let mut kill = std::mem::take(&mut self.doomed);
+        kill.clear();
+        for e in 0..grid.entries.len() {
+            let (a, b, mut next) = grid.entries[e];
+            let (a, b) = (a as usize, b as usize);
+            // Later entries of the same bucket (each pair is met once per shared bucket).
+            while next != u32::MAX {
+                let (c, d, after) = grid.entries[next as usize];
+                next = after;
+                let (c, d) = (c as usize, d as usize);
+                // Neighbouring segments share an endpoint, and segments a few samples apart
+                // along one front are the local scan's (swallow tails).
+                if c == a || c == b || d == a || d == b || a.abs_diff(c) <= LOCAL_CROSSING_SPAN {
+                    continue;
+                }
+                if self.samples.position[c].distance_squared(self.samples.position[a])
+                    > 4.0 * self.h_max * self.h_max
+                {
+                    continue;
+                }
+                if self.segments_cross_on_surface(a, b, c, d) {
+                    kill.extend([a, b, c, d]);
+                }
+            }
+        }
+        for &i in &kill {
+            if self.samples.alive[i] {
+                self.samples.alive[i] = false;
+                if let Some(front) = self.fronts.iter_mut().find(|f| f.range().contains(&i)) {
+                    front.live -= 1;
+                }
+            }
+        }
+        self.doomed = kill;
+        self.grid = grid;
+    }
+
+    /// Whether segment `ab` crosses segment `cd`, in the tangent plane at `a`.
+    fn segments_cross_on_surface(&self, a: usize, b: usize, c: usize, d: usize) -> bool {
+        let pos = &self.samples.position;
+        let pa = pos[a];
+        let normal = self
+            .surface
+            .face_normal(self.samples.face[a])
+            .unwrap_or(Vec3::Y);
+        let (u, w) = normal.any_orthonormal_pair();
+        let flat = |q: Vec3| glam::Vec2::new((q - pa).dot(u), (q - pa).dot(w));
+        segments_cross(glam::Vec2::ZERO, flat(pos[b]), flat(pos[c]), flat(pos[d]))
+    }
+
     /// Flags swallow-tail samples for removal: both samples of a neighbouring pair whose
     /// directions differ by more than the threshold angle and converge (the paper's rule;
     /// diverging pairs are a convex front, not a fold), and, for folds
@@ -1585,6 +1706,16 @@ impl Surface {
                 distance: d2.sqrt() as f32,
             })
     }
+}
+
+/// A hash table of chained buckets of front segments (see [`FireSim::untangle`]).
+#[derive(Default)]
+struct SegmentGrid {
+    /// Per slot: the stamp of the step that wrote it and its first entry.
+    heads: Vec<(u32, u32)>,
+    /// Segments `(a, b)` with the next entry of their bucket (`u32::MAX` ends it).
+    entries: Vec<(u32, u32, u32)>,
+    stamp: u32,
 }
 
 /// A sample's front line at the end of a step: what burn candidates are measured against.

@@ -296,9 +296,7 @@ fn a_front_in_turbulence_stays_valid_and_is_no_longer_a_circle() {
     let mut steps = 0;
     while !fire.is_finished() {
         fire.step();
-        // Spacing bounds every step. (Self-crossing is not checked here: two arms of one
-        // front meeting under turbulence may overlap for a step before they die.)
-        common::check_front_invariants(&fire, false);
+        common::check_front_invariants(&fire, true);
         steps += 1;
         assert!(steps < 20_000);
     }

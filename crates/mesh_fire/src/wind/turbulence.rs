@@ -142,9 +142,12 @@ impl Turbulence {
         // Grid cell and fraction along one axis, wrapped with a bit mask (sizes are powers
         // of two); floor by integer conversion, not the slow float remainder.
         let split = |u: f32, size: usize| {
-            let f = u.floor();
-            let i = (f as i64 & (size as i64 - 1)) as usize;
-            (i, (i + 1) & (size - 1), u - f)
+            // Floor by truncation and correction (a float floor is a libm call on the
+            // baseline x86-64 target).
+            let t = u as i64;
+            let f = if (t as f32) > u { t - 1 } else { t };
+            let i = (f & (size as i64 - 1)) as usize;
+            (i, (i + 1) & (size - 1), u - f as f32)
         };
         let (x0, x1, fx) = split(p.x * self.inv_period * nf, n);
         let (y0, y1, fy) = split(p.y * self.inv_period * nf, n);
