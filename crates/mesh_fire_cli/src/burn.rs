@@ -172,7 +172,10 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
         }
         let report = fire.step();
         quiet = if report.newly_burnt > 0 { 0 } else { quiet + 1 };
-        if report.max_speed == 0.0 && report.newly_burnt == 0 || quiet > quiet_limit {
+        // Every live sample stalled (speed 0) and nothing burnt: nothing ever will. (With no
+        // live sample, `is_finished` decides: vertices may still be waiting to burn.)
+        let stalled = report.live_samples > 0 && report.max_speed == 0.0 && report.newly_burnt == 0;
+        if stalled || quiet > quiet_limit {
             break;
         }
     }
