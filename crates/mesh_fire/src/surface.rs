@@ -346,7 +346,7 @@ impl Surface {
         Self::from_triangles(positions, &tris)
     }
 
-    /// Builds a surface from a [`TriangleMesh`].
+    /// Builds a surface from a [`crate::TriangleMesh`].
     pub fn from_mesh(mesh: &crate::TriangleMesh) -> Result<Self, SurfaceError> {
         Self::new(&mesh.positions, &mesh.indices)
     }
