@@ -970,7 +970,8 @@ impl FireSim {
                 let mut last_face = u32::MAX;
                 for k in 0..path.faces.len() {
                     let f = path.faces[k];
-                    if f == last_face {
+                    // A burnt face has nothing left to offer.
+                    if f == last_face || self.burn.face_burnt[f as usize] {
                         continue;
                     }
                     last_face = f;
