@@ -13,7 +13,8 @@
 //! - [`geodesic`]: discrete straightest geodesics (Polthier & Schmies), the paths front
 //!   samples follow;
 //! - [`front`], [`burn`], [`fire`]: fire fronts, the burn state they leave, and
-//!   [`FireSim`], which lights and advances them; [`wind`] drives them.
+//!   [`FireSim`], which lights and advances them; [`wind`] drives them;
+//! - [`cpt`]: the closest-point-transform grid flame particles test surfaces with.
 //!
 //! ```
 //! use glam::Vec3;
@@ -33,6 +34,7 @@
 #![warn(missing_docs)]
 
 pub mod burn;
+pub mod cpt;
 pub mod fire;
 pub mod front;
 pub mod geodesic;
@@ -43,6 +45,7 @@ pub mod surface;
 pub mod wind;
 
 pub use burn::BurnState;
+pub use cpt::{ClosestPointGrid, CptSample, CptSettings};
 pub use fire::{
     FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
 };

@@ -1,0 +1,186 @@
+//! The closest-point-transform grid against brute force, signs, and push-out.
+
+use glam::Vec3;
+use mesh_fire::{ClosestPointGrid, CptSettings, Surface, TriangleMesh, shapes};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+/// Exact distance from `q` to the mesh by checking every triangle.
+fn brute_distance(mesh: &TriangleMesh, q: Vec3) -> f32 {
+    mesh.indices
+        .chunks(3)
+        .map(|t| {
+            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize]);
+            triangle_distance(q, a, b, c)
+        })
+        .fold(f32::INFINITY, f32::min)
+}
+
+fn triangle_distance(q: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f32 {
+    let n = (b - a).cross(c - a).normalize();
+    let p = q - n * (q - a).dot(n);
+    let inside = [(a, b), (b, c), (c, a)]
+        .iter()
+        .all(|&(u, v)| (v - u).cross(p - u).dot(n) >= 0.0);
+    if inside {
+        return q.distance(p);
+    }
+    [(a, b), (b, c), (c, a)]
+        .iter()
+        .map(|&(u, v)| {
+            let t = ((q - u).dot(v - u) / (v - u).length_squared()).clamp(0.0, 1.0);
+            q.distance(u + (v - u) * t)
+        })
+        .fold(f32::INFINITY, f32::min)
+}
+
+fn check_against_brute_force(mesh: &TriangleMesh, resolution: u32, signed: bool) {
+    let surface = Surface::from_mesh(mesh).unwrap();
+    let grid = ClosestPointGrid::build(
+        &surface,
+        CptSettings {
+            resolution,
+            threads: 2,
+            ..Default::default()
+        },
+    );
+    assert_eq!(grid.is_signed(), signed);
+    let half_diagonal = 0.5 * 3f32.sqrt() * grid.cell_size();
+    let (lo, dims) = (grid.origin(), grid.dims().as_vec3() - 1.0);
+    let hi = lo + dims * grid.cell_size();
+    let mut rng = Pcg64::seed_from_u64(17);
+    for _ in 0..2000 {
+        let q = Vec3::new(
+            rng.random_range(lo.x..hi.x),
+            rng.random_range(lo.y..hi.y),
+            rng.random_range(lo.z..hi.z),
+        );
+        let Some(sample) = grid.sample(q) else {
+            continue;
+        };
+        let exact = brute_distance(mesh, q);
+        assert!(
+            (sample.distance.abs() - exact).abs() <= half_diagonal,
+            "at {q}: grid {} exact {exact} (half diagonal {half_diagonal})",
+            sample.distance
+        );
+        if !signed {
+            assert!(sample.distance >= 0.0);
+        }
+        assert!(surface.validate_point(sample.closest).is_ok());
+    }
+}
+
+#[test]
+fn grid_distance_matches_brute_force_within_half_a_cell_diagonal() {
+    check_against_brute_force(&shapes::icosphere(2), 24, true);
+    check_against_brute_force(&shapes::torus(24, 12, 1.0, 0.3), 24, true);
+    check_against_brute_force(&shapes::cube(3), 20, true);
+    check_against_brute_force(&shapes::terrain(12, 2.0, 0.3), 20, false);
+}
+
+#[test]
+fn closed_surfaces_are_signed_inside_negative() {
+    let sphere = Surface::from_mesh(&shapes::icosphere(3)).unwrap();
+    let grid = ClosestPointGrid::build(
+        &sphere,
+        CptSettings {
+            resolution: 32,
+            ..Default::default()
+        },
+    );
+    for (p, inside) in [
+        (Vec3::ZERO, true),
+        (Vec3::new(0.5, 0.2, -0.3), true),
+        (Vec3::new(1.15, 0.0, 0.0), false),
+        (Vec3::new(0.0, -1.1, 0.2), false),
+    ] {
+        let d = grid.sample(p).unwrap().distance;
+        assert_eq!(d < 0.0, inside, "{p}: {d}");
+    }
+    // A box's edges and corners (pseudo-normals of edges and vertices).
+    let cube = Surface::from_mesh(&shapes::cube(2)).unwrap();
+    let grid = ClosestPointGrid::build(
+        &cube,
+        CptSettings {
+            resolution: 20,
+            ..Default::default()
+        },
+    );
+    for p in [
+        Vec3::splat(0.45),
+        Vec3::new(0.45, 0.45, 0.0),
+        Vec3::new(0.0, 0.0, 0.45),
+    ] {
+        assert!(grid.sample(p).unwrap().distance < 0.0, "{p} inside");
+    }
+    for p in [
+        Vec3::splat(0.6),
+        Vec3::new(0.6, 0.6, 0.0),
+        Vec3::new(0.0, 0.0, 0.6),
+    ] {
+        assert!(grid.sample(p).unwrap().distance > 0.0, "{p} outside");
+    }
+}
+
+#[test]
+fn push_out_leaves_particles_outside() {
+    let sphere = Surface::from_mesh(&shapes::icosphere(3)).unwrap();
+    let grid = ClosestPointGrid::build(
+        &sphere,
+        CptSettings {
+            resolution: 32,
+            ..Default::default()
+        },
+    );
+    let mut rng = Pcg64::seed_from_u64(3);
+    for _ in 0..500 {
+        let dir = Vec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        )
+        .normalize_or(Vec3::X);
+        let p = dir * rng.random_range(0.3..0.99);
+        let out = grid.push_out(p, 0.0);
+        let d = grid.sample(out).unwrap().distance;
+        assert!(d >= 0.0, "{p} pushed to {out}: {d}");
+        assert!(out.length() < 1.2, "pushed too far: {out}");
+    }
+    // Already outside: unchanged.
+    assert_eq!(
+        grid.push_out(Vec3::new(1.3, 0.0, 0.0), 0.0),
+        Vec3::new(1.3, 0.0, 0.0)
+    );
+}
+
+#[test]
+fn the_build_does_not_depend_on_the_thread_count() {
+    let sphere = Surface::from_mesh(&shapes::icosphere(2)).unwrap();
+    let one = ClosestPointGrid::build(
+        &sphere,
+        CptSettings {
+            resolution: 12,
+            threads: 1,
+            ..Default::default()
+        },
+    );
+    let two = ClosestPointGrid::build(
+        &sphere,
+        CptSettings {
+            resolution: 12,
+            threads: 2,
+            ..Default::default()
+        },
+    );
+    let mut rng = Pcg64::seed_from_u64(5);
+    for _ in 0..200 {
+        let q = Vec3::new(
+            rng.random_range(-1.2..1.2),
+            rng.random_range(-1.2..1.2),
+            rng.random_range(-1.2..1.2),
+        );
+        assert_eq!(one.sample(q), two.sample(q));
+    }
+    assert!(one.sample(Vec3::NAN).is_none());
+}
