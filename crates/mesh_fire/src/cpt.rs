@@ -72,6 +72,7 @@ pub struct CptSample {
 pub struct ClosestPointGrid {
     origin: Vec3,
     cell: f32,
+    inv_cell: f32,
     dims: IVec3,
     signed: bool,
     distance: Vec<f32>,
@@ -215,6 +216,7 @@ impl ClosestPointGrid {
         Self {
             origin,
             cell,
+            inv_cell: 1.0 / cell,
             dims,
             signed,
             distance,
@@ -246,7 +248,22 @@ impl ClosestPointGrid {
     /// (nothing there is within the margin of the surface) or for non-finite `p`.
     #[inline]
     pub fn sample(&self, p: Vec3) -> Option<CptSample> {
-        let u = (p - self.origin) / self.cell;
+        let distance = self.distance(p)?;
+        let u = (p - self.origin) * self.inv_cell;
+        let n = (u + Vec3::splat(0.5))
+            .as_ivec3()
+            .min(self.dims - IVec3::ONE);
+        Some(CptSample {
+            distance,
+            closest: self.closest[self.index(n.x, n.y, n.z)],
+        })
+    }
+
+    /// Interpolated distance alone (the common, cheaper query); `None` off the grid or for
+    /// non-finite `p`.
+    #[inline]
+    pub fn distance(&self, p: Vec3) -> Option<f32> {
+        let u = (p - self.origin) * self.inv_cell;
         if !u.is_finite() || u.min_element() < 0.0 {
             return None;
         }
@@ -255,21 +272,18 @@ impl ClosestPointGrid {
             return None;
         }
         let f = u - i.as_vec3();
-        let index = |x: i32, y: i32, z: i32| ((z * self.dims.y + y) * self.dims.x + x) as usize;
-        let d = |x: i32, y: i32, z: i32| self.distance[index(i.x + x, i.y + y, i.z + z)];
+        let d = |x: i32, y: i32, z: i32| self.distance[self.index(i.x + x, i.y + y, i.z + z)];
         let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
         let c00 = lerp(d(0, 0, 0), d(1, 0, 0), f.x);
         let c10 = lerp(d(0, 1, 0), d(1, 1, 0), f.x);
         let c01 = lerp(d(0, 0, 1), d(1, 0, 1), f.x);
         let c11 = lerp(d(0, 1, 1), d(1, 1, 1), f.x);
-        let distance = lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z);
-        let n = (u + Vec3::splat(0.5))
-            .as_ivec3()
-            .min(self.dims - IVec3::ONE);
-        Some(CptSample {
-            distance,
-            closest: self.closest[index(n.x, n.y, n.z)],
-        })
+        Some(lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z))
+    }
+
+    #[inline]
+    fn index(&self, x: i32, y: i32, z: i32) -> usize {
+        ((z * self.dims.y + y) * self.dims.x + x) as usize
     }
 
     /// Moves `p` out of the surface until its interpolated distance is at least
@@ -279,8 +293,10 @@ impl ClosestPointGrid {
     pub fn push_out(&self, p: Vec3, clearance: f32) -> Vec3 {
         let mut p = p;
         for _ in 0..8 {
-            let Some(s) = self.sample(p) else { return p };
-            if s.distance >= clearance {
+            let Some(distance) = self.distance(p) else {
+                return p;
+            };
+            if distance >= clearance {
                 return p;
             }
             let Some(g) = self.gradient(p) else { return p };
@@ -289,7 +305,7 @@ impl ClosestPointGrid {
                 return p;
             }
             // Newton on d(p) = clearance, with a small overshoot for the next check.
-            p += g * ((clearance - s.distance) / g2 + 0.01 * self.cell / g2.sqrt());
+            p += g * ((clearance - distance) / g2 + 0.01 * self.cell / g2.sqrt());
         }
         p
     }
@@ -298,7 +314,7 @@ impl ClosestPointGrid {
     /// away from the surface; not normalised). `None` off the grid.
     pub fn gradient(&self, p: Vec3) -> Option<Vec3> {
         let h = 0.5 * self.cell;
-        let d = |o: Vec3| self.sample(p + o).map(|s| s.distance);
+        let d = |o: Vec3| self.distance(p + o);
         Some(
             Vec3::new(
                 d(Vec3::X * h)? - d(Vec3::NEG_X * h)?,

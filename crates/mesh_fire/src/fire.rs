@@ -208,6 +208,7 @@ pub struct FireSim {
     total_area: f64,
     burnt_area: f64,
     reachable: Vec<bool>,
+    burning: Vec<u32>,
     /// `Some(f)` while every vertex has fuel `f` (no per-sample interpolation needed).
     uniform_fuel: Option<f32>,
     /// The latest time any vertex stays wet (no wetness lookups before or after).
@@ -335,6 +336,7 @@ impl FireSim {
             total_area,
             burnt_area: 0.0,
             reachable: vec![false; vertices],
+            burning: Vec::new(),
             uniform_fuel: Some(1.0),
             wet_until: f32::NEG_INFINITY,
             unburnt_reachable: 0,
@@ -417,6 +419,12 @@ impl FireSim {
             .copied()
             .filter(|&f0| fuel.iter().all(|&f| f == f0));
         Ok(())
+    }
+
+    /// Vertices burning now (burnt, fuel not yet spent, not extinguished), in the order they
+    /// caught fire: the flame emitters. Burnt-out ones are dropped as steps go by.
+    pub fn burning_vertices(&self) -> &[u32] {
+        &self.burning
     }
 
     /// The burn state (per-vertex arrival times, front ids, levels, fuel; per-face flags).
@@ -726,6 +734,9 @@ impl FireSim {
         self.compute_spans();
         let max_speed = self.advance_samples(t0, t1, dt);
         let newly_burnt = self.commit();
+        // Emitters stop when their ground burns out (or was extinguished).
+        let (burn, now) = (&self.burn, self.time as f32);
+        self.burning.retain(|&v| burn.burn_out[v as usize] > now);
         self.resample();
         self.untangle();
         self.max_samples = self.max_samples.max(self.samples.len());
@@ -1122,7 +1133,8 @@ impl FireSim {
             let (t, f) = (self.pending_time[xi], self.pending_front[xi]);
             self.pending_time[xi] = f32::INFINITY;
             self.pending_front[xi] = NO_FRONT;
-            if f == NO_FRONT || self.burn.front[xi] != NO_FRONT {
+            // Ground wetted since the candidate was offered does not burn.
+            if f == NO_FRONT || self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, now) {
                 continue;
             }
             count += 1;
@@ -1131,6 +1143,7 @@ impl FireSim {
             self.burn.direction[xi] = self.pending_dir[xi];
             self.burn.level[xi] = 1.0;
             self.burn.burn_out[xi] = t + self.settings.burn_time * self.burn.fuel[xi];
+            self.burning.push(x);
             if self.reachable[xi] {
                 self.unburnt_reachable -= 1;
             }

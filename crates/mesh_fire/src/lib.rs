@@ -14,7 +14,9 @@
 //!   samples follow;
 //! - [`front`], [`burn`], [`fire`]: fire fronts, the burn state they leave, and
 //!   [`FireSim`], which lights and advances them; [`wind`] drives them;
-//! - [`cpt`]: the closest-point-transform grid flame particles test surfaces with.
+//! - [`cpt`]: the closest-point-transform grid flame particles test surfaces with;
+//! - [`flames`]: flame particles, emitted where the ground burns, lighting new fronts where
+//!   they touch unburnt ground.
 //!
 //! ```
 //! use glam::Vec3;
@@ -36,6 +38,7 @@
 pub mod burn;
 pub mod cpt;
 pub mod fire;
+pub mod flames;
 pub mod front;
 pub mod geodesic;
 pub mod mesh;
@@ -49,6 +52,7 @@ pub use cpt::{ClosestPointGrid, CptSample, CptSettings};
 pub use fire::{
     FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
 };
+pub use flames::{FlameParticles, FlameSettings, FlameStats, Flames, flame_colour};
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{
     Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE,

@@ -1,0 +1,344 @@
+//! Flame particles (paper §3.4, §3.6): emitted where the ground burns, carried by the wind and
+//! their own buoyancy, cooling and fading; hot ones that touch unburnt ground light new fronts.
+//!
+//! Particles live in a structure-of-arrays [`FlameParticles`] pool (a renderer reads the
+//! columns directly; [`flame_colour`] turns a temperature into a colour). Each step of
+//! [`Flames::step`]:
+//! 1. **Emit** from every burning vertex ([`FireSim::burning_vertices`]): `emission_rate ·
+//!    dt` particles per vertex on average (the fraction drawn from the seeded RNG), just off
+//!    the surface along the vertex normal. When the pool is full, new particles are dropped
+//!    and counted ([`FlameStats::dropped`]) — the flames already alive are never cut short.
+//! 2. **Move**: velocity relaxes toward the wind (`drag`) plus buoyancy along `up` scaled by
+//!    temperature; position adds a random walk (`diffusion · √dt`); temperature and mass decay
+//!    exponentially; size grows; particles colder than `death_temperature` die.
+//! 3. **Touch**: a particle whose interpolated distance to the surface (closest-point grid) is
+//!    below `contact_distance` is pushed back out (flames lick surfaces). If it had left its
+//!    birth region (been farther than `birth_clearance` from the surface at some point), is
+//!    at least `ignition_temperature` hot, and the ground it touches is unburnt and
+//!    flammable, a new front starts at the closest surface point.
+//!
+//! The step is deterministic for a given seed (one PCG stream, fixed order; dead particles
+//! are swap-removed) and allocates nothing once the pool has grown.
+
+use glam::Vec3;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+use crate::cpt::ClosestPointGrid;
+use crate::fire::{FireSim, Ignition, IgnitionSite};
+use crate::front::FrontId;
+use crate::wind::WindSource;
+
+/// Settings of the flame particles. Lengths in mesh units, times in seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FlameSettings {
+    /// Particles per burning vertex per second.
+    pub emission_rate: f32,
+    /// Most particles alive at once.
+    pub capacity: usize,
+    /// Temperature of a new particle (1 = hottest colour).
+    pub initial_temperature: f32,
+    /// Exponential cooling rate (per second).
+    pub cooling: f32,
+    /// Exponential mass (opacity) loss rate (per second).
+    pub fading: f32,
+    /// Upward acceleration per unit temperature.
+    pub buoyancy: f32,
+    /// Up (opposite to gravity), in the surface's frame.
+    pub up: Vec3,
+    /// Rate at which a particle's velocity relaxes to the wind (per second).
+    pub drag: f32,
+    /// Random-walk strength (mesh units per √second).
+    pub diffusion: f32,
+    /// Size of a new particle.
+    pub initial_size: f32,
+    /// Size growth per second.
+    pub growth: f32,
+    /// Particles below this temperature die.
+    pub death_temperature: f32,
+    /// Particles at least this hot light the unburnt ground they touch.
+    pub ignition_temperature: f32,
+    /// Distance to the surface below which a particle touches it.
+    pub contact_distance: f32,
+    /// A particle may light fires only after it has been this far from the surface.
+    pub birth_clearance: f32,
+    /// Seed of the emission and diffusion randomness.
+    pub seed: u64,
+}
+
+impl Default for FlameSettings {
+    fn default() -> Self {
+        Self {
+            emission_rate: 4.0,
+            capacity: 100_000,
+            initial_temperature: 1.0,
+            cooling: 1.2,
+            fading: 0.8,
+            buoyancy: 2.0,
+            up: Vec3::Y,
+            drag: 3.0,
+            diffusion: 0.05,
+            initial_size: 0.05,
+            growth: 0.1,
+            death_temperature: 0.05,
+            ignition_temperature: 0.45,
+            contact_distance: 0.02,
+            birth_clearance: 0.2,
+            seed: 0,
+        }
+    }
+}
+
+/// Structure-of-arrays pool of live flame particles.
+#[derive(Clone, Debug, Default)]
+pub struct FlameParticles {
+    /// Positions (surface frame).
+    pub position: Vec<Vec3>,
+    /// Velocities.
+    pub velocity: Vec<Vec3>,
+    /// Temperatures (1 hottest).
+    pub temperature: Vec<f32>,
+    /// Masses (opacity), from 1 down.
+    pub mass: Vec<f32>,
+    /// Billboard sizes.
+    pub size: Vec<f32>,
+    /// Ages in seconds.
+    pub age: Vec<f32>,
+    /// Whether the particle has left its birth region (may light fires).
+    pub free: Vec<bool>,
+}
+
+impl FlameParticles {
+    /// Bytes of pool storage per particle.
+    pub const BYTES_PER_PARTICLE: usize = 3 * 4 + 3 * 4 + 4 + 4 + 4 + 4 + 1;
+
+    /// Live particles.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// True when no particle is alive.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    fn swap_remove(&mut self, i: usize) {
+        self.position.swap_remove(i);
+        self.velocity.swap_remove(i);
+        self.temperature.swap_remove(i);
+        self.mass.swap_remove(i);
+        self.size.swap_remove(i);
+        self.age.swap_remove(i);
+        self.free.swap_remove(i);
+    }
+}
+
+// A design budget: a particle fits in 48 bytes.
+const _: () = assert!(FlameParticles::BYTES_PER_PARTICLE <= 48);
+
+/// Counters of a [`Flames`] system.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FlameStats {
+    /// Particles emitted so far.
+    pub emitted: u64,
+    /// Emissions dropped because the pool was full.
+    pub dropped: u64,
+    /// Fronts started by particles.
+    pub ignitions: u64,
+}
+
+/// Flame particles over one fire.
+#[derive(Clone, Debug)]
+pub struct Flames {
+    settings: FlameSettings,
+    particles: FlameParticles,
+    rng: Pcg64,
+    stats: FlameStats,
+    ignited: Vec<FrontId>,
+}
+
+impl Flames {
+    /// An empty system.
+    pub fn new(settings: FlameSettings) -> Self {
+        Self {
+            rng: Pcg64::seed_from_u64(settings.seed),
+            settings,
+            particles: FlameParticles::default(),
+            stats: FlameStats::default(),
+            ignited: Vec::new(),
+        }
+    }
+
+    /// The live particles.
+    pub fn particles(&self) -> &FlameParticles {
+        &self.particles
+    }
+
+    /// Counters.
+    pub fn stats(&self) -> FlameStats {
+        self.stats
+    }
+
+    /// Fronts started by particles, in order.
+    pub fn ignited_fronts(&self) -> &[FrontId] {
+        &self.ignited
+    }
+
+    /// The settings in force.
+    pub fn settings(&self) -> &FlameSettings {
+        &self.settings
+    }
+
+    /// Advances the particles by `dt` over `fire` (its surface's `grid`), in `wind`.
+    pub fn step(
+        &mut self,
+        fire: &mut FireSim,
+        grid: &ClosestPointGrid,
+        wind: &dyn WindSource,
+        dt: f32,
+    ) {
+        if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
+            return;
+        }
+        self.emit(fire, dt);
+        let s = self.settings;
+        let time = fire.time();
+        let up = s.up.normalize_or(Vec3::Y);
+        let relax = 1.0 - (-s.drag * dt).exp();
+        let (cool, fade) = ((-s.cooling * dt).exp(), (-s.fading * dt).exp());
+        let jitter = s.diffusion * dt.sqrt();
+        let p = &mut self.particles;
+        let mut i = 0;
+        while i < p.len() {
+            let w = wind.sample(p.position[i], time);
+            let mut v = p.velocity[i];
+            v += (w - v) * relax + up * (s.buoyancy * p.temperature[i] * dt);
+            let walk = unit_cube(self.rng.random::<u64>()) * jitter;
+            let mut pos = p.position[i] + v * dt + walk;
+            p.temperature[i] *= cool;
+            p.mass[i] *= fade;
+            p.size[i] += s.growth * dt;
+            p.age[i] += dt;
+            if p.temperature[i] < s.death_temperature || !pos.is_finite() {
+                p.swap_remove(i);
+                continue;
+            }
+            match grid.distance(pos) {
+                Some(distance) if distance < s.contact_distance => {
+                    let touched = grid.sample(pos).map(|t| t.closest);
+                    pos = grid.push_out(pos, s.contact_distance);
+                    // Slide along the surface: drop the velocity into it.
+                    if let Some(g) = grid.gradient(pos) {
+                        let n = g.normalize_or_zero();
+                        v -= n * v.dot(n).min(0.0);
+                    }
+                    let hot = p.free[i] && p.temperature[i] >= s.ignition_temperature;
+                    if let Some(closest) = touched.filter(|_| hot)
+                        && let Ok(Ignition::Started(id)) =
+                            fire.ignite(IgnitionSite::Surface(closest))
+                    {
+                        self.ignited.push(id);
+                        self.stats.ignitions += 1;
+                    }
+                }
+                Some(distance) if distance > s.birth_clearance => p.free[i] = true,
+                None => p.free[i] = true,
+                _ => {}
+            }
+            p.position[i] = pos;
+            p.velocity[i] = v;
+            i += 1;
+        }
+    }
+
+    /// Adds one particle (a spark from gameplay, say) at `position` with `velocity`, at the
+    /// initial temperature. Returns false (and counts a drop) when the pool is full.
+    pub fn spawn(&mut self, position: Vec3, velocity: Vec3) -> bool {
+        if self.particles.len() >= self.settings.capacity
+            || !position.is_finite()
+            || !velocity.is_finite()
+        {
+            self.stats.dropped += 1;
+            return false;
+        }
+        let s = self.settings;
+        let p = &mut self.particles;
+        p.position.push(position);
+        p.velocity.push(velocity);
+        p.temperature.push(s.initial_temperature);
+        p.mass.push(1.0);
+        p.size.push(s.initial_size);
+        p.age.push(0.0);
+        p.free.push(false);
+        self.stats.emitted += 1;
+        true
+    }
+
+    fn emit(&mut self, fire: &FireSim, dt: f32) {
+        let s = self.settings;
+        let surface = fire.surface();
+        for &v in fire.burning_vertices() {
+            let expected = s.emission_rate * dt;
+            let mut n = expected.floor() as u32;
+            if self.rng.random_range(0.0..1.0) < expected - n as f32 {
+                n += 1;
+            }
+            let Some(base) = surface.vertex_position(v) else {
+                continue;
+            };
+            let normal = surface.vertex_normal(v).as_vec3();
+            for _ in 0..n {
+                let offset = Vec3::new(
+                    self.rng.random_range(-1.0..1.0),
+                    self.rng.random_range(-1.0..1.0),
+                    self.rng.random_range(-1.0..1.0),
+                ) * (0.5 * s.contact_distance);
+                self.spawn(
+                    base + normal * (2.0 * s.contact_distance) + offset,
+                    normal * 0.1,
+                );
+            }
+        }
+    }
+}
+
+/// Three uniform values in `[-1, 1)` from one 64-bit draw (21 bits each): one RNG call per
+/// particle per step instead of three.
+#[inline]
+fn unit_cube(bits: u64) -> Vec3 {
+    let unit = |shift: u32| ((bits >> shift) & 0x1F_FFFF) as f32 * (2.0 / 2_097_152.0) - 1.0;
+    Vec3::new(unit(0), unit(21), unit(42))
+}
+
+/// Colour of a flame particle at temperature `t` (linear RGB): white-yellow when hottest,
+/// through orange and red, to dark smoke as it cools (a lookup table, linearly interpolated).
+///
+/// ```
+/// let hot = mesh_fire::flame_colour(1.0);
+/// let smoke = mesh_fire::flame_colour(0.0);
+/// assert!(hot[0] > 0.9 && hot[1] > 0.8);
+/// assert!(smoke.iter().all(|&c| c < 0.2));
+/// ```
+pub fn flame_colour(t: f32) -> [f32; 3] {
+    const TABLE: [(f32, [f32; 3]); 5] = [
+        (0.0, [0.08, 0.07, 0.07]),  // smoke
+        (0.25, [0.45, 0.05, 0.02]), // dark red
+        (0.5, [0.95, 0.25, 0.03]),  // orange-red
+        (0.75, [1.0, 0.6, 0.1]),    // orange
+        (1.0, [1.0, 0.95, 0.7]),    // white-yellow
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    for w in TABLE.windows(2) {
+        let ((t0, c0), (t1, c1)) = (w[0], w[1]);
+        if t <= t1 {
+            let f = (t - t0) / (t1 - t0);
+            return std::array::from_fn(|k| c0[k] + (c1[k] - c0[k]) * f);
+        }
+    }
+    TABLE[4].1
+}

@@ -1,0 +1,193 @@
+//! Flame particles: remote ignition of overhangs, no self-ignition, burn-out, extinguish,
+//! push-out, determinism.
+
+use std::sync::Arc;
+
+use glam::Vec3;
+use mesh_fire::{
+    ClosestPointGrid, CptSettings, FireSim, FireSimSettings, FlameSettings, Flames, IgnitionSite,
+    Surface, TriangleMesh, UniformWind, WindSource, shapes,
+};
+
+/// Two horizontal unit plates, the upper one `gap` above the lower.
+fn plates(gap: f32) -> TriangleMesh {
+    let lower = shapes::grid(20, 20, 1.0);
+    let mut mesh = lower.clone();
+    let base = mesh.positions.len() as u32;
+    mesh.positions
+        .extend(lower.positions.iter().map(|p| *p + Vec3::Y * gap));
+    mesh.indices.extend(lower.indices.iter().map(|i| i + base));
+    mesh
+}
+
+struct Scene {
+    fire: FireSim,
+    grid: ClosestPointGrid,
+    flames: Flames,
+}
+
+fn scene(mesh: &TriangleMesh, fire_settings: FireSimSettings, flames: FlameSettings) -> Scene {
+    let surface = Arc::new(Surface::from_mesh(mesh).unwrap());
+    let grid = ClosestPointGrid::build(
+        &surface,
+        CptSettings {
+            resolution: 48,
+            ..Default::default()
+        },
+    );
+    Scene {
+        fire: FireSim::new(surface, fire_settings).unwrap(),
+        grid,
+        flames: Flames::new(flames),
+    }
+}
+
+fn run(scene: &mut Scene, wind: &dyn WindSource, seconds: f32) {
+    let dt = scene.fire.dt();
+    while scene.fire.time() < seconds {
+        scene.fire.step();
+        scene.flames.step(&mut scene.fire, &scene.grid, wind, dt);
+    }
+}
+
+#[test]
+fn flames_light_an_overhang_but_not_a_distant_one() {
+    let wind = UniformWind(Vec3::Y * 1.0);
+    for (gap, expect) in [(0.5f32, true), (3.0, false)] {
+        let mesh = plates(gap);
+        let mut s = scene(&mesh, FireSimSettings::default(), FlameSettings::default());
+        s.fire
+            .ignite(IgnitionSite::Point(Vec3::new(0.05, 0.0, -0.02)))
+            .unwrap();
+        run(&mut s, &wind, 2.0);
+        let upper_front = (1..s.fire.front_count() as u32).find(|&id| {
+            // The first vertex this front burnt lies on the upper plate.
+            let surface = s.fire.surface();
+            (0..surface.vertex_count() as u32)
+                .filter(|&v| s.fire.front_of(v) == Some(id))
+                .min_by(|&a, &b| {
+                    s.fire
+                        .arrival_time(a)
+                        .unwrap()
+                        .total_cmp(&s.fire.arrival_time(b).unwrap())
+                })
+                .is_some_and(|v| surface.vertex_position(v).unwrap().y > gap - 1e-4)
+        });
+        assert_eq!(
+            upper_front.is_some(),
+            expect,
+            "gap {gap}: {:?}",
+            s.flames.stats()
+        );
+        assert!(s.flames.stats().emitted > 0);
+        if !expect {
+            assert_eq!(s.fire.front_count(), 1, "nothing else ignites");
+        }
+    }
+}
+
+#[test]
+fn a_single_fire_on_a_sphere_never_lights_itself() {
+    let sphere = shapes::icosphere(3);
+    let mut s = scene(
+        &sphere,
+        FireSimSettings {
+            burn_time: 1.0,
+            ..Default::default()
+        },
+        FlameSettings::default(),
+    );
+    s.fire.ignite(IgnitionSite::Vertex(7)).unwrap();
+    let calm = UniformWind(Vec3::ZERO);
+    let dt = s.fire.dt();
+    let mut max_particles = 0;
+    while s.fire.time() < 8.0 {
+        s.fire.step();
+        s.flames.step(&mut s.fire, &s.grid, &calm, dt);
+        max_particles = max_particles.max(s.flames.particles().len());
+        // Pushed-out particles never sit inside.
+        for &p in &s.flames.particles().position {
+            if let Some(sample) = s.grid.sample(p) {
+                assert!(
+                    sample.distance >= 0.0,
+                    "particle inside at {p}: {}",
+                    sample.distance
+                );
+            }
+        }
+    }
+    assert!(max_particles > 100);
+    assert_eq!(s.fire.front_count(), 1, "{:?}", s.flames.stats());
+    assert_eq!(s.flames.stats().ignitions, 0);
+}
+
+#[test]
+fn emitters_stop_when_the_ground_burns_out_and_particles_die() {
+    let plane = shapes::grid(16, 16, 1.0);
+    let mut s = scene(
+        &plane,
+        FireSimSettings {
+            burn_time: 0.3,
+            ..Default::default()
+        },
+        FlameSettings::default(),
+    );
+    s.fire.ignite(IgnitionSite::Point(Vec3::ZERO)).unwrap();
+    let calm = UniformWind(Vec3::ZERO);
+    run(&mut s, &calm, 1.0);
+    assert!(!s.flames.particles().is_empty());
+    run(&mut s, &calm, 6.0);
+    assert!(s.fire.burning_vertices().is_empty(), "all ground burnt out");
+    assert!(s.flames.particles().is_empty(), "every particle died");
+}
+
+#[test]
+fn extinguishing_stops_emission_there() {
+    let plane = shapes::grid(16, 16, 1.0);
+    let mut s = scene(
+        &plane,
+        FireSimSettings {
+            burn_time: 100.0,
+            ..Default::default()
+        },
+        FlameSettings::default(),
+    );
+    s.fire.ignite(IgnitionSite::Point(Vec3::ZERO)).unwrap();
+    let calm = UniformWind(Vec3::ZERO);
+    run(&mut s, &calm, 0.5);
+    assert!(!s.fire.burning_vertices().is_empty());
+    s.fire.extinguish(Vec3::ZERO, 10.0, 100.0);
+    s.fire.step();
+    assert!(s.fire.burning_vertices().is_empty());
+    let emitted = s.flames.stats().emitted;
+    let dt = s.fire.dt();
+    s.flames.step(&mut s.fire, &s.grid, &calm, dt);
+    assert_eq!(
+        s.flames.stats().emitted,
+        emitted,
+        "no emission from wet ground"
+    );
+}
+
+#[test]
+fn same_seed_same_flames() {
+    let sim = || {
+        let mut s = scene(
+            &plates(0.5),
+            FireSimSettings::default(),
+            FlameSettings {
+                seed: 4,
+                ..Default::default()
+            },
+        );
+        s.fire.ignite(IgnitionSite::Point(Vec3::ZERO)).unwrap();
+        run(&mut s, &UniformWind(Vec3::new(0.2, 1.0, 0.0)), 1.0);
+        let p = s.flames.particles();
+        (
+            p.position.clone(),
+            p.temperature.clone(),
+            s.fire.front_count(),
+        )
+    };
+    assert_eq!(sim(), sim());
+}
