@@ -20,7 +20,7 @@
 //! The step is deterministic for a given seed (one PCG stream, fixed order; dead particles
 //! are swap-removed) and allocates nothing once the pool has grown.
 
-use glam::Vec3;
+use glam::{Affine3A, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -137,6 +137,17 @@ impl FlameParticles {
 // A design budget: a particle fits in 48 bytes.
 const _: () = assert!(FlameParticles::BYTES_PER_PARTICLE <= 48);
 
+/// One flammable surface as flames see it: its fire, its closest-point grid, and where it
+/// is (a rigid local → world transform).
+pub struct FlameTarget<'a> {
+    /// The fire burning on the surface (particles may light new fronts in it).
+    pub fire: &'a mut FireSim,
+    /// The surface's closest-point grid (in its local frame).
+    pub grid: &'a ClosestPointGrid,
+    /// Local → world; rigid (rotation and translation).
+    pub transform: Affine3A,
+}
+
 /// Counters of a [`Flames`] system.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FlameStats {
@@ -155,7 +166,8 @@ pub struct Flames {
     particles: FlameParticles,
     rng: Pcg64,
     stats: FlameStats,
-    ignited: Vec<FrontId>,
+    ignited: Vec<(usize, FrontId)>,
+    boxes: Vec<(Vec3, Vec3, Affine3A)>,
 }
 
 impl Flames {
@@ -167,6 +179,7 @@ impl Flames {
             particles: FlameParticles::default(),
             stats: FlameStats::default(),
             ignited: Vec::new(),
+            boxes: Vec::new(),
         }
     }
 
@@ -180,8 +193,8 @@ impl Flames {
         self.stats
     }
 
-    /// Fronts started by particles, in order.
-    pub fn ignited_fronts(&self) -> &[FrontId] {
+    /// Fronts started by particles, in order: (surface index in the targets, front id).
+    pub fn ignited_fronts(&self) -> &[(usize, FrontId)] {
         &self.ignited
     }
 
@@ -190,7 +203,8 @@ impl Flames {
         &self.settings
     }
 
-    /// Advances the particles by `dt` over `fire` (its surface's `grid`), in `wind`.
+    /// Advances the particles by `dt` over `fire` (its surface's `grid`), in `wind`. The
+    /// surface's frame is the particles' frame.
     pub fn step(
         &mut self,
         fire: &mut FireSim,
@@ -198,12 +212,57 @@ impl Flames {
         wind: &dyn WindSource,
         dt: f32,
     ) {
+        let time = fire.time();
+        let mut targets = [FlameTarget {
+            fire,
+            grid,
+            transform: Affine3A::IDENTITY,
+        }];
+        self.step_world(&mut targets, wind, time, dt);
+    }
+
+    /// Advances world-space particles by `dt` over several flammable surfaces, each placed
+    /// by its rigid `transform` (local → world; it may change between steps). Every surface
+    /// emits from its burning vertices; every particle is tested against each surface whose
+    /// grid box it is in (the broad phase), in that surface's frame — so a fire on one
+    /// surface can light another. `wind` is sampled in world space at `time`.
+    pub fn step_world(
+        &mut self,
+        targets: &mut [FlameTarget<'_>],
+        wind: &dyn WindSource,
+        time: f32,
+        dt: f32,
+    ) {
         if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
             return;
         }
-        self.emit(fire, dt);
+        for t in targets.iter() {
+            self.emit(t.fire, t.transform, dt);
+        }
+        // Broad phase: each grid's box in world space, and the inverse transforms.
+        let mut boxes = std::mem::take(&mut self.boxes);
+        boxes.clear();
+        boxes.extend(targets.iter().map(|t| {
+            let (lo, hi) = (
+                t.grid.origin(),
+                t.grid.origin() + (t.grid.dims().as_vec3() - 1.0) * t.grid.cell_size(),
+            );
+            let corners = (0..8).map(|k| {
+                Vec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                )
+            });
+            let (mut wlo, mut whi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            for c in corners {
+                let w = t.transform.transform_point3(c);
+                wlo = wlo.min(w);
+                whi = whi.max(w);
+            }
+            (wlo, whi, t.transform.inverse())
+        }));
         let s = self.settings;
-        let time = fire.time();
         let up = s.up.normalize_or(Vec3::Y);
         let relax = 1.0 - (-s.drag * dt).exp();
         let (cool, fade) = ((-s.cooling * dt).exp(), (-s.fading * dt).exp());
@@ -224,32 +283,45 @@ impl Flames {
                 p.swap_remove(i);
                 continue;
             }
-            match grid.distance(pos) {
-                Some(distance) if distance < s.contact_distance => {
-                    let touched = grid.sample(pos).map(|t| t.closest);
-                    pos = grid.push_out(pos, s.contact_distance);
-                    // Slide along the surface: drop the velocity into it.
-                    if let Some(g) = grid.gradient(pos) {
-                        let n = g.normalize_or_zero();
-                        v -= n * v.dot(n).min(0.0);
-                    }
-                    let hot = p.free[i] && p.temperature[i] >= s.ignition_temperature;
-                    if let Some(closest) = touched.filter(|_| hot)
-                        && let Ok(Ignition::Started(id)) =
-                            fire.ignite(IgnitionSite::Surface(closest))
-                    {
-                        self.ignited.push(id);
-                        self.stats.ignitions += 1;
-                    }
+            // Nearest surface distance over the grids the particle is in (for the birth rule).
+            let mut nearest = f32::INFINITY;
+            for (k, t) in targets.iter_mut().enumerate() {
+                let (lo, hi, to_local) = boxes[k];
+                if pos.cmplt(lo).any() || pos.cmpgt(hi).any() {
+                    continue;
                 }
-                Some(distance) if distance > s.birth_clearance => p.free[i] = true,
-                None => p.free[i] = true,
-                _ => {}
+                let local = to_local.transform_point3(pos);
+                let Some(distance) = t.grid.distance(local) else {
+                    continue;
+                };
+                nearest = nearest.min(distance);
+                if distance >= s.contact_distance {
+                    continue;
+                }
+                let touched = t.grid.sample(local).map(|c| c.closest);
+                let out = t.grid.push_out(local, s.contact_distance);
+                pos = t.transform.transform_point3(out);
+                // Slide along the surface: drop the velocity into it.
+                if let Some(g) = t.grid.gradient(out) {
+                    let n = t.transform.transform_vector3(g).normalize_or_zero();
+                    v -= n * v.dot(n).min(0.0);
+                }
+                let hot = p.free[i] && p.temperature[i] >= s.ignition_temperature;
+                if let Some(closest) = touched.filter(|_| hot)
+                    && let Ok(Ignition::Started(id)) = t.fire.ignite(IgnitionSite::Surface(closest))
+                {
+                    self.ignited.push((k, id));
+                    self.stats.ignitions += 1;
+                }
+            }
+            if nearest > s.birth_clearance {
+                p.free[i] = true;
             }
             p.position[i] = pos;
             p.velocity[i] = v;
             i += 1;
         }
+        self.boxes = boxes;
     }
 
     /// Adds one particle (a spark from gameplay, say) at `position` with `velocity`, at the
@@ -275,7 +347,7 @@ impl Flames {
         true
     }
 
-    fn emit(&mut self, fire: &FireSim, dt: f32) {
+    fn emit(&mut self, fire: &FireSim, transform: Affine3A, dt: f32) {
         let s = self.settings;
         let surface = fire.surface();
         for &v in fire.burning_vertices() {
@@ -287,7 +359,8 @@ impl Flames {
             let Some(base) = surface.vertex_position(v) else {
                 continue;
             };
-            let normal = surface.vertex_normal(v).as_vec3();
+            let base = transform.transform_point3(base);
+            let normal = transform.transform_vector3(surface.vertex_normal(v).as_vec3());
             for _ in 0..n {
                 let offset = Vec3::new(
                     self.rng.random_range(-1.0..1.0),

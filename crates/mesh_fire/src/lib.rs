@@ -52,7 +52,7 @@ pub use cpt::{ClosestPointGrid, CptSample, CptSettings};
 pub use fire::{
     FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
 };
-pub use flames::{FlameParticles, FlameSettings, FlameStats, Flames, flame_colour};
+pub use flames::{FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, flame_colour};
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{
     Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE,

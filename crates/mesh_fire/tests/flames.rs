@@ -191,3 +191,75 @@ fn same_seed_same_flames() {
     };
     assert_eq!(sim(), sim());
 }
+
+#[test]
+fn fire_jumps_between_two_boxes_when_close_and_not_when_far() {
+    use glam::Affine3A;
+    use mesh_fire::FlameTarget;
+    let cube = shapes::cube(6);
+    for (gap, expect) in [(0.3f32, true), (4.0, false)] {
+        let make = || {
+            let surface = Arc::new(Surface::from_mesh(&cube).unwrap());
+            let grid = ClosestPointGrid::build(
+                &surface,
+                CptSettings {
+                    resolution: 32,
+                    ..Default::default()
+                },
+            );
+            (
+                FireSim::new(surface, FireSimSettings::default()).unwrap(),
+                grid,
+            )
+        };
+        let ((mut fire_a, grid_a), (mut fire_b, grid_b)) = (make(), make());
+        // B sits `gap` beyond A along +x, turned a quarter about y (transforms are rigid).
+        let place_a = Affine3A::IDENTITY;
+        let place_b = Affine3A::from_rotation_translation(
+            glam::Quat::from_rotation_y(std::f32::consts::FRAC_PI_2),
+            Vec3::new(1.0 + gap, 0.0, 0.0),
+        );
+        fire_a
+            .ignite(IgnitionSite::Point(Vec3::new(0.0, 0.5, 0.0)))
+            .unwrap();
+        let mut flames = Flames::new(FlameSettings::default());
+        let wind = UniformWind(Vec3::new(1.5, 0.3, 0.0));
+        let dt = fire_a.dt();
+        while fire_a.time() < 3.0 {
+            fire_a.step();
+            fire_b.step();
+            let time = fire_a.time();
+            let mut targets = [
+                FlameTarget {
+                    fire: &mut fire_a,
+                    grid: &grid_a,
+                    transform: place_a,
+                },
+                FlameTarget {
+                    fire: &mut fire_b,
+                    grid: &grid_b,
+                    transform: place_b,
+                },
+            ];
+            flames.step_world(&mut targets, &wind, time, dt);
+        }
+        let jumped = fire_b.front_count() > 0;
+        assert_eq!(jumped, expect, "gap {gap}: {:?}", flames.stats());
+        if jumped {
+            assert!(flames.ignited_fronts().iter().any(|&(k, _)| k == 1));
+            // B's first burnt vertex faces A (world x below B's centre).
+            let s = fire_b.surface();
+            let first = (0..s.vertex_count() as u32)
+                .filter(|&v| fire_b.arrival_time(v).is_some())
+                .min_by(|&a, &b| {
+                    fire_b
+                        .arrival_time(a)
+                        .unwrap()
+                        .total_cmp(&fire_b.arrival_time(b).unwrap())
+                })
+                .unwrap();
+            let world = place_b.transform_point3(s.vertex_position(first).unwrap());
+            assert!(world.x < 1.0 + gap + 0.1, "first burnt at {world}");
+        }
+    }
+}
