@@ -38,21 +38,29 @@ fn flame_benches(c: &mut Criterion) {
     let dt = 1.0 / 60.0;
     let mut group = c.benchmark_group("flames");
     group.throughput(Throughput::Elements(100_000));
-    group.bench_function("step 100k particles", |b| {
-        b.iter_batched(
-            || {
-                (
-                    template.clone(),
-                    FireSim::new(Arc::clone(&surface), FireSimSettings::default()).unwrap(),
-                )
-            },
-            |(mut flames, mut fire)| {
-                flames.step(&mut fire, &grid, &wind, dt);
-                flames
-            },
-            BatchSize::LargeInput,
-        )
-    });
+    for threads in [1, 2] {
+        let mut flames = template.clone();
+        flames = Flames::new(FlameSettings {
+            threads,
+            ..*flames.settings()
+        })
+        .with_particles_of(&flames);
+        group.bench_function(format!("step 100k particles, {threads} thread(s)"), |b| {
+            b.iter_batched(
+                || {
+                    (
+                        flames.clone(),
+                        FireSim::new(Arc::clone(&surface), FireSimSettings::default()).unwrap(),
+                    )
+                },
+                |(mut flames, mut fire)| {
+                    flames.step(&mut fire, &grid, &wind, dt);
+                    flames
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
     group.finish();
     drop(fire);
 }

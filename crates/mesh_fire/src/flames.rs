@@ -17,8 +17,11 @@
 //!    at least `ignition_temperature` hot, and the ground it touches is unburnt and
 //!    flammable, a new front starts at the closest surface point.
 //!
-//! The step is deterministic for a given seed (one PCG stream, fixed order; dead particles
-//! are swap-removed) and allocates nothing once the pool has grown.
+//! The step is deterministic for a given seed whatever the thread count: emission draws from
+//! one PCG stream in order, the random walk from a counter-based hash of (seed, step,
+//! particle), particles move in parallel chunks ([`FlameSettings::threads`]) while ignitions
+//! are only recorded and then applied in particle order, and dead particles are compacted
+//! keeping order. Nothing is allocated once the pool has grown.
 
 use glam::{Affine3A, Vec3};
 use rand::{Rng, SeedableRng};
@@ -65,6 +68,8 @@ pub struct FlameSettings {
     pub birth_clearance: f32,
     /// Seed of the emission and diffusion randomness.
     pub seed: u64,
+    /// Threads for the particle step (results do not depend on it).
+    pub threads: usize,
 }
 
 impl Default for FlameSettings {
@@ -86,6 +91,7 @@ impl Default for FlameSettings {
             contact_distance: 0.02,
             birth_clearance: 0.2,
             seed: 0,
+            threads: 1,
         }
     }
 }
@@ -123,14 +129,22 @@ impl FlameParticles {
         self.position.is_empty()
     }
 
-    fn swap_remove(&mut self, i: usize) {
-        self.position.swap_remove(i);
-        self.velocity.swap_remove(i);
-        self.temperature.swap_remove(i);
-        self.mass.swap_remove(i);
-        self.size.swap_remove(i);
-        self.age.swap_remove(i);
-        self.free.swap_remove(i);
+    /// Drops the particles flagged in `dead`, keeping the others' order.
+    fn retain_alive(&mut self, dead: &[bool]) {
+        fn keep<T>(column: &mut Vec<T>, dead: &[bool]) {
+            let mut k = 0;
+            column.retain(|_| {
+                k += 1;
+                !dead[k - 1]
+            });
+        }
+        keep(&mut self.position, dead);
+        keep(&mut self.velocity, dead);
+        keep(&mut self.temperature, dead);
+        keep(&mut self.mass, dead);
+        keep(&mut self.size, dead);
+        keep(&mut self.age, dead);
+        keep(&mut self.free, dead);
     }
 }
 
@@ -168,6 +182,9 @@ pub struct Flames {
     stats: FlameStats,
     ignited: Vec<(usize, FrontId)>,
     boxes: Vec<(Vec3, Vec3, Affine3A)>,
+    contacts: Vec<Vec<(usize, usize, crate::SurfacePoint)>>,
+    dead: Vec<bool>,
+    steps: u64,
 }
 
 impl Flames {
@@ -180,7 +197,17 @@ impl Flames {
             stats: FlameStats::default(),
             ignited: Vec::new(),
             boxes: Vec::new(),
+            contacts: Vec::new(),
+            dead: Vec::new(),
+            steps: 0,
         }
+    }
+
+    /// The same system with the live particles of `other` copied in (for benchmarks and
+    /// tests that start from a prepared cloud).
+    pub fn with_particles_of(mut self, other: &Flames) -> Self {
+        self.particles = other.particles.clone();
+        self
     }
 
     /// The live particles.
@@ -263,64 +290,93 @@ impl Flames {
             (wlo, whi, t.transform.inverse())
         }));
         let s = self.settings;
-        let up = s.up.normalize_or(Vec3::Y);
-        let relax = 1.0 - (-s.drag * dt).exp();
-        let (cool, fade) = ((-s.cooling * dt).exp(), (-s.fading * dt).exp());
-        let jitter = s.diffusion * dt.sqrt();
-        let p = &mut self.particles;
-        let mut i = 0;
-        while i < p.len() {
-            let w = wind.sample(p.position[i], time);
-            let mut v = p.velocity[i];
-            v += (w - v) * relax + up * (s.buoyancy * p.temperature[i] * dt);
-            let walk = unit_cube(self.rng.random::<u64>()) * jitter;
-            let mut pos = p.position[i] + v * dt + walk;
-            p.temperature[i] *= cool;
-            p.mass[i] *= fade;
-            p.size[i] += s.growth * dt;
-            p.age[i] += dt;
-            if p.temperature[i] < s.death_temperature || !pos.is_finite() {
-                p.swap_remove(i);
-                continue;
-            }
-            // Nearest surface distance over the grids the particle is in (for the birth rule).
-            let mut nearest = f32::INFINITY;
-            for (k, t) in targets.iter_mut().enumerate() {
-                let (lo, hi, to_local) = boxes[k];
-                if pos.cmplt(lo).any() || pos.cmpgt(hi).any() {
-                    continue;
+        let consts = Motion {
+            up: s.up.normalize_or(Vec3::Y),
+            relax: 1.0 - (-s.drag * dt).exp(),
+            cool: (-s.cooling * dt).exp(),
+            fade: (-s.fading * dt).exp(),
+            jitter: s.diffusion * dt.sqrt(),
+            dt,
+            time,
+            // A counter-based stream: the same walk whatever the thread count.
+            stream: self.settings.seed ^ self.steps.wrapping_mul(0x9E37_79B9_7F4A_7C15),
+        };
+        self.steps += 1;
+        // Phase 1, in parallel chunks: move, decay, touch. Ignitions are only recorded.
+        let n = self.particles.len();
+        let threads = s.threads.clamp(1, 64).min(n.max(1));
+        let chunk = n.div_ceil(threads).max(1);
+        let mut contacts = std::mem::take(&mut self.contacts);
+        contacts.resize_with(threads, Vec::new);
+        contacts.iter_mut().for_each(Vec::clear);
+        let mut dead = std::mem::take(&mut self.dead);
+        dead.clear();
+        dead.resize(n, false);
+        {
+            let p = &mut self.particles;
+            let columns = p
+                .position
+                .chunks_mut(chunk)
+                .zip(p.velocity.chunks_mut(chunk))
+                .zip(p.temperature.chunks_mut(chunk))
+                .zip(p.mass.chunks_mut(chunk))
+                .zip(p.size.chunks_mut(chunk))
+                .zip(p.age.chunks_mut(chunk))
+                .zip(p.free.chunks_mut(chunk))
+                .zip(dead.chunks_mut(chunk))
+                .zip(contacts.iter_mut())
+                .enumerate();
+            let (boxes, shared): (&[_], &[FlameTarget<'_>]) = (&boxes, targets);
+            let consts = &consts;
+            std::thread::scope(|scope| {
+                for (c, ((((((((pos, vel), temp), mass), size), age), free), dead), found)) in
+                    columns
+                {
+                    let mut work = move || {
+                        for k in 0..pos.len() {
+                            let particle = Particle {
+                                pos: &mut pos[k],
+                                vel: &mut vel[k],
+                                temp: &mut temp[k],
+                                mass: &mut mass[k],
+                                size: &mut size[k],
+                                age: &mut age[k],
+                                free: &mut free[k],
+                            };
+                            let index = c * chunk + k;
+                            match advance_particle(particle, index, &s, consts, boxes, shared, wind)
+                            {
+                                Fate::Dies => dead[k] = true,
+                                Fate::Lives => {}
+                                Fate::Ignites(target, point) => found.push((index, target, point)),
+                            }
+                        }
+                    };
+                    if threads == 1 {
+                        work();
+                    } else {
+                        scope.spawn(work);
+                    }
                 }
-                let local = to_local.transform_point3(pos);
-                let Some(distance) = t.grid.distance(local) else {
-                    continue;
-                };
-                nearest = nearest.min(distance);
-                if distance >= s.contact_distance {
-                    continue;
-                }
-                let touched = t.grid.sample(local).map(|c| c.closest);
-                let out = t.grid.push_out(local, s.contact_distance);
-                pos = t.transform.transform_point3(out);
-                // Slide along the surface: drop the velocity into it.
-                if let Some(g) = t.grid.gradient(out) {
-                    let n = t.transform.transform_vector3(g).normalize_or_zero();
-                    v -= n * v.dot(n).min(0.0);
-                }
-                let hot = p.free[i] && p.temperature[i] >= s.ignition_temperature;
-                if let Some(closest) = touched.filter(|_| hot)
-                    && let Ok(Ignition::Started(id)) = t.fire.ignite(IgnitionSite::Surface(closest))
+            });
+        }
+        // Phase 2, in particle order: light the fires (deterministic whatever the threads).
+        for found in &contacts {
+            for &(_, k, point) in found {
+                if let Ok(Ignition::Started(id)) =
+                    targets[k].fire.ignite(IgnitionSite::Surface(point))
                 {
                     self.ignited.push((k, id));
                     self.stats.ignitions += 1;
                 }
             }
-            if nearest > s.birth_clearance {
-                p.free[i] = true;
-            }
-            p.position[i] = pos;
-            p.velocity[i] = v;
-            i += 1;
         }
+        // Phase 3: drop the dead, keeping order.
+        if dead.contains(&true) {
+            self.particles.retain_alive(&dead);
+        }
+        self.contacts = contacts;
+        self.dead = dead;
         self.boxes = boxes;
     }
 
@@ -374,6 +430,110 @@ impl Flames {
             }
         }
     }
+}
+
+/// Per-step constants of particle motion.
+struct Motion {
+    up: Vec3,
+    relax: f32,
+    cool: f32,
+    fade: f32,
+    jitter: f32,
+    dt: f32,
+    time: f32,
+    stream: u64,
+}
+
+/// One particle's columns, borrowed.
+struct Particle<'a> {
+    pos: &'a mut Vec3,
+    vel: &'a mut Vec3,
+    temp: &'a mut f32,
+    mass: &'a mut f32,
+    size: &'a mut f32,
+    age: &'a mut f32,
+    free: &'a mut bool,
+}
+
+/// What became of a particle this step.
+enum Fate {
+    Lives,
+    Dies,
+    /// It touched unburnt-looking ground of target `.0` at `.1`, hot and free.
+    Ignites(usize, crate::SurfacePoint),
+}
+
+/// Moves, cools and tests one particle against the surfaces (`boxes`: each target's world
+/// box and world → local transform).
+#[allow(clippy::too_many_arguments)]
+fn advance_particle(
+    p: Particle<'_>,
+    index: usize,
+    s: &FlameSettings,
+    m: &Motion,
+    boxes: &[(Vec3, Vec3, Affine3A)],
+    targets: &[FlameTarget<'_>],
+    wind: &dyn WindSource,
+) -> Fate {
+    let w = wind.sample(*p.pos, m.time);
+    let mut v = *p.vel;
+    v += (w - v) * m.relax + m.up * (s.buoyancy * *p.temp * m.dt);
+    let walk = unit_cube(mix(
+        m.stream ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03)
+    )) * m.jitter;
+    let mut pos = *p.pos + v * m.dt + walk;
+    *p.temp *= m.cool;
+    *p.mass *= m.fade;
+    *p.size += s.growth * m.dt;
+    *p.age += m.dt;
+    if *p.temp < s.death_temperature || !pos.is_finite() {
+        return Fate::Dies;
+    }
+    // Nearest surface distance over the grids the particle is in (for the birth rule).
+    let mut nearest = f32::INFINITY;
+    let mut fate = Fate::Lives;
+    for (k, (&(lo, hi, to_local), target)) in boxes.iter().zip(targets).enumerate() {
+        let (grid, to_world) = (target.grid, target.transform);
+        if pos.cmplt(lo).any() || pos.cmpgt(hi).any() {
+            continue;
+        }
+        let local = to_local.transform_point3(pos);
+        let Some(distance) = grid.distance(local) else {
+            continue;
+        };
+        nearest = nearest.min(distance);
+        if distance >= s.contact_distance {
+            continue;
+        }
+        let touched = grid.sample(local).map(|c| c.closest);
+        let out = grid.push_out(local, s.contact_distance);
+        pos = to_world.transform_point3(out);
+        // Slide along the surface: drop the velocity into it.
+        if let Some(g) = grid.gradient(out) {
+            let n = to_world.transform_vector3(g).normalize_or_zero();
+            v -= n * v.dot(n).min(0.0);
+        }
+        if let Some(point) = touched.filter(|_| *p.free && *p.temp >= s.ignition_temperature)
+            && matches!(fate, Fate::Lives)
+        {
+            fate = Fate::Ignites(k, point);
+        }
+    }
+    if nearest > s.birth_clearance {
+        *p.free = true;
+    }
+    *p.pos = pos;
+    *p.vel = v;
+    fate
+}
+
+/// SplitMix64's finaliser: a well-mixed 64-bit value from a counter.
+#[inline]
+fn mix(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
 }
 
 /// Three uniform values in `[-1, 1)` from one 64-bit draw (21 bits each): one RNG call per

@@ -263,3 +263,31 @@ fn fire_jumps_between_two_boxes_when_close_and_not_when_far() {
         }
     }
 }
+
+#[test]
+fn thread_count_does_not_change_the_flames() {
+    let sim = |threads: usize| {
+        let mut s = scene(
+            &plates(0.5),
+            FireSimSettings::default(),
+            FlameSettings {
+                seed: 9,
+                threads,
+                ..Default::default()
+            },
+        );
+        s.fire.ignite(IgnitionSite::Point(Vec3::ZERO)).unwrap();
+        run(&mut s, &UniformWind(Vec3::new(0.3, 1.0, 0.0)), 1.5);
+        let p = s.flames.particles();
+        (
+            p.position.clone(),
+            p.free.clone(),
+            s.fire.front_count(),
+            s.flames.stats(),
+        )
+    };
+    let one = sim(1);
+    assert!(!one.0.is_empty());
+    assert_eq!(one, sim(2));
+    assert_eq!(one, sim(3));
+}
