@@ -6,8 +6,8 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 use glam::Vec3;
 use mesh_fire::{
-    FireSim, FireSimSettings, Ignition, IgnitionSite, Surface, Turbulence, TurbulenceSettings,
-    WindField, WindPrimitive,
+    ClosestPointGrid, CptSettings, FireSim, FireSimSettings, FlameSettings, Flames, Ignition,
+    IgnitionSite, Surface, Turbulence, TurbulenceSettings, WindField, WindPrimitive,
 };
 use serde::{Deserialize, Serialize};
 
@@ -105,9 +105,6 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
             options.turbulence
         );
     }
-    if options.flames {
-        bail!("--flames is not available yet: flame particles are still to come");
-    }
     if let Some(t) = options.until
         && (!t.is_finite() || t < 0.0)
     {
@@ -139,7 +136,30 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
             ..Default::default()
         }));
     }
-    fire.set_wind(wind);
+    // Fronts and flames share one wind field.
+    let wind = Arc::new(wind);
+    fire.set_wind(Arc::clone(&wind));
+    // Flames: a closest-point grid of the mesh, particles scaled to it, gravity-up buoyancy.
+    let mut flames = options.flames.then(|| {
+        let grid = ClosestPointGrid::build(&surface, CptSettings::default());
+        let scale = (hi - lo).max_element().max(1e-6);
+        // The core's defaults suit a unit-sized scene; lengths scale with the mesh. Contact
+        // spans two grid cells so a particle cannot step through a thin open sheet unseen.
+        let d = FlameSettings::default();
+        let settings = FlameSettings {
+            up: -options.gravity.normalize_or(Vec3::NEG_Y),
+            contact_distance: (2.0 * grid.cell_size()).max(d.contact_distance * scale),
+            birth_clearance: d.birth_clearance * scale,
+            diffusion: d.diffusion * scale,
+            initial_size: d.initial_size * scale,
+            growth: d.growth * scale,
+            buoyancy: d.buoyancy * scale,
+            seed: options.seed,
+            threads: options.threads,
+            ..d
+        };
+        (Flames::new(settings), grid)
+    });
     for (k, spec) in options.ignite.iter().enumerate() {
         let site = match spec.resolve(&surface)? {
             Start::Vertex(v) => IgnitionSite::Vertex(v),
@@ -164,13 +184,30 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
         .max(100.0) as u64;
     let mut quiet = 0u64;
     let clock = Instant::now();
-    while !fire.is_finished() && fire.unburnt_reachable() > 0 {
+    loop {
+        let flames_alive = flames
+            .as_ref()
+            .is_some_and(|(f, _)| !f.particles().is_empty());
+        // Without flames nothing beyond the reachable ground can burn; with them, live
+        // particles may still light other parts of the mesh.
+        let done = if flames.is_some() {
+            fire.is_finished() && !flames_alive
+        } else {
+            fire.is_finished() || fire.unburnt_reachable() == 0
+        };
+        if done {
+            break;
+        }
         if let Some(until) = options.until
             && fire.time() + 0.5 * fire.dt() >= until
         {
             break;
         }
         let report = fire.step();
+        if let Some((particles, grid)) = flames.as_mut() {
+            let dt = fire.dt();
+            particles.step(&mut fire, grid, wind.as_ref(), dt);
+        }
         quiet = if report.newly_burnt > 0 { 0 } else { quiet + 1 };
         // Every live sample stalled (speed 0) and nothing burnt: nothing ever will. (With no
         // live sample, `is_finished` decides: vertices may still be waiting to burn.)

@@ -533,10 +533,6 @@ fn burn_errors_are_one_line() {
             "negative turbulence",
             vec!["--ignite", "vertex:4", "--turbulence=-1"],
         ),
-        (
-            "flames not yet available",
-            vec!["--ignite", "vertex:4", "--flames"],
-        ),
     ] {
         assert_clean_error(&burn_args(m, out_s, &extra), &out, what);
     }
@@ -569,5 +565,64 @@ fn burn_with_turbulence_depends_on_the_wind_seed() {
     assert!(
         a.as_array().unwrap().iter().all(|t| t.is_number()),
         "everything burns"
+    );
+}
+
+#[test]
+fn burn_with_flames_lights_an_overhang() {
+    let dir = tempfile::tempdir().unwrap();
+    // Two unit plates, the upper one 0.5 above the lower (two separate components).
+    let mut obj = String::new();
+    for level in [0.0, 0.5] {
+        for k in 0..=10 {
+            for i in 0..=10 {
+                obj += &format!(
+                    "v {} {level} {}\n",
+                    i as f64 / 10.0 - 0.5,
+                    k as f64 / 10.0 - 0.5
+                );
+            }
+        }
+    }
+    for base in [0, 121] {
+        for k in 0..10 {
+            for i in 0..10 {
+                let a = base + k * 11 + i + 1;
+                obj += &format!("f {} {} {} {}\n", a, a + 11, a + 12, a + 1);
+            }
+        }
+    }
+    let mesh = dir.path().join("plates.obj");
+    std::fs::write(&mesh, obj).unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let mut args = vec!["--ignite", "point:0,0,0", "--wind", "0,1,0", "--until", "4"];
+        args.extend_from_slice(extra);
+        let o = mesh_fire(&burn_args(
+            mesh.to_str().unwrap(),
+            out.to_str().unwrap(),
+            &args,
+        ));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        read_json(&out)
+    };
+    let calm = run(&[], "no_flames.json");
+    assert_eq!(calm["fronts"], 1);
+    assert!(
+        calm["arrival_time"].as_array().unwrap()[121..]
+            .iter()
+            .all(Value::is_null),
+        "upper plate untouched"
+    );
+    let lit = run(&["--flames"], "flames.json");
+    assert!(lit["fronts"].as_u64().unwrap() >= 2, "{}", lit["fronts"]);
+    let upper = &lit["front_id"].as_array().unwrap()[121..];
+    assert!(
+        upper.iter().any(|f| f.as_u64().is_some_and(|id| id >= 1)),
+        "a new front burnt the upper plate"
+    );
+    assert_eq!(
+        lit["front_id"][60], 0,
+        "the lower plate is the first front's"
     );
 }
