@@ -1,5 +1,7 @@
 //! The closest-point-transform grid against brute force, signs, and push-out.
 
+mod common;
+
 use glam::Vec3;
 use mesh_fire::{ClosestPointGrid, CptSettings, Surface, TriangleMesh, shapes};
 use rand::{Rng, SeedableRng};
@@ -11,25 +13,7 @@ fn brute_distance(mesh: &TriangleMesh, q: Vec3) -> f32 {
         .chunks(3)
         .map(|t| {
             let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize]);
-            triangle_distance(q, a, b, c)
-        })
-        .fold(f32::INFINITY, f32::min)
-}
-
-fn triangle_distance(q: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f32 {
-    let n = (b - a).cross(c - a).normalize();
-    let p = q - n * (q - a).dot(n);
-    let inside = [(a, b), (b, c), (c, a)]
-        .iter()
-        .all(|&(u, v)| (v - u).cross(p - u).dot(n) >= 0.0);
-    if inside {
-        return q.distance(p);
-    }
-    [(a, b), (b, c), (c, a)]
-        .iter()
-        .map(|&(u, v)| {
-            let t = ((q - u).dot(v - u) / (v - u).length_squared()).clamp(0.0, 1.0);
-            q.distance(u + (v - u) * t)
+            common::triangle_distance(q, a, b, c)
         })
         .fold(f32::INFINITY, f32::min)
 }
@@ -50,11 +34,7 @@ fn check_against_brute_force(mesh: &TriangleMesh, resolution: u32, signed: bool)
     let hi = lo + dims * grid.cell_size();
     let mut rng = Pcg64::seed_from_u64(17);
     for _ in 0..2000 {
-        let q = Vec3::new(
-            rng.random_range(lo.x..hi.x),
-            rng.random_range(lo.y..hi.y),
-            rng.random_range(lo.z..hi.z),
-        );
+        let q = common::random_point(&mut rng, lo, hi);
         let Some(sample) = grid.sample(q) else {
             continue;
         };
@@ -135,10 +115,10 @@ fn push_out_leaves_particles_outside() {
     );
     let mut rng = Pcg64::seed_from_u64(3);
     for _ in 0..500 {
-        let dir = Vec3::new(
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
+        let dir = common::random_point(
+            &mut rng,
+            Vec3::new(-1.0, -1.0, -1.0),
+            Vec3::new(1.0, 1.0, 1.0),
         )
         .normalize_or(Vec3::X);
         let p = dir * rng.random_range(0.3..0.99);
@@ -175,10 +155,10 @@ fn the_build_does_not_depend_on_the_thread_count() {
     );
     let mut rng = Pcg64::seed_from_u64(5);
     for _ in 0..200 {
-        let q = Vec3::new(
-            rng.random_range(-1.2..1.2),
-            rng.random_range(-1.2..1.2),
-            rng.random_range(-1.2..1.2),
+        let q = common::random_point(
+            &mut rng,
+            Vec3::new(-1.2, -1.2, -1.2),
+            Vec3::new(1.2, 1.2, 1.2),
         );
         assert_eq!(one.sample(q), two.sample(q));
     }

@@ -1,5 +1,7 @@
 //! Surface construction: validation, welding, diagnostics, angles, closest points.
 
+mod common;
+
 use std::f64::consts::{PI, TAU};
 
 use glam::Vec3;
@@ -159,7 +161,7 @@ fn closest_point_matches_brute_force() {
             .indices
             .chunks(3)
             .map(|t| {
-                closest_on_triangle_brute(
+                common::triangle_distance(
                     q,
                     mesh.positions[t[0] as usize],
                     mesh.positions[t[1] as usize],
@@ -178,26 +180,6 @@ fn closest_point_matches_brute_force() {
     // Huge coordinates stay finite.
     let far = s.closest_point(Vec3::splat(1e20)).unwrap();
     assert!(far.distance.is_finite() && far.distance > 1e19);
-}
-
-/// Closest distance by dense sampling of the triangle's barycentric domain plus its edges.
-fn closest_on_triangle_brute(q: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f32 {
-    // Exact: project onto the plane; if inside use it, else the best edge point.
-    let n = (b - a).cross(c - a).normalize();
-    let p = q - n * (q - a).dot(n);
-    let inside = [(a, b), (b, c), (c, a)]
-        .iter()
-        .all(|&(u, v)| (v - u).cross(p - u).dot(n) >= 0.0);
-    if inside {
-        return q.distance(p);
-    }
-    [(a, b), (b, c), (c, a)]
-        .iter()
-        .map(|&(u, v)| {
-            let t = ((q - u).dot(v - u) / (v - u).length_squared()).clamp(0.0, 1.0);
-            q.distance(u + (v - u) * t)
-        })
-        .fold(f32::INFINITY, f32::min)
 }
 
 #[test]

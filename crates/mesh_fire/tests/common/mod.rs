@@ -1,6 +1,39 @@
-//! Test helpers shared by the fire and wind tests.
+//! Test helpers shared by several test binaries (each uses a subset).
+#![allow(dead_code)]
 
+use glam::Vec3;
 use mesh_fire::FireSim;
+use rand::Rng;
+use rand_pcg::Pcg64;
+
+/// A point uniformly in the box `[lo, hi]`.
+pub fn random_point(rng: &mut Pcg64, lo: Vec3, hi: Vec3) -> Vec3 {
+    Vec3::new(
+        rng.random_range(lo.x..hi.x),
+        rng.random_range(lo.y..hi.y),
+        rng.random_range(lo.z..hi.z),
+    )
+}
+
+/// Exact distance from `q` to triangle `abc`: the plane projection when it falls inside,
+/// else the nearest point of the three edges (a reference independent of the crate's).
+pub fn triangle_distance(q: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f32 {
+    let n = (b - a).cross(c - a).normalize();
+    let p = q - n * (q - a).dot(n);
+    let inside = [(a, b), (b, c), (c, a)]
+        .iter()
+        .all(|&(u, v)| (v - u).cross(p - u).dot(n) >= 0.0);
+    if inside {
+        return q.distance(p);
+    }
+    [(a, b), (b, c), (c, a)]
+        .iter()
+        .map(|&(u, v)| {
+            let t = ((q - u).dot(v - u) / (v - u).length_squared()).clamp(0.0, 1.0);
+            q.distance(u + (v - u) * t)
+        })
+        .fold(f32::INFINITY, f32::min)
+}
 
 /// Checks after a step: live neighbours within [h_min, h_max] (the lower bound once a front
 /// has more than twice its initial samples), and no two non-neighbouring live segments
