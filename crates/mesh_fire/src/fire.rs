@@ -58,6 +58,8 @@ pub const SELF_MERGE_STEPS: f32 = 4.0;
 /// Added to cell coordinates so that truncation floors them (positions within a million
 /// cells of the origin; farther ones saturate, which only merges buckets).
 const CELL_OFFSET: f32 = 1_048_576.0;
+/// Steps between prunings of the burning-vertex list.
+const BURNING_PRUNE_STEPS: u64 = 8;
 /// How many segments ahead a front segment is tested for crossings.
 const LOCAL_CROSSING_SPAN: usize = 16;
 /// Largest cluster of unburnt vertices, enclosed by burnt ones, that is filled in.
@@ -421,8 +423,9 @@ impl FireSim {
         Ok(())
     }
 
-    /// Vertices burning now (burnt, fuel not yet spent, not extinguished), in the order they
-    /// caught fire: the flame emitters. Burnt-out ones are dropped as steps go by.
+    /// Vertices that caught fire and may still be burning, in the order they caught fire:
+    /// the flame emitters. Burnt-out and extinguished ones are dropped every few steps, so
+    /// check [`BurnState::is_burning`] for the present moment.
     pub fn burning_vertices(&self) -> &[u32] {
         &self.burning
     }
@@ -734,9 +737,12 @@ impl FireSim {
         self.compute_spans();
         let max_speed = self.advance_samples(t0, t1, dt);
         let newly_burnt = self.commit();
-        // Emitters stop when their ground burns out (or was extinguished).
-        let (burn, now) = (&self.burn, self.time as f32);
-        self.burning.retain(|&v| burn.burn_out[v as usize] > now);
+        // Emitters stop when their ground burns out (or was extinguished); the list is pruned
+        // every few steps so its upkeep stays small next to the fronts.
+        if self.steps % BURNING_PRUNE_STEPS == 0 {
+            let (burn, now) = (&self.burn, self.time as f32);
+            self.burning.retain(|&v| burn.burn_out[v as usize] > now);
+        }
         self.resample();
         self.untangle();
         self.max_samples = self.max_samples.max(self.samples.len());

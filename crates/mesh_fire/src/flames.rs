@@ -406,7 +406,11 @@ impl Flames {
     fn emit(&mut self, fire: &FireSim, transform: Affine3A, dt: f32) {
         let s = self.settings;
         let surface = fire.surface();
+        let now = fire.time();
         for &v in fire.burning_vertices() {
+            if !fire.burn().is_burning(v, now) {
+                continue;
+            }
             let expected = s.emission_rate * dt;
             let mut n = expected.floor() as u32;
             if self.rng.random_range(0.0..1.0) < expected - n as f32 {

@@ -158,7 +158,14 @@ fn extinguishing_stops_emission_there() {
     assert!(!s.fire.burning_vertices().is_empty());
     s.fire.extinguish(Vec3::ZERO, 10.0, 100.0);
     s.fire.step();
-    assert!(s.fire.burning_vertices().is_empty());
+    let now = s.fire.time();
+    assert!(
+        s.fire
+            .burning_vertices()
+            .iter()
+            .all(|&v| !s.fire.burn().is_burning(v, now)),
+        "nothing burns on wet ground"
+    );
     let emitted = s.flames.stats().emitted;
     let dt = s.fire.dt();
     s.flames.step(&mut s.fire, &s.grid, &calm, dt);
