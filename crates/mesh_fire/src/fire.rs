@@ -739,7 +739,7 @@ impl FireSim {
         let newly_burnt = self.commit();
         // Emitters stop when their ground burns out (or was extinguished); the list is pruned
         // every few steps so its upkeep stays small next to the fronts.
-        if self.steps % BURNING_PRUNE_STEPS == 0 {
+        if self.steps.is_multiple_of(BURNING_PRUNE_STEPS) {
             let (burn, now) = (&self.burn, self.time as f32);
             self.burning.retain(|&v| burn.burn_out[v as usize] > now);
         }
