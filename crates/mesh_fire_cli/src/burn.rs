@@ -119,7 +119,20 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
         seed: options.seed,
         ..Default::default()
     };
-    let mut fire = FireSim::new(Arc::clone(&surface), settings)?;
+    let mut fire = FireSim::new(Arc::clone(&surface), settings.clone())?;
+    // An automatic step longer than the whole run would take no step at all: shorten it.
+    if let (None, Some(until)) = (options.dt, options.until)
+        && until > 0.0
+        && fire.dt() > until
+    {
+        fire = FireSim::new(
+            Arc::clone(&surface),
+            FireSimSettings {
+                dt: Some(until),
+                ..settings
+            },
+        )?;
+    }
     let [lo, hi] = surface.bounds();
     let mut wind = WindField::new();
     wind.add(WindPrimitive::Uniform {
