@@ -6,6 +6,13 @@ use glam::Vec3;
 use mesh_fire::{Surface, SurfacePoint};
 
 /// Parses `X,Y,Z` into a finite vector.
+///
+/// ```
+/// use mesh_fire_cli::spec::{parse_vec3, PointSpec};
+/// assert_eq!(parse_vec3("-1,0,2.5").unwrap(), glam::Vec3::new(-1.0, 0.0, 2.5));
+/// assert!(parse_vec3("1,nan,0").is_err());
+/// assert_eq!("vertex:7".parse::<PointSpec>(), Ok(PointSpec::Vertex(7)));
+/// ```
 pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != 3 {
