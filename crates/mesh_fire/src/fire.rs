@@ -17,13 +17,18 @@
 //!    front heading the other way, or when its own front burnt the whole face
 //!    [`SELF_MERGE_STEPS`] steps earlier: that is how fronts merge with each other and with
 //!    themselves, and why no ground burns twice.
-//! 4. **Resample** each front: remove swallow-tail samples (direction differing from a
-//!    neighbour's by more than the threshold angle), delete samples closer than `h_min` to
-//!    their predecessor (never below the initial sample count), insert samples where
-//!    neighbours are farther than `h_max` apart (on the shared face, on one of two faces, or
-//!    by closest-point projection when far apart), and reconnect two chain ends separated
-//!    by dead samples when the ground between them is still unburnt.
+//! 4. **Resample** each front: remove swallow-tail samples (neighbours whose directions
+//!    converge and differ by more than the threshold angle; folds found by a local crossing
+//!    scan), delete samples closer than `h_min` to their predecessor (never below the initial
+//!    sample count), insert samples where neighbours are farther than `h_max` apart (on the
+//!    arc their directions define, projected onto the surface), reconnect two chain ends
+//!    separated by dead samples when the ground between them is still unburnt, and grow chain
+//!    ends sideways into unburnt shadow (behind holes, along boundaries).
+//! 5. **Untangle**: live segments anywhere that cross another live segment (arms of fronts
+//!    that ran into each other) kill their endpoints, so every front stays a simple curve.
 //!
+//! Small unburnt pockets enclosed by burnt ground (where samples died, or that the front
+//! passed around) are filled from their neighbours' arrival times.
 //! ```
 //! use std::sync::Arc;
 //! use mesh_fire::{shapes, FireSim, FireSimSettings, IgnitionSite, Surface};
