@@ -289,14 +289,7 @@ impl Surface {
         }
         let polar = planar.y.atan2(planar.x).rem_euclid(std::f64::consts::TAU);
         let psi = polar / std::f64::consts::TAU * total;
-        let state = self
-            .place_around_vertex(f, c, from, psi)
-            .unwrap_or_else(|| State {
-                face: f,
-                b: corner_bary(c),
-                d: self.dir_in_corner(f, c, from, 0.0),
-            });
-        Ok(self.export(&state))
+        Ok(self.tangent_in_fan(f, c, from, psi))
     }
 
     /// A traced-point state at welded vertex `vertex` heading at fraction `fraction` of the
@@ -317,6 +310,12 @@ impl Surface {
         }
         let (f, c, from, total) = self.vertex_fan_start(vertex, kind)?;
         let psi = f64::from(fraction.clamp(0.0, 1.0)) * total;
+        Ok(self.tangent_in_fan(f, c, from, psi))
+    }
+
+    /// The tangent at the vertex of corner `c` of `f`, turned `psi` from the edge to `from`
+    /// through the fan; along that edge when a boundary ends the fan first.
+    fn tangent_in_fan(&self, f: usize, c: usize, from: usize, psi: f64) -> SurfaceTangent {
         let state = self
             .place_around_vertex(f, c, from, psi)
             .unwrap_or_else(|| State {
@@ -324,7 +323,7 @@ impl Surface {
                 b: corner_bary(c),
                 d: self.dir_in_corner(f, c, from, 0.0),
             });
-        Ok(self.export(&state))
+        self.export(&state)
     }
 
     /// Where angles around a vertex are measured from, and the fan's total angle: the first

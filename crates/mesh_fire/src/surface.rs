@@ -712,6 +712,25 @@ impl Surface {
         })
     }
 
+    /// The closest point to `q` on any of `faces` (degenerate and invalid faces skipped).
+    pub fn closest_point_among(&self, q: Vec3, faces: &[u32]) -> Option<ClosestPoint> {
+        let qd = q.as_dvec3();
+        faces
+            .iter()
+            .filter(|&&f| !self.is_degenerate(f))
+            .map(|&f| {
+                let p = self.faces[f as usize].map(|v| self.positions[v as usize]);
+                let (bary, point) = crate::spatial::closest_on_triangle(qd, p[0], p[1], p[2]);
+                (f, bary, point, (point - qd).length_squared())
+            })
+            .min_by(|a, b| a.3.total_cmp(&b.3))
+            .map(|(f, bary, point, d2)| ClosestPoint {
+                point: SurfacePoint::new(f, [bary.x as f32, bary.y as f32, bary.z as f32]),
+                position: point.as_vec3(),
+                distance: d2.sqrt() as f32,
+            })
+    }
+
     pub(crate) fn check_face(&self, face: u32) -> Result<(), QueryError> {
         match self.degenerate.get(face as usize) {
             None => Err(QueryError::FaceOutOfRange {
