@@ -237,7 +237,15 @@ pub struct FireSim {
     death_seeds: Vec<u32>,
     flood_id: u32,
     keep: Vec<u32>,
+    /// Swallow-tail flags per sample, from [`FireSim::prune_swallow_tails`], valid while
+    /// `flags_epoch == layout_epoch`.
     flagged: Vec<bool>,
+    flags_epoch: u64,
+    /// Wind per sample, from [`FireSim::sample_wind`], valid while `wind_epoch == layout_epoch`.
+    wind_at: Vec<Vec3>,
+    wind_epoch: u64,
+    /// Bumped whenever samples are added, removed or reordered.
+    layout_epoch: u64,
     turn: Vec<f32>,
     doomed: Vec<usize>,
     /// Bucketed live segments for [`FireSim::untangle`].
@@ -362,6 +370,10 @@ impl FireSim {
             flood_id: 0,
             keep: Vec::new(),
             flagged: Vec::new(),
+            flags_epoch: u64::MAX,
+            wind_at: Vec::new(),
+            wind_epoch: u64::MAX,
+            layout_epoch: 0,
             turn: Vec::new(),
             doomed: Vec::new(),
             grid: SegmentGrid::default(),
@@ -731,8 +743,58 @@ impl FireSim {
         }
     }
 
-    /// Advances the fire by one fixed step.
+    /// Advances the fire by one fixed step: the stages [`FireSim::sample_wind`],
+    /// [`FireSim::advance_fronts`], [`FireSim::mark_burnt`],
+    /// [`FireSim::prune_swallow_tails`] and [`FireSim::resample`], in that order.
     pub fn step(&mut self) -> StepReport {
+        self.sample_wind();
+        let max_speed = self.advance_fronts();
+        let newly_burnt = self.mark_burnt();
+        self.prune_swallow_tails();
+        self.resample();
+        StepReport {
+            time: self.time as f32,
+            live_samples: self.live_samples() as u32,
+            newly_burnt,
+            max_speed,
+        }
+    }
+
+    /// Stage 1: samples this simulation's own wind ([`FireSim::set_wind`]) at every live
+    /// sample, at the current time.
+    pub fn sample_wind(&mut self) {
+        let wind = std::mem::replace(&mut self.wind, Box::new(UniformWind(Vec3::ZERO)));
+        self.sample_wind_from(wind.as_ref(), self.time as f32);
+        self.wind = wind;
+    }
+
+    /// Stage 1, from another source: samples `wind` at every live sample's position (in
+    /// the surface's frame) at `time`. A host placing the surface in a larger world passes
+    /// a source that maps positions to world space and wind back (see
+    /// [`crate::wind::LocalWind`]). The wind holds for the next
+    /// [`FireSim::advance_fronts`], which samples its own wind when none is held.
+    pub fn sample_wind_from(&mut self, wind: &dyn WindSource, time: f32) {
+        self.wind_at.clear();
+        self.wind_at.resize(self.samples.len(), Vec3::ZERO);
+        for (i, w) in self.wind_at.iter_mut().enumerate() {
+            if self.samples.alive[i] {
+                let v = wind.sample(self.samples.position[i], time);
+                // A broken source must not poison the fronts.
+                *w = if v.is_finite() { v } else { Vec3::ZERO };
+            }
+        }
+        self.wind_epoch = self.layout_epoch;
+    }
+
+    /// Stage 2: advances time by one step and moves every live sample along its straightest
+    /// geodesic, gathering burn candidates (module docs, steps 1–2). Returns the fastest
+    /// sample speed.
+    pub fn advance_fronts(&mut self) -> f32 {
+        if self.wind_epoch != self.layout_epoch {
+            self.sample_wind();
+        }
+        // Samples lit since the wind was sampled feel none for their first step.
+        self.wind_at.resize(self.samples.len(), Vec3::ZERO);
         let dt = self.dt;
         let t0 = self.time as f32;
         self.time += f64::from(dt);
@@ -741,6 +803,14 @@ impl FireSim {
         self.fill_enclosed();
         self.compute_spans();
         let max_speed = self.advance_samples(t0, t1, dt);
+        // The wind was for the positions before this advance.
+        self.wind_epoch = u64::MAX;
+        max_speed
+    }
+
+    /// Stage 3: commits the step's burn candidates (arrival times, burnt faces, enclosed
+    /// pockets) and prunes the burning-vertex list. Returns the vertices that burnt.
+    pub fn mark_burnt(&mut self) -> u32 {
         let newly_burnt = self.commit();
         // Emitters stop when their ground burns out (or was extinguished); the list is pruned
         // every few steps so its upkeep stays small next to the fronts.
@@ -748,15 +818,65 @@ impl FireSim {
             let (burn, now) = (&self.burn, self.time as f32);
             self.burning.retain(|&v| burn.burn_out[v as usize] > now);
         }
-        self.resample();
+        newly_burnt
+    }
+
+    /// Stage 4: finds swallow tails (module docs, step 4): samples in a fold die at once;
+    /// samples whose directions converge too sharply are flagged, and
+    /// [`FireSim::resample`] removes them. Returns the samples that died or were flagged.
+    pub fn prune_swallow_tails(&mut self) -> u32 {
+        let mut flagged = std::mem::take(&mut self.flagged);
+        let mut turn = std::mem::take(&mut self.turn);
+        let mut doomed = std::mem::take(&mut self.doomed);
+        flagged.clear();
+        flagged.resize(self.samples.len(), false);
+        let mut pruned = 0;
+        for fi in 0..self.fronts.len() {
+            let front = self.fronts[fi];
+            let r = front.range();
+            let flags = &mut flagged[r.clone()];
+            if front.live > 3 {
+                doomed.clear();
+                self.flag_swallow_tails(&front, flags, &mut turn, &mut doomed);
+                for &k in &doomed {
+                    let i = r.start + k;
+                    if self.samples.alive[i] {
+                        self.samples.alive[i] = false;
+                        self.fronts[fi].live -= 1;
+                        flags[k] = false;
+                        pruned += 1;
+                    }
+                }
+            }
+            // Never prune a front below its initial samples: a young, small front is
+            // coarse, not folded.
+            let removed = flags.iter().filter(|&&f| f).count() as u32;
+            if self.fronts[fi].live.saturating_sub(removed) < self.settings.initial_samples {
+                flags.fill(false);
+            } else {
+                pruned += removed;
+            }
+        }
+        self.flagged = flagged;
+        self.turn = turn;
+        self.doomed = doomed;
+        self.flags_epoch = self.layout_epoch;
+        pruned
+    }
+
+    /// Stage 5: resamples every front (module docs, step 4: flagged swallow tails removed,
+    /// close samples merged, gaps filled, chain ends reconnected or grown), then the global
+    /// crossing pass (step 5) keeps every front a simple curve.
+    pub fn resample(&mut self) {
+        if self.flags_epoch != self.layout_epoch {
+            self.flagged.clear();
+        }
+        // Samples lit since the flags were computed are not flagged.
+        self.flagged.resize(self.samples.len(), false);
+        self.resample_fronts();
+        self.layout_epoch += 1;
         self.untangle();
         self.max_samples = self.max_samples.max(self.samples.len());
-        StepReport {
-            time: t1,
-            live_samples: self.live_samples() as u32,
-            newly_burnt,
-            max_speed,
-        }
     }
 
     /// Vertices found enclosed by burnt ones last step become candidates now (samples may
@@ -963,7 +1083,7 @@ impl FireSim {
                     continue;
                 }
                 let d = self.samples.direction[i];
-                let w = self.wind.sample(self.samples.position[i], t0);
+                let w = self.wind_at[i];
                 let v = (1.0 + k_wind * d.dot(w) - k_slope * d.dot(g)).max(0.0) * speed * fuel;
                 max_speed = max_speed.max(v);
                 let mut tangent = SurfaceTangent {
@@ -1209,40 +1329,15 @@ impl FireSim {
 
     /// Rebuilds every front into the spare pool: swallow tails, h_min deletion, h_max
     /// insertion, reconnection across dead samples.
-    fn resample(&mut self) {
+    fn resample_fronts(&mut self) {
         let mut next = std::mem::take(&mut self.next);
         next.clear();
         let mut keep = std::mem::take(&mut self.keep);
-        let mut flagged = std::mem::take(&mut self.flagged);
-        let mut turn = std::mem::take(&mut self.turn);
-        let mut doomed = std::mem::take(&mut self.doomed);
+        let flagged = std::mem::take(&mut self.flagged);
         let min_live = self.settings.initial_samples;
         for fi in 0..self.fronts.len() {
             let front = self.fronts[fi];
             let r = front.range();
-            flagged.clear();
-            flagged.resize(r.len(), false);
-            if front.live > 3 {
-                doomed.clear();
-                self.flag_swallow_tails(&front, &mut flagged, &mut turn, &mut doomed);
-                for &k in &doomed {
-                    let i = r.start + k;
-                    if self.samples.alive[i] {
-                        self.samples.alive[i] = false;
-                        self.fronts[fi].live -= 1;
-                        flagged[k] = false;
-                    }
-                }
-            }
-            let front = self.fronts[fi];
-            {
-                // Never prune a front below its initial samples: a young, small front is
-                // coarse, not folded.
-                let removed = flagged.iter().filter(|&&f| f).count() as u32;
-                if front.live.saturating_sub(removed) < self.settings.initial_samples {
-                    flagged.fill(false);
-                }
-            }
             // Closed loops with dead samples start after a dead one, so dead runs never wrap.
             let len = r.len();
             let rotation = if front.closed {
@@ -1259,7 +1354,7 @@ impl FireSim {
             keep.clear();
             for k in 0..len {
                 let i = r.start + (k + rotation) % len;
-                if self.samples.alive[i] && flagged[i - r.start] {
+                if self.samples.alive[i] && flagged[i] {
                     live -= 1;
                     continue;
                 }
@@ -1354,8 +1449,6 @@ impl FireSim {
         self.next = next;
         self.keep = keep;
         self.flagged = flagged;
-        self.turn = turn;
-        self.doomed = doomed;
     }
 
     /// Global crossing pass: live segments anywhere (two arms of one front, or of two

@@ -113,11 +113,17 @@ pub struct FlameParticles {
     pub age: Vec<f32>,
     /// Whether the particle has left its birth region (may light fires).
     pub free: Vec<bool>,
+    /// The [`FlameTarget::id`] of the surface that emitted it ([`NO_ORIGIN`] for
+    /// [`Flames::spawn`]ed ones).
+    pub origin: Vec<u32>,
 }
+
+/// [`FlameParticles::origin`] of a particle no surface emitted.
+pub const NO_ORIGIN: u32 = u32::MAX;
 
 impl FlameParticles {
     /// Bytes of pool storage per particle.
-    pub const BYTES_PER_PARTICLE: usize = 3 * 4 + 3 * 4 + 4 + 4 + 4 + 4 + 1;
+    pub const BYTES_PER_PARTICLE: usize = 3 * 4 + 3 * 4 + 4 + 4 + 4 + 4 + 1 + 4;
 
     /// Live particles.
     pub fn len(&self) -> usize {
@@ -145,6 +151,7 @@ impl FlameParticles {
         keep(&mut self.size, dead);
         keep(&mut self.age, dead);
         keep(&mut self.free, dead);
+        keep(&mut self.origin, dead);
     }
 }
 
@@ -160,6 +167,20 @@ pub struct FlameTarget<'a> {
     pub grid: &'a ClosestPointGrid,
     /// Local → world; rigid (rotation and translation).
     pub transform: Affine3A,
+    /// The caller's name for this surface, stable across steps: particles it emits carry it
+    /// ([`FlameParticles::origin`]) and ignitions report it ([`FlameIgnition::origin`]).
+    pub id: u32,
+}
+
+/// A front that a flame particle started, in [`Flames::ignited_fronts`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FlameIgnition {
+    /// Index of the lit surface in the step's targets.
+    pub target: usize,
+    /// The new front's id in that surface's fire.
+    pub front: FrontId,
+    /// [`FlameTarget::id`] of the surface whose flame it was ([`NO_ORIGIN`] for a spawned one).
+    pub origin: u32,
 }
 
 /// Counters of a [`Flames`] system.
@@ -180,7 +201,7 @@ pub struct Flames {
     particles: FlameParticles,
     rng: Pcg64,
     stats: FlameStats,
-    ignited: Vec<(usize, FrontId)>,
+    ignited: Vec<FlameIgnition>,
     boxes: Vec<(Vec3, Vec3, Affine3A)>,
     contacts: Vec<Vec<(usize, usize, crate::SurfacePoint)>>,
     dead: Vec<bool>,
@@ -220,8 +241,8 @@ impl Flames {
         self.stats
     }
 
-    /// Fronts started by particles, in order: (surface index in the targets, front id).
-    pub fn ignited_fronts(&self) -> &[(usize, FrontId)] {
+    /// Fronts started by particles during the latest step, in particle order.
+    pub fn ignited_fronts(&self) -> &[FlameIgnition] {
         &self.ignited
     }
 
@@ -244,6 +265,7 @@ impl Flames {
             fire,
             grid,
             transform: Affine3A::IDENTITY,
+            id: 0,
         }];
         self.step_world(&mut targets, wind, time, dt);
     }
@@ -260,11 +282,12 @@ impl Flames {
         time: f32,
         dt: f32,
     ) {
+        self.ignited.clear();
         if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
             return;
         }
         for t in targets.iter() {
-            self.emit(t.fire, t.transform, dt);
+            self.emit(t.fire, t.transform, t.id, dt);
         }
         // Broad phase: each grid's box in world space, and the inverse transforms.
         let mut boxes = std::mem::take(&mut self.boxes);
@@ -362,11 +385,15 @@ impl Flames {
         }
         // Phase 2, in particle order: light the fires (deterministic whatever the threads).
         for found in &contacts {
-            for &(_, k, point) in found {
+            for &(index, k, point) in found {
                 if let Ok(Ignition::Started(id)) =
                     targets[k].fire.ignite(IgnitionSite::Surface(point))
                 {
-                    self.ignited.push((k, id));
+                    self.ignited.push(FlameIgnition {
+                        target: k,
+                        front: id,
+                        origin: self.particles.origin[index],
+                    });
                     self.stats.ignitions += 1;
                 }
             }
@@ -399,11 +426,12 @@ impl Flames {
         p.size.push(s.initial_size);
         p.age.push(0.0);
         p.free.push(false);
+        p.origin.push(NO_ORIGIN);
         self.stats.emitted += 1;
         true
     }
 
-    fn emit(&mut self, fire: &FireSim, transform: Affine3A, dt: f32) {
+    fn emit(&mut self, fire: &FireSim, transform: Affine3A, origin: u32, dt: f32) {
         let s = self.settings;
         let surface = fire.surface();
         let now = fire.time();
@@ -427,10 +455,12 @@ impl Flames {
                     self.rng.random_range(-1.0..1.0),
                     self.rng.random_range(-1.0..1.0),
                 ) * (0.5 * s.contact_distance);
-                self.spawn(
-                    base + normal * (2.0 * s.contact_distance) + offset,
-                    normal * 0.1,
-                );
+                let position = base + normal * (2.0 * s.contact_distance) + offset;
+                if self.spawn(position, normal * 0.1)
+                    && let Some(o) = self.particles.origin.last_mut()
+                {
+                    *o = origin;
+                }
             }
         }
     }

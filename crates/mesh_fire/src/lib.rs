@@ -52,7 +52,10 @@ pub use cpt::{ClosestPointGrid, CptSample, CptSettings};
 pub use fire::{
     FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
 };
-pub use flames::{FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, flame_colour};
+pub use flames::{
+    FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, NO_ORIGIN,
+    flame_colour,
+};
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{
     Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE,
@@ -61,4 +64,6 @@ pub use mesh::TriangleMesh;
 pub use surface::{
     ClosestPoint, QueryError, Surface, SurfaceDiagnostics, SurfaceError, SurfacePoint, VertexKind,
 };
-pub use wind::{Turbulence, TurbulenceSettings, UniformWind, WindField, WindPrimitive, WindSource};
+pub use wind::{
+    LocalWind, Turbulence, TurbulenceSettings, UniformWind, WindField, WindPrimitive, WindSource,
+};

@@ -230,6 +230,7 @@ fn fire_jumps_between_two_boxes_when_close_and_not_when_far() {
             .ignite(IgnitionSite::Point(Vec3::new(0.0, 0.5, 0.0)))
             .unwrap();
         let mut flames = Flames::new(FlameSettings::default());
+        let mut jumps = Vec::new();
         let wind = UniformWind(Vec3::new(1.5, 0.3, 0.0));
         let dt = fire_a.dt();
         while fire_a.time() < 3.0 {
@@ -241,19 +242,23 @@ fn fire_jumps_between_two_boxes_when_close_and_not_when_far() {
                     fire: &mut fire_a,
                     grid: &grid_a,
                     transform: place_a,
+                    id: 10,
                 },
                 FlameTarget {
                     fire: &mut fire_b,
                     grid: &grid_b,
                     transform: place_b,
+                    id: 11,
                 },
             ];
             flames.step_world(&mut targets, &wind, time, dt);
+            jumps.extend(flames.ignited_fronts().iter().map(|i| (i.target, i.origin)));
         }
         let jumped = fire_b.front_count() > 0;
         assert_eq!(jumped, expect, "gap {gap}: {:?}", flames.stats());
         if jumped {
-            assert!(flames.ignited_fronts().iter().any(|&(k, _)| k == 1));
+            // B was lit by a flame from A.
+            assert!(jumps.contains(&(1, 10)), "{jumps:?}");
             // B's first burnt vertex faces A (world x below B's centre).
             let s = fire_b.surface();
             let first = (0..s.vertex_count() as u32)

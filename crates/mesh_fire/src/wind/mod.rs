@@ -186,3 +186,52 @@ impl WindSource for WindField {
         }
     }
 }
+
+/// A world-space wind seen from a surface placed in the world: positions are mapped
+/// local → world, the wind is sampled there (at a fixed world `time`, so every surface feels
+/// one clock), and the wind vector is rotated back into the local frame.
+///
+/// ```
+/// use glam::{Affine3A, Quat, Vec3};
+/// use mesh_fire::wind::{LocalWind, UniformWind, WindSource};
+///
+/// let east = UniformWind(Vec3::X);
+/// // A surface turned a quarter turn about +Y: world +X is local +Z.
+/// let to_world = Affine3A::from_rotation_y(std::f32::consts::FRAC_PI_2);
+/// let local = LocalWind::new(&east, to_world, 0.0);
+/// assert!(local.sample(Vec3::ZERO, 99.0).distance(Vec3::Z) < 1e-6);
+/// ```
+pub struct LocalWind<'a> {
+    wind: &'a dyn WindSource,
+    to_world: glam::Affine3A,
+    to_local: glam::Mat3A,
+    time: f32,
+}
+
+impl<'a> LocalWind<'a> {
+    /// `wind` (world frame) seen through `to_world` (local → world), at world `time`. Scale
+    /// in `to_world` is removed from the vector mapping, so a wind keeps its magnitude.
+    pub fn new(wind: &'a dyn WindSource, to_world: glam::Affine3A, time: f32) -> Self {
+        // Rotation part only: orthonormalise the columns (non-uniform scale is tolerated).
+        let m = to_world.matrix3;
+        let x = m.x_axis.normalize_or(glam::Vec3A::X);
+        let y = (m.y_axis - x * x.dot(m.y_axis)).normalize_or(glam::Vec3A::Y);
+        let z = x.cross(y);
+        let rotation = glam::Mat3A::from_cols(x, y, z);
+        Self {
+            wind,
+            to_world,
+            to_local: rotation.transpose(),
+            time,
+        }
+    }
+}
+
+impl WindSource for LocalWind<'_> {
+    #[inline]
+    fn sample(&self, position: Vec3, _time: f32) -> Vec3 {
+        let world = self.to_world.transform_point3(position);
+        let w = self.wind.sample(world, self.time);
+        Vec3::from(self.to_local * glam::Vec3A::from(w))
+    }
+}
