@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use bevy_mesh_fire::{Surface, TracePath, shapes};
+use bevy_mesh_fire::mesh_fire::{Surface, TracePath, shapes};
 use glam::Vec3;
 
 fn main() -> anyhow::Result<()> {

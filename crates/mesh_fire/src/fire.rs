@@ -412,6 +412,47 @@ impl FireSim {
         self.steps
     }
 
+    /// Changes the fixed time step (a host whose clock changed rate). Rejects a step that is
+    /// not finite and positive.
+    pub fn set_dt(&mut self, dt: f32) -> Result<(), FireError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(FireError::InvalidSetting {
+                name: "dt",
+                value: dt,
+            });
+        }
+        self.dt = dt;
+        self.settings.dt = Some(dt);
+        Ok(())
+    }
+
+    /// Changes how fast fronts spread from the next step on: base `speed` (> 0), `k_wind` and
+    /// `k_slope` (paper eq. 4). Rejects non-finite values and leaves the old ones.
+    pub fn set_spread(&mut self, speed: f32, k_wind: f32, k_slope: f32) -> Result<(), FireError> {
+        for (name, value, ok) in [
+            ("speed", speed, speed > 0.0),
+            ("k_wind", k_wind, true),
+            ("k_slope", k_slope, true),
+        ] {
+            if !(ok && value.is_finite()) {
+                return Err(FireError::InvalidSetting { name, value });
+            }
+        }
+        self.settings.speed = speed;
+        self.settings.k_wind = k_wind;
+        self.settings.k_slope = k_slope;
+        Ok(())
+    }
+
+    /// Changes gravity (surface-local frame) for the slope term from the next step on: a
+    /// host whose surface rotates passes the world's gravity in the surface's frame. A
+    /// non-finite vector is ignored.
+    pub fn set_gravity(&mut self, gravity: Vec3) {
+        if gravity.is_finite() {
+            self.settings.gravity = gravity;
+        }
+    }
+
     /// Replaces the wind driving the fronts (surface-local frame).
     pub fn set_wind(&mut self, wind: impl WindSource + 'static) {
         self.wind = Box::new(wind);

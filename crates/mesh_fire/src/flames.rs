@@ -203,7 +203,8 @@ pub struct Flames {
     stats: FlameStats,
     ignited: Vec<FlameIgnition>,
     boxes: Vec<(Vec3, Vec3, Affine3A)>,
-    contacts: Vec<Vec<(usize, usize, crate::SurfacePoint)>>,
+    /// Per chunk: (origin of the particle, target index, touched point).
+    contacts: Vec<Vec<(u32, usize, crate::SurfacePoint)>>,
     dead: Vec<bool>,
     steps: u64,
 }
@@ -246,6 +247,14 @@ impl Flames {
         &self.ignited
     }
 
+    /// Changes the settings from the next step on. The random streams keep going (the seed
+    /// given at [`Flames::new`] stays); a smaller capacity only stops new emissions until
+    /// enough particles die.
+    pub fn set_settings(&mut self, settings: FlameSettings) {
+        let seed = self.settings.seed;
+        self.settings = FlameSettings { seed, ..settings };
+    }
+
     /// The settings in force.
     pub fn settings(&self) -> &FlameSettings {
         &self.settings
@@ -275,6 +284,9 @@ impl Flames {
     /// emits from its burning vertices; every particle is tested against each surface whose
     /// grid box it is in (the broad phase), in that surface's frame — so a fire on one
     /// surface can light another. `wind` is sampled in world space at `time`.
+    ///
+    /// This is the three stages [`Flames::emit`], [`Flames::simulate`] and
+    /// [`Flames::ignite_touched`] in order.
     pub fn step_world(
         &mut self,
         targets: &mut [FlameTarget<'_>],
@@ -282,12 +294,37 @@ impl Flames {
         time: f32,
         dt: f32,
     ) {
-        self.ignited.clear();
+        self.emit(targets, dt);
+        self.simulate(targets, wind, time, dt);
+        self.ignite_touched(targets);
+    }
+
+    /// Stage 1: every target emits `emission_rate · dt` particles per burning vertex (on
+    /// average; the fraction is drawn from the seeded RNG).
+    pub fn emit(&mut self, targets: &[FlameTarget<'_>], dt: f32) {
         if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
             return;
         }
-        for t in targets.iter() {
-            self.emit(t.fire, t.transform, t.id, dt);
+        for t in targets {
+            self.emit_from(t.fire, t.transform, t.id, dt);
+        }
+    }
+
+    /// Stage 2: moves, cools and fades every particle, pushes those that touch a surface
+    /// back out and records the hot, free ones that touched unburnt ground (lit by
+    /// [`Flames::ignite_touched`]); the dead are dropped, keeping order.
+    pub fn simulate(
+        &mut self,
+        targets: &[FlameTarget<'_>],
+        wind: &dyn WindSource,
+        time: f32,
+        dt: f32,
+    ) {
+        for found in &mut self.contacts {
+            found.clear();
+        }
+        if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
+            return;
         }
         // Broad phase: each grid's box in world space, and the inverse transforms.
         let mut boxes = std::mem::take(&mut self.boxes);
@@ -349,7 +386,8 @@ impl Flames {
                 .zip(dead.chunks_mut(chunk))
                 .zip(contacts.iter_mut())
                 .enumerate();
-            let (boxes, shared): (&[_], &[FlameTarget<'_>]) = (&boxes, targets);
+            let (boxes, shared, origins): (&[_], &[FlameTarget<'_>], &[u32]) =
+                (&boxes, targets, &p.origin);
             let consts = &consts;
             std::thread::scope(|scope| {
                 for (c, ((((((((pos, vel), temp), mass), size), age), free), dead), found)) in
@@ -371,7 +409,9 @@ impl Flames {
                             {
                                 Fate::Dies => dead[k] = true,
                                 Fate::Lives => {}
-                                Fate::Ignites(target, point) => found.push((index, target, point)),
+                                Fate::Ignites(target, point) => {
+                                    found.push((origins[index], target, point))
+                                }
                             }
                         }
                     };
@@ -383,28 +423,59 @@ impl Flames {
                 }
             });
         }
-        // Phase 2, in particle order: light the fires (deterministic whatever the threads).
-        for found in &contacts {
-            for &(index, k, point) in found {
-                if let Ok(Ignition::Started(id)) =
-                    targets[k].fire.ignite(IgnitionSite::Surface(point))
-                {
-                    self.ignited.push(FlameIgnition {
-                        target: k,
-                        front: id,
-                        origin: self.particles.origin[index],
-                    });
-                    self.stats.ignitions += 1;
-                }
-            }
-        }
-        // Phase 3: drop the dead, keeping order.
+        // Drop the dead, keeping order.
         if dead.contains(&true) {
             self.particles.retain_alive(&dead);
         }
         self.contacts = contacts;
         self.dead = dead;
         self.boxes = boxes;
+    }
+
+    /// Stage 3: lights a front where each particle recorded by the latest
+    /// [`Flames::simulate`] touched unburnt ground, in particle order (so the result does not
+    /// depend on the thread count). `targets` must be the ones given to `simulate`. Returns
+    /// the fronts started, also kept in [`Flames::ignited_fronts`] until the next call.
+    pub fn ignite_touched(&mut self, targets: &mut [FlameTarget<'_>]) -> &[FlameIgnition] {
+        self.ignited.clear();
+        for found in &mut self.contacts {
+            for (origin, k, point) in found.drain(..) {
+                let Some(target) = targets.get_mut(k) else {
+                    continue;
+                };
+                if let Ok(Ignition::Started(front)) =
+                    target.fire.ignite(IgnitionSite::Surface(point))
+                {
+                    self.ignited.push(FlameIgnition {
+                        target: k,
+                        front,
+                        origin,
+                    });
+                    self.stats.ignitions += 1;
+                }
+            }
+        }
+        &self.ignited
+    }
+
+    /// Removes the particles within `radius` of `center` (an extinguisher's spray). Returns
+    /// how many.
+    pub fn extinguish(&mut self, center: Vec3, radius: f32) -> usize {
+        let r2 = radius * radius;
+        let mut dead = std::mem::take(&mut self.dead);
+        dead.clear();
+        dead.extend(
+            self.particles
+                .position
+                .iter()
+                .map(|p| p.distance_squared(center) <= r2),
+        );
+        let killed = dead.iter().filter(|&&d| d).count();
+        if killed > 0 {
+            self.particles.retain_alive(&dead);
+        }
+        self.dead = dead;
+        killed
     }
 
     /// Adds one particle (a spark from gameplay, say) at `position` with `velocity`, at the
@@ -431,7 +502,7 @@ impl Flames {
         true
     }
 
-    fn emit(&mut self, fire: &FireSim, transform: Affine3A, origin: u32, dt: f32) {
+    fn emit_from(&mut self, fire: &FireSim, transform: Affine3A, origin: u32, dt: f32) {
         let s = self.settings;
         let surface = fire.surface();
         let now = fire.time();

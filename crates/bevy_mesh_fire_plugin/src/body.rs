@@ -1,0 +1,428 @@
+//! The per-entity simulation state behind [`Flammable`] and its lifecycle: reading the
+//! mesh, building the surface, closest-point grid and fire (at once or on the async compute
+//! pool), rebuilding when the mesh changes, cleaning up when `Flammable` goes away.
+
+use std::sync::Arc;
+
+use bevy::asset::RenderAssetUsages;
+use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues};
+use bevy::platform::collections::HashMap;
+use bevy::prelude::*;
+use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
+use mesh_fire::{ClosestPointGrid, CptSettings, FireSim, FireSimSettings, Surface};
+
+use crate::components::{Burning, FireState, Flammable, Fuel, SurfaceStatus};
+use crate::events::IgnitionPoint;
+use crate::settings::FireSettings;
+
+/// The fire of one flammable entity (private: games read [`FireState`]).
+#[derive(Component)]
+pub(crate) struct FireBody {
+    /// Stable id, carried by the flame particles this entity emits.
+    pub id: u32,
+    /// The mesh asset the surface was built from (the game's).
+    pub source: Handle<Mesh>,
+    /// The entity's own copy of it, whose vertex colours show the burn (in `Mesh3d`).
+    pub burn_mesh: Handle<Mesh>,
+    pub sim: FireSim,
+    pub grid: Arc<ClosestPointGrid>,
+    /// Vertex colours of the source mesh (white when it has none), input order.
+    pub base_colors: Vec<[f32; 4]>,
+    /// Whether [`crate::FullyBurnt`] was sent.
+    pub fully_burnt: bool,
+    /// Front count at the last full-burn scan (scan again only after new fronts).
+    pub scanned_fronts: usize,
+    /// Whether the entity counted as burning after the last tick.
+    pub burning: bool,
+    /// Fixed steps already shown on the mesh's colours.
+    pub shown_steps: u64,
+    /// Colours need one more write (the fire just went out, or was relit).
+    pub colors_dirty: bool,
+}
+
+/// A surface being prepared: waiting for the mesh asset, or built on a task.
+#[derive(Component)]
+pub(crate) struct SurfaceBuild {
+    pub source: Handle<Mesh>,
+    pub task: Option<Task<Result<Built, String>>>,
+}
+
+/// Ignitions that arrived before the surface was ready; applied once it is.
+#[derive(Component, Default)]
+pub(crate) struct PendingIgnitions(pub Vec<IgnitionPoint>);
+
+/// Body ids ↔ entities, and the next id.
+#[derive(Resource, Default)]
+pub(crate) struct BodyIndex {
+    pub entities: HashMap<u32, Entity>,
+    next: u32,
+}
+
+impl BodyIndex {
+    fn allocate(&mut self, entity: Entity) -> u32 {
+        let id = self.next;
+        self.next = self.next.wrapping_add(1);
+        self.entities.insert(id, entity);
+        id
+    }
+}
+
+/// A built surface and fire, ready to install.
+pub(crate) struct Built {
+    sim: FireSim,
+    grid: Arc<ClosestPointGrid>,
+}
+
+/// Everything a build needs, copied out of the ECS so it can run on another thread.
+struct BuildInput {
+    positions: Vec<Vec3>,
+    indices: Vec<u32>,
+    /// Per input vertex; `None` for uniform fuel 1.
+    fuel: Option<Vec<f32>>,
+    sim: FireSimSettings,
+    spacing: f32,
+    grid: CptSettings,
+}
+
+/// Reads positions and the triangle list out of a Bevy mesh.
+pub(crate) fn read_triangles(mesh: &Mesh) -> Result<(Vec<Vec3>, Vec<u32>), String> {
+    if mesh.primitive_topology() != PrimitiveTopology::TriangleList {
+        return Err(format!(
+            "the mesh is a {:?}, not a triangle list",
+            mesh.primitive_topology()
+        ));
+    }
+    if !mesh.asset_usage.contains(RenderAssetUsages::MAIN_WORLD) {
+        return Err(
+            "the mesh's data lives in the render world only (RenderAssetUsages::MAIN_WORLD is off)"
+                .into(),
+        );
+    }
+    let positions: Vec<Vec3> = match mesh.try_attribute(Mesh::ATTRIBUTE_POSITION) {
+        Ok(VertexAttributeValues::Float32x3(p)) => {
+            p.iter().copied().map(Vec3::from_array).collect()
+        }
+        Ok(_) => return Err("the mesh's positions are not Float32x3".into()),
+        Err(e) => return Err(format!("the mesh has no positions: {e}")),
+    };
+    let indices: Vec<u32> = match mesh.try_indices() {
+        Ok(Indices::U16(v)) => v.iter().map(|&i| u32::from(i)).collect(),
+        Ok(Indices::U32(v)) => v.clone(),
+        // Unindexed: every three vertices are a triangle.
+        Err(_) => (0..positions.len() as u32).collect(),
+    };
+    Ok((positions, indices))
+}
+
+/// Per-input-vertex fuel of `flammable` on this mesh (`None` for the default, uniform 1).
+fn read_fuel(mesh: &Mesh, positions: &[Vec3], fuel: &Fuel) -> Result<Option<Vec<f32>>, String> {
+    let values: Vec<f32> = match fuel {
+        Fuel::Uniform(f) if *f == 1.0 => return Ok(None),
+        Fuel::Uniform(f) => vec![*f; positions.len()],
+        Fuel::Attribute(name) => {
+            let found = mesh
+                .attributes()
+                .find(|(attribute, _)| attribute.name == name.as_str())
+                .map(|(_, values)| values);
+            match found {
+                Some(VertexAttributeValues::Float32(v)) => v.clone(),
+                Some(_) => return Err(format!("fuel attribute {name:?} is not Float32")),
+                None => return Err(format!("the mesh has no fuel attribute {name:?}")),
+            }
+        }
+        Fuel::VertexColor(channel) => match mesh.try_attribute(Mesh::ATTRIBUTE_COLOR) {
+            Ok(VertexAttributeValues::Float32x4(c)) => {
+                c.iter().map(|c| c[channel.index()]).collect()
+            }
+            _ => {
+                return Err(
+                    "fuel from vertex colours, but the mesh has no Float32x4 colours".into(),
+                );
+            }
+        },
+        Fuel::Function(f) => positions.iter().map(|&p| f.eval(p)).collect(),
+    };
+    if values.len() != positions.len() {
+        return Err(format!(
+            "fuel has {} values for {} vertices",
+            values.len(),
+            positions.len()
+        ));
+    }
+    if let Some((v, x)) = values
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !x.is_finite() || **x < 0.0)
+    {
+        return Err(format!("fuel of vertex {v} is {x} (need finite and >= 0)"));
+    }
+    Ok(Some(values))
+}
+
+fn build_fire(input: BuildInput) -> Result<Built, String> {
+    let surface = Surface::new(&input.positions, &input.indices).map_err(|e| e.to_string())?;
+    let [lo, hi] = surface.bounds();
+    let h_max = (input.spacing * surface.mean_edge_length()).min((hi - lo).length() / 20.0);
+    let surface = Arc::new(surface);
+    let grid = Arc::new(ClosestPointGrid::build(&surface, input.grid));
+    let mut sim = FireSim::new(
+        Arc::clone(&surface),
+        FireSimSettings {
+            h_max: (h_max > 0.0).then_some(h_max),
+            ..input.sim
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    if let Some(fuel) = input.fuel {
+        // Welded vertices take the largest fuel of the input vertices they merge.
+        let mut welded = vec![0.0f32; surface.vertex_count()];
+        for (i, &w) in surface.input_vertex_map().iter().enumerate() {
+            if let (Some(slot), Some(&f)) = (welded.get_mut(w as usize), fuel.get(i)) {
+                *slot = slot.max(f);
+            }
+        }
+        sim.set_fuel(&welded).map_err(|e| e.to_string())?;
+    }
+    Ok(Built { sim, grid })
+}
+
+/// Core settings of a new fire on `flammable`.
+pub(crate) fn sim_settings(
+    settings: &FireSettings,
+    flammable: &Flammable,
+    to_local: Quat,
+) -> FireSimSettings {
+    FireSimSettings {
+        speed: flammable.speed.unwrap_or(settings.speed),
+        k_wind: flammable.k_wind.unwrap_or(settings.k_wind),
+        k_slope: flammable.k_slope.unwrap_or(settings.k_slope),
+        gravity: to_local * settings.gravity,
+        dt: Some(settings.timestep.as_secs_f32()),
+        h_max: None,
+        h_min_fraction: settings.min_spacing_fraction,
+        swallow_tail_angle: settings.swallow_tail_angle,
+        initial_samples: settings.initial_samples,
+        burn_time: flammable.burn_time,
+        seed: settings.seed,
+    }
+}
+
+/// Queues builds for new flammable entities and rebuilds for ones whose mesh was swapped
+/// or whose source asset changed (the fire restarts on the new geometry).
+#[allow(clippy::type_complexity)] // Bevy queries
+pub(crate) fn queue_surface_builds(
+    mut commands: Commands,
+    mut mesh_events: MessageReader<AssetEvent<Mesh>>,
+    new: Query<(Entity, &Mesh3d), (With<Flammable>, Without<FireBody>, Without<SurfaceBuild>)>,
+    mut bodies: Query<(Entity, &FireBody, &Mesh3d, &mut FireState)>,
+) {
+    for (entity, mesh) in &new {
+        commands.entity(entity).insert(SurfaceBuild {
+            source: mesh.0.clone(),
+            task: None,
+        });
+    }
+    let modified: Vec<AssetId<Mesh>> = mesh_events
+        .read()
+        .filter_map(|e| match e {
+            AssetEvent::Modified { id } => Some(*id),
+            _ => None,
+        })
+        .collect();
+    for (entity, body, mesh, mut state) in &mut bodies {
+        let swapped = mesh.0.id() != body.burn_mesh.id();
+        if swapped || modified.contains(&body.source.id()) {
+            let source = if swapped {
+                mesh.0.clone()
+            } else {
+                body.source.clone()
+            };
+            *state = FireState::default();
+            commands
+                .entity(entity)
+                .remove::<(FireBody, Burning)>()
+                .insert(SurfaceBuild { source, task: None });
+        }
+    }
+}
+
+/// Starts surface builds (at once for small meshes, on the async compute pool for large
+/// ones), polls running ones and installs the results.
+#[allow(clippy::type_complexity)] // Bevy queries
+pub(crate) fn prepare_surfaces(
+    mut commands: Commands,
+    settings: Res<FireSettings>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut index: ResMut<BodyIndex>,
+    mut builds: Query<(
+        Entity,
+        &mut SurfaceBuild,
+        &Flammable,
+        &GlobalTransform,
+        &mut FireState,
+        Option<&mut PendingIgnitions>,
+    )>,
+) {
+    for (entity, mut build, flammable, at, mut state, pending) in &mut builds {
+        if let Some(task) = build.task.as_mut() {
+            let Some(result) = check_ready(task) else {
+                continue;
+            };
+            build.task = None;
+            match result {
+                Ok(built) => {
+                    let source = build.source.clone();
+                    install(
+                        &mut commands,
+                        &mut meshes,
+                        &mut index,
+                        entity,
+                        source,
+                        built,
+                        &mut state,
+                        pending,
+                    );
+                }
+                Err(e) => fail(&mut commands, entity, &mut state, e),
+            }
+            continue;
+        }
+        let Some(mesh) = meshes.get(&build.source) else {
+            state.status = SurfaceStatus::WaitingForMesh;
+            continue;
+        };
+        let input = read_triangles(mesh).and_then(|(positions, indices)| {
+            let fuel = read_fuel(mesh, &positions, &flammable.fuel)?;
+            Ok(BuildInput {
+                positions,
+                indices,
+                fuel,
+                sim: sim_settings(&settings, flammable, at.rotation().inverse()),
+                spacing: settings.spacing,
+                grid: CptSettings {
+                    resolution: settings.grid_resolution,
+                    ..CptSettings::default()
+                },
+            })
+        });
+        let input = match input {
+            Ok(input) => input,
+            Err(e) => {
+                fail(&mut commands, entity, &mut state, e);
+                continue;
+            }
+        };
+        if input.indices.len() / 3 > settings.async_build_triangles {
+            state.status = SurfaceStatus::Building;
+            build.task = Some(AsyncComputeTaskPool::get().spawn(async move { build_fire(input) }));
+        } else {
+            let input = BuildInput {
+                grid: CptSettings {
+                    threads: 1,
+                    ..input.grid
+                },
+                ..input
+            };
+            match build_fire(input) {
+                Ok(built) => {
+                    let source = build.source.clone();
+                    install(
+                        &mut commands,
+                        &mut meshes,
+                        &mut index,
+                        entity,
+                        source,
+                        built,
+                        &mut state,
+                        pending,
+                    );
+                }
+                Err(e) => fail(&mut commands, entity, &mut state, e),
+            }
+        }
+    }
+}
+
+fn fail(commands: &mut Commands, entity: Entity, state: &mut FireState, reason: String) {
+    warn!("bevy_mesh_fire: entity {entity} cannot burn: {reason}");
+    *state = FireState {
+        status: SurfaceStatus::Failed(reason),
+        ..FireState::default()
+    };
+    commands.entity(entity).remove::<SurfaceBuild>();
+}
+
+#[allow(clippy::too_many_arguments)]
+fn install(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    index: &mut BodyIndex,
+    entity: Entity,
+    source: Handle<Mesh>,
+    built: Built,
+    state: &mut FireState,
+    pending: Option<Mut<PendingIgnitions>>,
+) {
+    let Some(mesh) = meshes.get(&source) else {
+        // The asset went away while building; try again when it is back.
+        commands
+            .entity(entity)
+            .insert(SurfaceBuild { source, task: None });
+        return;
+    };
+    // The entity's own copy, so entities sharing a mesh char independently.
+    let mut copy = mesh.clone();
+    let vertices = built.sim.surface().input_vertex_map().len();
+    let base_colors = match copy.try_attribute(Mesh::ATTRIBUTE_COLOR) {
+        Ok(VertexAttributeValues::Float32x4(c)) if c.len() == vertices => c.clone(),
+        _ => vec![[1.0; 4]; vertices],
+    };
+    copy.insert_attribute(Mesh::ATTRIBUTE_COLOR, base_colors.clone());
+    let burn_mesh = meshes.add(copy);
+    let id = index.allocate(entity);
+    *state = FireState {
+        status: SurfaceStatus::Ready,
+        ..FireState::default()
+    };
+    let body = FireBody {
+        id,
+        source,
+        burn_mesh: burn_mesh.clone(),
+        sim: built.sim,
+        grid: built.grid,
+        base_colors,
+        fully_burnt: false,
+        scanned_fronts: 0,
+        burning: false,
+        shown_steps: 0,
+        colors_dirty: false,
+    };
+    let pending = pending
+        .map(|mut p| std::mem::take(&mut p.0))
+        .unwrap_or_default();
+    commands
+        .entity(entity)
+        .remove::<(SurfaceBuild, PendingIgnitions)>()
+        .insert((body, Mesh3d(burn_mesh)));
+    for at in pending {
+        commands.trigger(crate::events::Ignite { entity, at });
+    }
+}
+
+/// `Flammable` removed (or the entity despawned): drop the fire state with it.
+pub(crate) fn on_flammable_removed(remove: On<Remove, Flammable>, mut commands: Commands) {
+    commands
+        .entity(remove.entity)
+        .try_remove::<(FireBody, SurfaceBuild, PendingIgnitions, Burning, FireState)>();
+}
+
+/// A body went away: forget its id.
+pub(crate) fn on_body_removed(
+    remove: On<Remove, FireBody>,
+    bodies: Query<&FireBody>,
+    mut index: ResMut<BodyIndex>,
+) {
+    if let Ok(body) = bodies.get(remove.entity) {
+        index.entities.remove(&body.id);
+    }
+}

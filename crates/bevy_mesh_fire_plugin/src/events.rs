@@ -1,0 +1,139 @@
+//! Gameplay events: what lights and puts out fires ([`Ignite`], [`Extinguish`]) and what the
+//! plugin reports ([`FireStarted`], [`FireJumped`], [`FullyBurnt`], [`FireOut`]).
+//!
+//! All are observer events: trigger them with `commands.trigger(..)`, watch them with
+//! `app.add_observer(|e: On<FullyBurnt>| ..)` or `entity.observe(..)`.
+
+use bevy::prelude::*;
+
+/// Where on a [`crate::Flammable`] entity to light a fire.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Clone, Debug, PartialEq)]
+pub enum IgnitionPoint {
+    /// A world-space point, projected to the closest point of the entity's surface.
+    World(Vec3),
+    /// A point of mesh triangle `triangle` (index into the mesh's index list / 3) with
+    /// `barycentric` weights of its three corners in index order — exactly what Bevy's
+    /// mesh picking reports (`RayMeshHit::triangle_index`, `barycentric_coords`).
+    Surface {
+        /// Triangle index.
+        triangle: usize,
+        /// Weights of the triangle's corners (normalised if they do not sum to 1).
+        barycentric: Vec3,
+    },
+    /// A mesh vertex (index into the mesh's vertex attributes); samples spread over its fan.
+    Vertex(u32),
+}
+
+/// Lights a fire on `entity` (an entity event). Ignored with a warning when the entity is
+/// not flammable or the point is off its mesh; queued until the surface is built when it
+/// is not yet.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::{Ignite, IgnitionPoint};
+///
+/// fn fireball_hit(mut commands: Commands, target: Entity, at: Vec3) {
+///     commands.trigger(Ignite { entity: target, at: IgnitionPoint::World(at) });
+/// }
+/// # let _ = fireball_hit;
+/// ```
+#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Clone, Debug)]
+pub struct Ignite {
+    /// The flammable entity.
+    pub entity: Entity,
+    /// Where.
+    pub at: IgnitionPoint,
+}
+
+/// Puts out fire within `radius` (world units) of `center` on every flammable entity: fronts
+/// and flame particles there die, and the ground stays wet for
+/// [`crate::FireSettings::wet_time`] seconds.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::Extinguish;
+///
+/// fn hose(mut commands: Commands) {
+///     commands.trigger(Extinguish { center: Vec3::ZERO, radius: 2.0 });
+/// }
+/// # let _ = hose;
+/// ```
+#[derive(Event, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Clone, Debug)]
+pub struct Extinguish {
+    /// Centre, world space.
+    pub center: Vec3,
+    /// Radius, world units.
+    pub radius: f32,
+}
+
+/// A front started on `entity`: by an [`Ignite`] (`remote: false`) or by a flame particle
+/// (`remote: true`).
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::FireStarted;
+///
+/// App::new().add_observer(|e: On<FireStarted>| info!("front {} on {}", e.front_id, e.entity));
+/// ```
+#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[reflect(Clone, Debug)]
+pub struct FireStarted {
+    /// The entity now burning there.
+    pub entity: Entity,
+    /// The front's id in the entity's fire (unique per entity).
+    pub front_id: u32,
+    /// Whether a flame particle lit it.
+    pub remote: bool,
+}
+
+/// A flame from `from` lit `to` (two different entities); targets `to`.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::FireJumped;
+///
+/// App::new().add_observer(|e: On<FireJumped>| info!("{} lit {}", e.from, e.to));
+/// ```
+#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[reflect(Clone, Debug)]
+pub struct FireJumped {
+    /// The entity whose flame it was.
+    pub from: Entity,
+    /// The entity it lit.
+    #[event_target]
+    pub to: Entity,
+}
+
+/// Every flammable vertex of `entity` has burnt (once per surface build).
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::FullyBurnt;
+///
+/// App::new().add_observer(|burnt: On<FullyBurnt>| info!("{} is ash", burnt.entity));
+/// ```
+#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[reflect(Clone, Debug)]
+pub struct FullyBurnt {
+    /// The entity.
+    pub entity: Entity,
+}
+
+/// The fire on `entity` went out: no live fronts, burning ground or flames of its own are
+/// left ([`crate::Burning`] was just removed). Fires once per burning episode.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::FireOut;
+///
+/// App::new().add_observer(|out: On<FireOut>| info!("{} stopped burning", out.entity));
+/// ```
+#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[reflect(Clone, Debug)]
+pub struct FireOut {
+    /// The entity.
+    pub entity: Entity,
+}

@@ -1,0 +1,233 @@
+//! The Bevy plugin of `bevy_mesh_fire`: fire that spreads over the surface of triangle
+//! meshes (*Meshes on Fire*, Lee et al. 2001), as ECS components, fixed-step systems and
+//! gameplay events. The simulation itself is the engine-agnostic `mesh_fire` crate.
+//!
+//! Add [`MeshFirePlugin`], mark mesh entities [`Flammable`], light them with [`Ignite`]:
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_mesh_fire_plugin::prelude::*;
+//!
+//! let mut app = App::new();
+//! app.add_plugins((
+//!     MinimalPlugins,
+//!     AssetPlugin::default(),
+//!     bevy::mesh::MeshPlugin,
+//!     TransformPlugin,
+//!     MeshFirePlugin::default(),
+//! ))
+//! // Headless: every update runs exactly one fixed tick.
+//! .insert_resource(bevy::time::TimeUpdateStrategy::FixedTimesteps(1))
+//! .add_observer(|burnt: On<FullyBurnt>| info!("{} is ash", burnt.entity));
+//! let mesh = app.world_mut().resource_mut::<Assets<Mesh>>().add(Sphere::new(1.0).mesh().ico(2).unwrap());
+//! let ball = app.world_mut().spawn((Mesh3d(mesh), Flammable::default())).id();
+//! app.update();
+//! app.world_mut().trigger(Ignite { entity: ball, at: IgnitionPoint::World(Vec3::Y) });
+//! app.update();
+//! app.update();
+//! assert!(app.world().get::<Burning>(ball).is_some());
+//! ```
+//!
+//! # Schedule
+//! In `PreUpdate`, [`FireSystems::PrepareSurfaces`] builds surfaces for new flammable
+//! entities and rebuilds changed ones. In `FixedUpdate`, one system per stage, chained in
+//! this order: [`FireSystems::SampleWind`], [`FireSystems::AdvanceFronts`],
+//! [`FireSystems::MarkBurnt`], [`FireSystems::PruneSwallowTails`],
+//! [`FireSystems::Resample`], [`FireSystems::EmitFlames`], [`FireSystems::SimulateFlames`],
+//! [`FireSystems::RemoteIgnition`]. The burn is committed before the fronts are resampled
+//! (resampling reads what has burnt), and swallow tails are found before resampling
+//! removes them. In `PostUpdate`, [`FireSystems::SyncVisuals`] writes the burn into vertex
+//! colours and draws the debug fronts. Front stages run over all entities in parallel on
+//! the compute task pool.
+//!
+//! # Frames
+//! Fronts live in each mesh's local frame, so moving, rotating (and scaling) a burning
+//! entity carries its fire. Wind, gravity and flame particles are world space; particles
+//! from one entity can light another ([`FireJumped`]).
+//!
+//! # Determinism
+//! Same build, same inputs (spawn order, events, fixed ticks) and seed give the same fire:
+//! the step is fixed, the core is deterministic, flame targets are processed in a stable
+//! order, and no step iterates a hash map.
+
+mod access;
+mod body;
+mod components;
+mod events;
+mod settings;
+mod systems;
+mod visuals;
+mod wind;
+
+use bevy::prelude::*;
+
+/// The engine-agnostic core (surfaces, geodesics, fronts, wind, flames).
+pub use mesh_fire;
+
+pub use access::{FireSimulations, to_bevy_mesh};
+pub use components::{
+    Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, IgniteOnClick, SurfaceStatus,
+};
+pub use events::{Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint};
+pub use settings::FireSettings;
+pub use systems::FireFlames;
+pub use wind::{Wind, WindGust, WindSource, WindTurbulence, WindVortex};
+
+/// Everything a game needs: `use bevy_mesh_fire_plugin::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        Burning, Extinguish, FireFlames, FireJumped, FireOut, FireSettings, FireSimulations,
+        FireStarted, FireState, FireSystems, Flammable, Fuel, FullyBurnt, Ignite, IgniteOnClick,
+        IgnitionPoint, MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence,
+        WindVortex,
+    };
+}
+
+/// The fire stages, as system sets games can order against.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::prelude::*;
+///
+/// fn react_to_burn(states: Query<&FireState>) {
+///     for s in &states {
+///         let _ = s.burnt_fraction(); // this tick's burn
+///     }
+/// }
+/// App::new().add_systems(FixedUpdate, react_to_burn.after(FireSystems::MarkBurnt));
+/// ```
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash, Reflect)]
+pub enum FireSystems {
+    /// `PreUpdate`: build surfaces of new flammable entities, rebuild changed ones.
+    PrepareSurfaces,
+    /// Gather the world wind and sample it at every front sample.
+    SampleWind,
+    /// Move every front sample along its straightest geodesic.
+    AdvanceFronts,
+    /// Commit this tick's burn: arrival times, burnt faces, [`FireState`], [`FullyBurnt`].
+    MarkBurnt,
+    /// Find and remove swallow tails.
+    PruneSwallowTails,
+    /// Resample fronts (merge, split, reconnect) and untangle crossings.
+    Resample,
+    /// Emit flame particles from burning ground.
+    EmitFlames,
+    /// Move, cool and fade flame particles.
+    SimulateFlames,
+    /// Hot particles light the ground they touch; [`Burning`] and [`FireOut`] bookkeeping.
+    RemoteIgnition,
+    /// `PostUpdate`: burn colours on the meshes, debug gizmos.
+    SyncVisuals,
+}
+
+/// Fire spreading over flammable meshes.
+///
+/// Needs `Assets<Mesh>` (`AssetPlugin` + `bevy::mesh::MeshPlugin`, both in
+/// `DefaultPlugins`) and transforms (`TransformPlugin`). The [`FireSettings`] given here are
+/// inserted unless the app already has one; its `timestep` sets `Time<Fixed>`.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::{FireSettings, MeshFirePlugin};
+///
+/// let plugin = MeshFirePlugin { settings: FireSettings { speed: 0.2, ..default() } };
+/// # let _ = plugin;
+/// ```
+#[derive(Default, Clone, Debug)]
+pub struct MeshFirePlugin {
+    /// The initial settings.
+    pub settings: FireSettings,
+}
+
+impl Plugin for MeshFirePlugin {
+    fn build(&self, app: &mut App) {
+        if !app.world().contains_resource::<FireSettings>() {
+            app.insert_resource(self.settings.clone());
+        }
+        let settings = app.world().resource::<FireSettings>().clone();
+        app.insert_resource(Time::<Fixed>::from_duration(settings.timestep))
+            .init_resource::<Wind>()
+            .init_resource::<wind::WorldWind>()
+            .init_resource::<body::BodyIndex>()
+            .insert_resource(systems::FireFlames::new(&settings))
+            .register_type::<FireSettings>()
+            .register_type::<Wind>()
+            .register_type::<Flammable>()
+            .register_type::<FireState>()
+            .register_type::<Burning>()
+            .register_type::<IgniteOnClick>()
+            .register_type::<WindVortex>()
+            .register_type::<WindSource>()
+            .register_type::<WindGust>()
+            .register_type::<Ignite>()
+            .register_type::<Extinguish>()
+            .register_type::<FireStarted>()
+            .register_type::<FireJumped>()
+            .register_type::<FullyBurnt>()
+            .register_type::<FireOut>()
+            .configure_sets(
+                FixedUpdate,
+                (
+                    FireSystems::SampleWind,
+                    FireSystems::AdvanceFronts,
+                    FireSystems::MarkBurnt,
+                    FireSystems::PruneSwallowTails,
+                    FireSystems::Resample,
+                    FireSystems::EmitFlames,
+                    FireSystems::SimulateFlames,
+                    FireSystems::RemoteIgnition,
+                )
+                    .chain(),
+            )
+            .add_systems(
+                PreUpdate,
+                (
+                    apply_settings,
+                    body::queue_surface_builds,
+                    body::prepare_surfaces,
+                )
+                    .chain()
+                    .in_set(FireSystems::PrepareSurfaces),
+            )
+            .add_systems(
+                FixedUpdate,
+                (
+                    (wind::gather_wind, systems::sample_wind)
+                        .chain()
+                        .in_set(FireSystems::SampleWind),
+                    systems::advance_fronts.in_set(FireSystems::AdvanceFronts),
+                    systems::mark_burnt.in_set(FireSystems::MarkBurnt),
+                    systems::prune_swallow_tails.in_set(FireSystems::PruneSwallowTails),
+                    systems::resample.in_set(FireSystems::Resample),
+                    systems::emit_flames.in_set(FireSystems::EmitFlames),
+                    systems::simulate_flames.in_set(FireSystems::SimulateFlames),
+                    (systems::remote_ignition, systems::update_burning)
+                        .chain()
+                        .in_set(FireSystems::RemoteIgnition),
+                ),
+            )
+            .add_systems(
+                PostUpdate,
+                (
+                    visuals::sync_burn_colors,
+                    visuals::draw_fronts.run_if(visuals::gizmos_available),
+                )
+                    .in_set(FireSystems::SyncVisuals),
+            )
+            .add_observer(systems::on_ignite)
+            .add_observer(systems::on_extinguish)
+            .add_observer(systems::on_click)
+            .add_observer(body::on_flammable_removed)
+            .add_observer(body::on_body_removed);
+    }
+}
+
+/// Keeps `Time<Fixed>` on [`FireSettings::timestep`].
+fn apply_settings(settings: Res<FireSettings>, mut fixed: ResMut<Time<Fixed>>) {
+    if settings.is_changed()
+        && fixed.timestep() != settings.timestep
+        && !settings.timestep.is_zero()
+    {
+        fixed.set_timestep(settings.timestep);
+    }
+}

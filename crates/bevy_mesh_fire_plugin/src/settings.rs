@@ -1,0 +1,100 @@
+//! [`FireSettings`]: the plugin-wide knobs, changeable at run time.
+
+use std::time::Duration;
+
+use bevy::prelude::*;
+
+/// Plugin-wide fire settings (a resource). Lengths are in world units, times in seconds.
+///
+/// Fields marked *live* take effect on the next fixed tick; the others apply when a
+/// flammable surface is (re)built (spawn, mesh change).
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::FireSettings;
+///
+/// let mut app = App::new();
+/// app.insert_resource(FireSettings { speed: 0.5, debug_fronts: true, ..default() });
+/// assert_eq!(app.world().resource::<FireSettings>().speed, 0.5);
+/// ```
+#[derive(Resource, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Resource, Default, Clone, Debug)]
+pub struct FireSettings {
+    /// *Live.* The fixed timestep the fire runs at (sets `Time<Fixed>`): each fixed tick
+    /// advances every fire by exactly this much. A front moves `speed · timestep` per tick;
+    /// keep that below about half the sample spacing (`spacing ·` mean edge length).
+    pub timestep: Duration,
+    /// *Live.* Default base front speed (world units per second) for [`crate::Flammable`]s
+    /// that do not set their own.
+    pub speed: f32,
+    /// *Live.* Default wind coupling `k_wind` (paper eq. 4).
+    pub k_wind: f32,
+    /// *Live.* Default slope coupling `k_slope` (paper eq. 4).
+    pub k_slope: f32,
+    /// *Live.* Gravity, world frame (its direction gives "uphill" and the flames' "up").
+    pub gravity: Vec3,
+    /// Largest sample spacing, as a fraction of the mesh's mean edge length.
+    pub spacing: f32,
+    /// Smallest sample spacing, as a fraction of the largest (below one half).
+    pub min_spacing_fraction: f32,
+    /// Samples of a new front.
+    pub initial_samples: u32,
+    /// Swallow-tail threshold angle (radians).
+    pub swallow_tail_angle: f32,
+    /// *Live.* Flame particles emitted per burning vertex per second (0 disables flames).
+    pub flame_density: f32,
+    /// Most flame particles alive at once, over all entities (the pool is world-wide).
+    pub particle_capacity: usize,
+    /// *Live.* Size of a new flame particle (world units).
+    pub flame_size: f32,
+    /// *Live.* Upward acceleration of the hottest particles.
+    pub flame_buoyancy: f32,
+    /// *Live.* Exponential cooling rate of particles (per second).
+    pub flame_cooling: f32,
+    /// *Live.* Whether hot particles touching unburnt ground light new fronts there
+    /// (remote ignition, also from one entity to another).
+    pub remote_ignition: bool,
+    /// *Live.* Seconds extinguished ground stays wet (cannot burn).
+    pub wet_time: f32,
+    /// Cells of the closest-point grid along the longest side of a mesh's bounding box.
+    pub grid_resolution: u32,
+    /// Meshes with more triangles than this are built on the async compute pool (off the
+    /// main thread); smaller ones at once.
+    pub async_build_triangles: usize,
+    /// Threads the flame particles move on (the result does not depend on it).
+    pub flame_threads: usize,
+    /// Seed of the flames' random draws (emission, random walk).
+    pub seed: u64,
+    /// *Live.* Draw every live front as a gizmo line strip (needs `GizmoPlugin`).
+    pub debug_fronts: bool,
+}
+
+impl Default for FireSettings {
+    fn default() -> Self {
+        Self {
+            timestep: Duration::from_secs_f64(1.0 / 64.0),
+            speed: 0.5,
+            k_wind: 0.5,
+            k_slope: 0.0,
+            gravity: Vec3::new(0.0, -9.81, 0.0) / 9.81,
+            spacing: 0.75,
+            min_spacing_fraction: 0.4,
+            initial_samples: 8,
+            swallow_tail_angle: std::f32::consts::FRAC_PI_2,
+            flame_density: 4.0,
+            particle_capacity: 100_000,
+            flame_size: 0.05,
+            flame_buoyancy: 2.0,
+            flame_cooling: 1.2,
+            remote_ignition: true,
+            wet_time: 10.0,
+            grid_resolution: 64,
+            async_build_triangles: 20_000,
+            flame_threads: std::thread::available_parallelism()
+                .map_or(1, usize::from)
+                .min(8),
+            seed: 0,
+            debug_fronts: false,
+        }
+    }
+}

@@ -1,0 +1,427 @@
+//! The fixed-step fire systems, one per [`crate::FireSystems`] stage, and the gameplay
+//! observers ([`Ignite`], [`Extinguish`], clicks).
+//!
+//! Fronts live in each mesh's local frame (so moving entities carry their fire); wind,
+//! gravity and flame particles live in world space and are mapped per entity.
+
+use bevy::prelude::*;
+use mesh_fire::{
+    FlameSettings, FlameTarget, Flames, Ignition, IgnitionSite, LocalWind, NO_ORIGIN, SurfacePoint,
+};
+
+use crate::body::{BodyIndex, FireBody, PendingIgnitions};
+use crate::components::{Burning, FireState, Flammable, IgniteOnClick};
+use crate::events::{
+    Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint,
+};
+use crate::settings::FireSettings;
+use crate::wind::WorldWind;
+
+/// The world-wide pool of flame particles (world space), for renderers and gameplay.
+///
+/// Particles are a structure of arrays ([`mesh_fire::FlameParticles`]): a renderer reads the
+/// columns in place, without copies.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::FireFlames;
+///
+/// fn hottest(flames: Res<FireFlames>) -> f32 {
+///     flames.particles().temperature.iter().copied().fold(0.0, f32::max)
+/// }
+/// # let _ = hottest;
+/// ```
+#[derive(Resource)]
+pub struct FireFlames {
+    pub(crate) flames: Flames,
+    /// Live particles per body id (index), after the latest simulation stage.
+    pub(crate) per_origin: Vec<u32>,
+}
+
+impl FireFlames {
+    pub(crate) fn new(settings: &FireSettings) -> Self {
+        Self {
+            flames: Flames::new(flame_settings(settings)),
+            per_origin: Vec::new(),
+        }
+    }
+
+    /// The live particles (world space).
+    pub fn particles(&self) -> &mesh_fire::FlameParticles {
+        self.flames.particles()
+    }
+
+    /// Emission, drop and ignition counters.
+    pub fn stats(&self) -> mesh_fire::FlameStats {
+        self.flames.stats()
+    }
+
+    /// The core flame system, for gameplay sparks ([`Flames::spawn`]).
+    pub fn flames_mut(&mut self) -> &mut Flames {
+        &mut self.flames
+    }
+}
+
+pub(crate) fn flame_settings(s: &FireSettings) -> FlameSettings {
+    FlameSettings {
+        emission_rate: s.flame_density.max(0.0),
+        capacity: s.particle_capacity,
+        initial_size: s.flame_size,
+        buoyancy: s.flame_buoyancy,
+        cooling: s.flame_cooling,
+        up: (-s.gravity).normalize_or(Vec3::Y),
+        seed: s.seed,
+        threads: s.flame_threads.max(1),
+        ..FlameSettings::default()
+    }
+}
+
+/// Rigid local → world of an entity (scale is kept: fronts are in mesh units).
+fn to_world(at: &GlobalTransform) -> bevy::math::Affine3A {
+    at.affine()
+}
+
+/// `SampleWind`: live settings, local gravity, and the world wind at every sample.
+pub(crate) fn sample_wind(
+    settings: Res<FireSettings>,
+    wind: Res<WorldWind>,
+    mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform)>,
+) {
+    let dt = settings.timestep.as_secs_f32();
+    bodies.par_iter_mut().for_each(|(mut body, flammable, at)| {
+        let sim = &mut body.sim;
+        let (_, rotation, _) = at.to_scale_rotation_translation();
+        sim.set_gravity(rotation.inverse() * settings.gravity);
+        let speed = flammable.speed.unwrap_or(settings.speed);
+        let k_wind = flammable.k_wind.unwrap_or(settings.k_wind);
+        let k_slope = flammable.k_slope.unwrap_or(settings.k_slope);
+        if sim.settings().speed != speed
+            || sim.settings().k_wind != k_wind
+            || sim.settings().k_slope != k_slope
+        {
+            // Rejected values keep the old ones; the flammable's docs say which are valid.
+            let _ = sim.set_spread(speed, k_wind, k_slope);
+        }
+        if sim.dt() != dt {
+            let _ = sim.set_dt(dt);
+        }
+        if sim.live_samples() > 0 {
+            let local = LocalWind::new(&wind.field, to_world(at), wind.time);
+            sim.sample_wind_from(&local, wind.time);
+        }
+    });
+}
+
+/// `AdvanceFronts`.
+pub(crate) fn advance_fronts(mut bodies: Query<&mut FireBody>) {
+    bodies.par_iter_mut().for_each(|mut body| {
+        body.sim.advance_fronts();
+    });
+}
+
+/// `MarkBurnt`: commits the burn, then updates [`FireState`] and sends [`FullyBurnt`].
+pub(crate) fn mark_burnt(
+    mut commands: Commands,
+    mut bodies: Query<(Entity, &mut FireBody, &mut FireState)>,
+) {
+    bodies.par_iter_mut().for_each(|(_, mut body, _)| {
+        body.sim.mark_burnt();
+    });
+    for (entity, mut body, mut state) in &mut bodies {
+        let sim = &body.sim;
+        state.burnt_fraction = state.burnt_fraction.max(sim.burnt_fraction());
+        state.live_samples = sim.live_samples() as u32;
+        state.front_count = sim.front_count() as u32;
+        state.time = sim.time();
+        // Scan for unburnt flammable ground only when the fronts can reach no more of it,
+        // and once per new front after that.
+        if !body.fully_burnt
+            && sim.front_count() > body.scanned_fronts
+            && sim.unburnt_reachable() == 0
+            && sim.live_samples() == 0
+        {
+            let burn = sim.burn();
+            let left = (0..burn.fuel.len() as u32)
+                .any(|v| burn.fuel[v as usize] > 0.0 && !burn.is_burnt(v));
+            body.scanned_fronts = sim.front_count();
+            if !left {
+                body.fully_burnt = true;
+                commands.trigger(FullyBurnt { entity });
+            }
+        }
+    }
+}
+
+/// `PruneSwallowTails`.
+pub(crate) fn prune_swallow_tails(mut bodies: Query<&mut FireBody>) {
+    bodies.par_iter_mut().for_each(|mut body| {
+        body.sim.prune_swallow_tails();
+    });
+}
+
+/// `Resample`.
+pub(crate) fn resample(mut bodies: Query<&mut FireBody>) {
+    bodies.par_iter_mut().for_each(|mut body| {
+        body.sim.resample();
+    });
+}
+
+/// Every body as a flame target, in id order (deterministic whatever the query order).
+fn targets<'a>(
+    bodies: impl Iterator<Item = (Mut<'a, FireBody>, &'a GlobalTransform)>,
+) -> Vec<FlameTarget<'a>> {
+    let mut targets: Vec<FlameTarget<'a>> = bodies
+        .map(|(body, at)| {
+            let body = body.into_inner();
+            FlameTarget {
+                fire: &mut body.sim,
+                grid: &body.grid,
+                transform: to_world(at),
+                id: body.id,
+            }
+        })
+        .collect();
+    targets.sort_by_key(|t| t.id);
+    targets
+}
+
+/// `EmitFlames`.
+pub(crate) fn emit_flames(
+    settings: Res<FireSettings>,
+    mut flames: ResMut<FireFlames>,
+    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+) {
+    let wanted = flame_settings(&settings);
+    let current = *flames.flames.settings();
+    if current
+        != (FlameSettings {
+            seed: current.seed,
+            ..wanted
+        })
+    {
+        flames.flames.set_settings(wanted);
+    }
+    let targets = targets(bodies.iter_mut());
+    flames
+        .flames
+        .emit(&targets, settings.timestep.as_secs_f32());
+}
+
+/// `SimulateFlames`: moves the particles and counts them per emitting entity.
+pub(crate) fn simulate_flames(
+    settings: Res<FireSettings>,
+    wind: Res<WorldWind>,
+    mut flames: ResMut<FireFlames>,
+    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+) {
+    let targets = targets(bodies.iter_mut());
+    let flames = &mut *flames;
+    flames.flames.simulate(
+        &targets,
+        &wind.field,
+        wind.time,
+        settings.timestep.as_secs_f32(),
+    );
+    flames.per_origin.iter_mut().for_each(|n| *n = 0);
+    for &origin in &flames.flames.particles().origin {
+        if origin == NO_ORIGIN {
+            continue;
+        }
+        let k = origin as usize;
+        if k >= flames.per_origin.len() {
+            flames.per_origin.resize(k + 1, 0);
+        }
+        flames.per_origin[k] += 1;
+    }
+}
+
+/// `RemoteIgnition`: hot particles light the ground they touched; then [`Burning`] and
+/// [`FireOut`] bookkeeping.
+pub(crate) fn remote_ignition(
+    mut commands: Commands,
+    settings: Res<FireSettings>,
+    index: Res<BodyIndex>,
+    mut flames: ResMut<FireFlames>,
+    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+) {
+    if !settings.remote_ignition {
+        return;
+    }
+    let mut targets = targets(bodies.iter_mut());
+    let ids: Vec<u32> = targets.iter().map(|t| t.id).collect();
+    for lit in flames.flames.ignite_touched(&mut targets) {
+        let Some(&to) = ids.get(lit.target).and_then(|id| index.entities.get(id)) else {
+            continue;
+        };
+        commands.trigger(FireStarted {
+            entity: to,
+            front_id: lit.front,
+            remote: true,
+        });
+        if let Some(&from) = index.entities.get(&lit.origin)
+            && from != to
+        {
+            commands.trigger(FireJumped { from, to });
+        }
+    }
+}
+
+/// End of the tick: [`FireState::live_particles`], [`Burning`] on and off, [`FireOut`].
+pub(crate) fn update_burning(
+    mut commands: Commands,
+    flames: Res<FireFlames>,
+    mut bodies: Query<(Entity, &mut FireBody, &mut FireState)>,
+) {
+    for (entity, mut body, mut state) in &mut bodies {
+        let particles = flames
+            .per_origin
+            .get(body.id as usize)
+            .copied()
+            .unwrap_or(0);
+        state.live_particles = particles;
+        let sim = &body.sim;
+        let now = sim.time();
+        let burning = sim.live_samples() > 0
+            || particles > 0
+            || sim
+                .burning_vertices()
+                .iter()
+                .any(|&v| sim.burn().is_burning(v, now));
+        if burning != body.burning {
+            body.burning = burning;
+            body.colors_dirty = true;
+            if burning {
+                commands.entity(entity).insert(Burning);
+            } else {
+                commands.entity(entity).remove::<Burning>();
+                commands.trigger(FireOut { entity });
+            }
+        }
+    }
+}
+
+/// Lights a fire on a body; says what happened.
+fn ignite_body(
+    body: &mut FireBody,
+    at: IgnitionPoint,
+    transform: &GlobalTransform,
+) -> Result<Ignition, String> {
+    let site = match at {
+        IgnitionPoint::World(p) => {
+            if !p.is_finite() {
+                return Err(format!("ignition point {p} is not finite"));
+            }
+            IgnitionSite::Point(transform.affine().inverse().transform_point3(p))
+        }
+        IgnitionPoint::Surface {
+            triangle,
+            barycentric,
+        } => {
+            let sum = barycentric.x + barycentric.y + barycentric.z;
+            if !(sum.is_finite() && sum > 0.0) || barycentric.min_element() < 0.0 {
+                return Err(format!(
+                    "barycentric {barycentric} is not a point of a triangle"
+                ));
+            }
+            let face = u32::try_from(triangle)
+                .map_err(|_| format!("triangle {triangle} is out of range"))?;
+            IgnitionSite::Surface(SurfacePoint::new(face, (barycentric / sum).to_array()))
+        }
+        IgnitionPoint::Vertex(v) => {
+            let w = body
+                .sim
+                .surface()
+                .input_vertex_to_vertex(v)
+                .ok_or_else(|| format!("vertex {v} is out of range"))?;
+            IgnitionSite::Vertex(w)
+        }
+    };
+    body.sim.ignite(site).map_err(|e| e.to_string())
+}
+
+/// [`Ignite`] observer.
+pub(crate) fn on_ignite(
+    ignite: On<Ignite>,
+    mut commands: Commands,
+    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+    flammable: Query<(), With<Flammable>>,
+    mut pending: Query<&mut PendingIgnitions>,
+) {
+    let entity = ignite.entity;
+    let Ok((mut body, at)) = bodies.get_mut(entity) else {
+        if flammable.contains(entity) {
+            // Not built yet: light it once it is.
+            match pending.get_mut(entity) {
+                Ok(mut p) => p.0.push(ignite.at),
+                Err(_) => {
+                    commands
+                        .entity(entity)
+                        .insert(PendingIgnitions(vec![ignite.at]));
+                }
+            }
+        } else {
+            warn!("bevy_mesh_fire: Ignite on {entity}, which is not Flammable: ignored");
+        }
+        return;
+    };
+    match ignite_body(&mut body, ignite.at, at) {
+        Ok(Ignition::Started(front_id)) => {
+            body.colors_dirty = true;
+            commands.trigger(FireStarted {
+                entity,
+                front_id,
+                remote: false,
+            });
+        }
+        Ok(Ignition::AlreadyBurnt | Ignition::NotFlammable) => {
+            debug!(
+                "bevy_mesh_fire: Ignite on {entity} at {:?}: nothing left to burn there",
+                ignite.at
+            );
+        }
+        Err(e) => warn!("bevy_mesh_fire: Ignite on {entity} ignored: {e}"),
+    }
+}
+
+/// [`Extinguish`] observer.
+pub(crate) fn on_extinguish(
+    extinguish: On<Extinguish>,
+    settings: Res<FireSettings>,
+    mut flames: ResMut<FireFlames>,
+    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+) {
+    let (center, radius) = (extinguish.center, extinguish.radius);
+    if !(center.is_finite() && radius.is_finite() && radius >= 0.0) {
+        warn!("bevy_mesh_fire: Extinguish at {center} radius {radius} ignored (not finite)");
+        return;
+    }
+    for (mut body, at) in &mut bodies {
+        let (scale, _, _) = at.to_scale_rotation_translation();
+        let local = at.affine().inverse().transform_point3(center);
+        let local_radius = radius / scale.min_element().max(f32::MIN_POSITIVE);
+        body.sim.extinguish(local, local_radius, settings.wet_time);
+        body.colors_dirty = true;
+    }
+    flames.flames.extinguish(center, radius);
+}
+
+/// Lights clicked points of [`IgniteOnClick`] entities.
+pub(crate) fn on_click(
+    mut click: On<Pointer<Click>>,
+    clickable: Query<&IgniteOnClick>,
+    mut commands: Commands,
+) {
+    let entity = click.entity;
+    let (Ok(on_click), Some(position)) = (clickable.get(entity), click.hit.position) else {
+        return;
+    };
+    if click.button != on_click.button {
+        return;
+    }
+    // Mesh picking reports world positions; lighting there projects onto the surface.
+    commands.trigger(Ignite {
+        entity,
+        at: IgnitionPoint::World(position),
+    });
+    click.propagate(false);
+}

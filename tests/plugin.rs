@@ -1,0 +1,695 @@
+//! The plugin as a game meets it, headless (`MinimalPlugins` + assets, meshes, transforms):
+//! the one test binary that links Bevy.
+
+use std::time::Duration;
+
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::NormalizedRenderTarget;
+use bevy::ecs::system::SystemState;
+use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues};
+use bevy::picking::backend::HitData;
+use bevy::picking::events::{Click, Pointer};
+use bevy::picking::pointer::{Location, PointerButton, PointerId};
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_mesh_fire::mesh_fire::{Surface, TraceStop, shapes};
+use bevy_mesh_fire::prelude::*;
+use bevy_mesh_fire::{ColorChannel, FireSimulations, to_bevy_mesh};
+
+/// Every outgoing event, in order.
+#[derive(Resource, Default, Debug)]
+struct Log(Vec<(&'static str, Entity)>);
+
+impl Log {
+    fn count(&self, kind: &str, entity: Entity) -> usize {
+        self.0
+            .iter()
+            .filter(|(k, e)| *k == kind && *e == entity)
+            .count()
+    }
+}
+
+fn app(settings: FireSettings) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin::default(),
+        bevy::mesh::MeshPlugin,
+        TransformPlugin,
+        MeshFirePlugin { settings },
+    ))
+    // Every update is exactly one fixed tick (after the first, which only starts the clock).
+    .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
+    .init_resource::<Log>()
+    .add_observer(|e: On<FireStarted>, mut log: ResMut<Log>| log.0.push(("started", e.entity)))
+    .add_observer(|e: On<FireJumped>, mut log: ResMut<Log>| log.0.push(("jumped", e.to)))
+    .add_observer(|e: On<FullyBurnt>, mut log: ResMut<Log>| log.0.push(("burnt", e.entity)))
+    .add_observer(|e: On<FireOut>, mut log: ResMut<Log>| log.0.push(("out", e.entity)));
+    app.update();
+    app
+}
+
+fn quick() -> FireSettings {
+    FireSettings {
+        speed: 2.0,
+        flame_threads: 2,
+        ..default()
+    }
+}
+
+fn add_mesh(app: &mut App, mesh: Mesh) -> Handle<Mesh> {
+    app.world_mut().resource_mut::<Assets<Mesh>>().add(mesh)
+}
+
+fn sphere(app: &mut App, subdivisions: u32) -> Handle<Mesh> {
+    add_mesh(app, to_bevy_mesh(&shapes::icosphere(subdivisions)))
+}
+
+fn state(app: &App, e: Entity) -> FireState {
+    app.world().get::<FireState>(e).cloned().expect("FireState")
+}
+
+fn samples_world(app: &mut App, e: Entity) -> Vec<Vec3> {
+    let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+    let fires = param.get(app.world()).unwrap();
+    fires.sample_world_positions(e).unwrap_or_default()
+}
+
+fn ready(app: &mut App, e: Entity) {
+    for _ in 0..600 {
+        if *state(app, e).status() == SurfaceStatus::Ready {
+            return;
+        }
+        app.update();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    panic!("surface never built: {:?}", state(app, e).status());
+}
+
+#[test]
+fn a_lit_sphere_burns_out_with_each_event_once() {
+    let mut app = app(FireSettings {
+        remote_ignition: false,
+        ..quick()
+    });
+    let mesh = sphere(&mut app, 2);
+    let e = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh),
+            Flammable {
+                burn_time: 0.3,
+                ..default()
+            },
+        ))
+        .id();
+    app.update();
+    assert!(app.world().get::<Burning>(e).is_none());
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::World(Vec3::new(0.0, 1.5, 0.0)),
+    });
+    let mut last = 0.0;
+    let mut saw_burning = false;
+    for _ in 0..3000 {
+        app.update();
+        let s = state(&app, e);
+        assert!(s.burnt_fraction() >= last, "burnt fraction went down");
+        last = s.burnt_fraction();
+        saw_burning |= app.world().get::<Burning>(e).is_some();
+        if app.world().resource::<Log>().count("out", e) > 0 {
+            break;
+        }
+    }
+    let log = app.world().resource::<Log>();
+    assert!(saw_burning);
+    assert_eq!(log.count("started", e), 1, "{log:?}");
+    assert_eq!(log.count("burnt", e), 1, "{log:?}");
+    assert_eq!(log.count("out", e), 1, "{log:?}");
+    let order: Vec<_> = log.0.iter().map(|(k, _)| *k).collect();
+    assert_eq!(order, ["started", "burnt", "out"]);
+    assert!(last > 0.999, "burnt {last}");
+    assert!(app.world().get::<Burning>(e).is_none());
+    // Nothing more happens afterwards.
+    for _ in 0..30 {
+        app.update();
+    }
+    assert_eq!(app.world().resource::<Log>().0.len(), 3);
+    // The entity's own mesh copy shows the char.
+    let shown = app.world().get::<Mesh3d>(e).unwrap().0.clone();
+    let meshes = app.world().resource::<Assets<Mesh>>();
+    let Some(VertexAttributeValues::Float32x4(colours)) =
+        meshes.get(&shown).unwrap().attribute(Mesh::ATTRIBUTE_COLOR)
+    else {
+        panic!("no colours");
+    };
+    assert!(colours.iter().all(|c| c[0] < 0.2), "not charred");
+}
+
+#[test]
+fn surface_and_world_ignition_agree_and_bad_ignitions_are_no_ops() {
+    let mut app = app(FireSettings {
+        flame_density: 0.0,
+        ..quick()
+    });
+    let core = shapes::icosphere(2);
+    let mesh = add_mesh(&mut app, to_bevy_mesh(&core));
+    let at = Transform::from_xyz(3.0, 1.0, -2.0)
+        .with_rotation(Quat::from_rotation_z(0.7))
+        .with_scale(Vec3::splat(2.0));
+    let a = app
+        .world_mut()
+        .spawn((Mesh3d(mesh.clone()), at, Flammable::default()))
+        .id();
+    let b = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), at, Flammable::default()))
+        .id();
+    app.update();
+    app.update();
+    // A picked point: triangle 37, weights of its corners in index order.
+    let (t, w) = (37usize, Vec3::new(0.2, 0.3, 0.5));
+    let corner = |k: usize| core.positions[core.indices[3 * t + k] as usize];
+    let local = corner(0) * w.x + corner(1) * w.y + corner(2) * w.z;
+    let world = at.transform_point(local);
+    app.world_mut().trigger(Ignite {
+        entity: a,
+        at: IgnitionPoint::Surface {
+            triangle: t,
+            barycentric: w,
+        },
+    });
+    app.world_mut().trigger(Ignite {
+        entity: b,
+        at: IgnitionPoint::World(world),
+    });
+    let (pa, pb) = (samples_world(&mut app, a), samples_world(&mut app, b));
+    assert_eq!(pa.len(), 8);
+    assert_eq!(pa.len(), pb.len());
+    for (p, q) in pa.iter().zip(&pb) {
+        assert!(p.distance(*q) < 1e-4, "{p} vs {q}");
+        assert!(p.distance(world) < 1e-4, "samples start at the point");
+    }
+    // Not flammable, out of range, off the number line: logged no-ops.
+    let plain = app.world_mut().spawn(Transform::default()).id();
+    for (entity, at) in [
+        (plain, IgnitionPoint::World(Vec3::ZERO)),
+        (a, IgnitionPoint::Vertex(1_000_000)),
+        (
+            a,
+            IgnitionPoint::Surface {
+                triangle: 99_999,
+                barycentric: Vec3::ONE,
+            },
+        ),
+        (
+            a,
+            IgnitionPoint::Surface {
+                triangle: 0,
+                barycentric: Vec3::NAN,
+            },
+        ),
+        (a, IgnitionPoint::World(Vec3::INFINITY)),
+    ] {
+        app.world_mut().trigger(Ignite { entity, at });
+    }
+    app.update();
+    let log = app.world().resource::<Log>();
+    assert_eq!(log.count("started", a), 1);
+    assert_eq!(log.count("started", plain), 0);
+    assert!(app.world().get::<FireState>(plain).is_none());
+    // A vertex ignition spreads from that vertex.
+    let mesh = add_mesh(&mut app, to_bevy_mesh(&core));
+    let c = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), Flammable::default()))
+        .id();
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: c,
+        at: IgnitionPoint::Vertex(5),
+    });
+    let pc = samples_world(&mut app, c);
+    assert!(!pc.is_empty());
+    assert!(pc.iter().all(|p| p.distance(core.positions[5]) < 1e-4));
+}
+
+/// Two boxes, the second `gap` beyond the first along +x, wind blowing across.
+fn jump(gap: f32) -> (bool, Log) {
+    let mut app = app(FireSettings {
+        speed: 1.0,
+        grid_resolution: 32,
+        ..quick()
+    });
+    app.insert_resource(Wind {
+        velocity: Vec3::new(1.5, 0.3, 0.0),
+        turbulence: None,
+    });
+    let cube = to_bevy_mesh(&shapes::cube(6));
+    let mesh = add_mesh(&mut app, cube);
+    let a = app
+        .world_mut()
+        .spawn((Mesh3d(mesh.clone()), Flammable::default()))
+        .id();
+    let b = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh),
+            Transform::from_xyz(1.0 + gap, 0.0, 0.0)
+                .with_rotation(Quat::from_rotation_y(std::f32::consts::FRAC_PI_2)),
+            Flammable::default(),
+        ))
+        .id();
+    app.update();
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: a,
+        at: IgnitionPoint::World(Vec3::new(0.0, 0.5, 0.0)),
+    });
+    for _ in 0..(3 * 64) {
+        app.update();
+    }
+    let log = std::mem::take(&mut *app.world_mut().resource_mut::<Log>());
+    let jumped = log.count("jumped", b) > 0;
+    assert_eq!(jumped, log.count("started", b) > 0, "{log:?}");
+    (jumped, log)
+}
+
+#[test]
+fn fire_jumps_to_a_close_box_and_not_a_far_one() {
+    let (near, log) = jump(0.3);
+    assert!(near, "no jump at 0.3: {log:?}");
+    let (far, log) = jump(4.0);
+    assert!(!far, "jumped 4 units: {log:?}");
+}
+
+#[test]
+fn fronts_follow_a_moving_entity() {
+    let mut app = app(quick());
+    let mesh = sphere(&mut app, 3);
+    let e = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), Flammable::default()))
+        .id();
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::World(Vec3::Y),
+    });
+    for _ in 0..20 {
+        app.update();
+    }
+    let centre = Vec3::new(5.0, -1.0, 2.0);
+    *app.world_mut().get_mut::<Transform>(e).unwrap() =
+        Transform::from_translation(centre).with_rotation(Quat::from_rotation_x(1.0));
+    for _ in 0..20 {
+        app.update();
+    }
+    let samples = samples_world(&mut app, e);
+    assert!(samples.len() >= 8);
+    for p in samples {
+        assert!(
+            (p.distance(centre) - 1.0).abs() < 0.03,
+            "{p} is off the moved sphere"
+        );
+    }
+}
+
+#[test]
+fn despawn_remove_and_mesh_changes_mid_burn() {
+    let mut app = app(quick());
+    let spawn = |app: &mut App| {
+        let mesh = sphere(app, 2);
+        let e = app
+            .world_mut()
+            .spawn((Mesh3d(mesh.clone()), Flammable::default()))
+            .id();
+        app.update();
+        app.world_mut().trigger(Ignite {
+            entity: e,
+            at: IgnitionPoint::Vertex(0),
+        });
+        for _ in 0..15 {
+            app.update();
+        }
+        assert!(app.world().get::<Burning>(e).is_some());
+        (e, mesh)
+    };
+    // Despawned while burning: its particles fly on, nothing breaks.
+    let (gone, _) = spawn(&mut app);
+    app.world_mut().despawn(gone);
+    for _ in 0..30 {
+        app.update();
+    }
+    // Flammable removed: the fire state goes with it.
+    let (plain, _) = spawn(&mut app);
+    app.world_mut().entity_mut(plain).remove::<Flammable>();
+    app.update();
+    assert!(app.world().get::<Burning>(plain).is_none());
+    assert!(app.world().get::<FireState>(plain).is_none());
+    assert!(samples_world(&mut app, plain).is_empty());
+    // The source asset changed: rebuilt from it, the fire starts over.
+    let (edited, source) = spawn(&mut app);
+    if let Some(VertexAttributeValues::Float32x3(p)) = app
+        .world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .get_mut(&source)
+        .unwrap()
+        .attribute_mut(Mesh::ATTRIBUTE_POSITION)
+    {
+        p.iter_mut()
+            .for_each(|v| *v = (Vec3::from_array(*v) * 2.0).to_array());
+    }
+    app.update();
+    app.update();
+    ready(&mut app, edited);
+    let s = state(&app, edited);
+    assert_eq!(*s.status(), SurfaceStatus::Ready);
+    assert_eq!(s.burnt_fraction(), 0.0);
+    let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+    let radius = {
+        let fires = param.get(app.world()).unwrap();
+        let (sim, _) = fires.get(edited).unwrap();
+        assert!(sim.time() < 0.2, "not rebuilt: {}", sim.time());
+        sim.surface().bounds()[1].x
+    };
+    assert!((radius - 2.0).abs() < 1e-3, "{radius}");
+    // Another mesh swapped in: rebuilt from that one.
+    let (swapped, _) = spawn(&mut app);
+    let cube = add_mesh(&mut app, to_bevy_mesh(&shapes::cube(3)));
+    app.world_mut()
+        .entity_mut(swapped)
+        .insert(Mesh3d(cube.clone()));
+    app.update();
+    ready(&mut app, swapped);
+    let faces = {
+        let fires = param.get(app.world()).unwrap();
+        fires.get(swapped).unwrap().0.surface().face_count()
+    };
+    assert_eq!(faces, 6 * 3 * 3 * 2);
+    assert_ne!(
+        app.world().get::<Mesh3d>(swapped).unwrap().0,
+        cube,
+        "own copy"
+    );
+    for _ in 0..30 {
+        app.update();
+    }
+}
+
+#[derive(Resource, Default)]
+struct Seen {
+    before: Vec<f32>,
+    after: Vec<f32>,
+}
+
+#[test]
+fn systems_after_mark_burnt_see_this_ticks_burn() {
+    let mut app = app(quick());
+    app.init_resource::<Seen>().add_systems(
+        FixedUpdate,
+        (
+            (|q: Query<&FireState>, mut seen: ResMut<Seen>| {
+                seen.before.extend(q.iter().map(FireState::burnt_fraction));
+            })
+            .after(FireSystems::AdvanceFronts)
+            .before(FireSystems::MarkBurnt),
+            (|q: Query<&FireState>, mut seen: ResMut<Seen>| {
+                seen.after.extend(q.iter().map(FireState::burnt_fraction));
+            })
+            .after(FireSystems::MarkBurnt),
+        ),
+    );
+    let mesh = sphere(&mut app, 4);
+    let e = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), Flammable::default()))
+        .id();
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::Vertex(3),
+    });
+    let mut grew = 0;
+    for _ in 0..40 {
+        app.update();
+        let now = state(&app, e).burnt_fraction();
+        let seen = app.world().resource::<Seen>();
+        assert_eq!(*seen.after.last().unwrap(), now);
+        grew += usize::from(*seen.before.last().unwrap() < now);
+    }
+    assert!(grew > 10, "the burn grew in only {grew} ticks");
+}
+
+fn scripted_run() -> Vec<(FireState, usize)> {
+    let mut app = app(FireSettings {
+        speed: 1.0,
+        ..quick()
+    });
+    app.insert_resource(Wind {
+        velocity: Vec3::new(0.5, 0.0, 0.2),
+        turbulence: Some(WindTurbulence {
+            resolution: 8,
+            time_resolution: 4,
+            ..default()
+        }),
+    });
+    let a = sphere(&mut app, 2);
+    let b = to_bevy_mesh(&shapes::cube(5));
+    let b = add_mesh(&mut app, b);
+    let ea = app
+        .world_mut()
+        .spawn((Mesh3d(a), Flammable::default()))
+        .id();
+    let eb = app
+        .world_mut()
+        .spawn((
+            Mesh3d(b),
+            Transform::from_xyz(1.6, 0.0, 0.0),
+            Flammable::default(),
+        ))
+        .id();
+    app.world_mut()
+        .spawn((WindVortex::default(), Transform::from_xyz(0.5, 0.0, 0.0)));
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: ea,
+        at: IgnitionPoint::World(Vec3::new(1.0, 0.2, 0.0)),
+    });
+    let mut out = Vec::new();
+    for k in 0..150 {
+        if k == 100 {
+            app.world_mut().trigger(Extinguish {
+                center: Vec3::new(1.0, 0.0, 0.0),
+                radius: 0.3,
+            });
+        }
+        app.update();
+        let particles = app.world().resource::<FireFlames>().particles().len();
+        out.push((state(&app, ea), particles));
+        out.push((state(&app, eb), particles));
+    }
+    out
+}
+
+#[test]
+fn the_same_run_twice_gives_the_same_fire() {
+    let (first, second) = (scripted_run(), scripted_run());
+    assert!(first.last().unwrap().1 > 0, "flames flew");
+    assert_eq!(first, second);
+}
+
+#[test]
+fn a_large_mesh_builds_off_thread_and_queued_ignitions_apply() {
+    let mut app = app(FireSettings {
+        async_build_triangles: 1000,
+        ..quick()
+    });
+    let mesh = sphere(&mut app, 4); // 5,120 triangles
+    let e = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), Flammable::default()))
+        .id();
+    // Lit before the surface exists: queued.
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::World(Vec3::Y),
+    });
+    app.update();
+    assert_eq!(*state(&app, e).status(), SurfaceStatus::Building);
+    ready(&mut app, e);
+    app.update();
+    app.update();
+    assert_eq!(app.world().resource::<Log>().count("started", e), 1);
+    assert!(app.world().get::<Burning>(e).is_some());
+}
+
+#[test]
+fn meshes_that_cannot_burn_fail_with_a_reason() {
+    let mut app = app(quick());
+    let mut nan = to_bevy_mesh(&shapes::icosphere(1));
+    if let Some(VertexAttributeValues::Float32x3(p)) = nan.attribute_mut(Mesh::ATTRIBUTE_POSITION) {
+        p[3] = [f32::NAN, 0.0, 0.0];
+    }
+    let lines = Mesh::new(PrimitiveTopology::LineList, RenderAssetUsages::default())
+        .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, vec![[0.0f32; 3], [1.0, 0.0, 0.0]]);
+    let mut render_only = to_bevy_mesh(&shapes::icosphere(1));
+    render_only.asset_usage = RenderAssetUsages::RENDER_WORLD;
+    let bad_indices =
+        to_bevy_mesh(&shapes::icosphere(1)).with_inserted_indices(Indices::U32(vec![0, 1, 9999]));
+    let mut entities = Vec::new();
+    for mesh in [nan, lines, render_only, bad_indices] {
+        let h = add_mesh(&mut app, mesh);
+        entities.push(
+            app.world_mut()
+                .spawn((Mesh3d(h), Flammable::default()))
+                .id(),
+        );
+    }
+    app.update();
+    for &e in &entities {
+        let s = state(&app, e);
+        let SurfaceStatus::Failed(reason) = s.status() else {
+            panic!("{e}: {:?}", s.status());
+        };
+        assert!(!reason.is_empty());
+        app.world_mut().trigger(Ignite {
+            entity: e,
+            at: IgnitionPoint::World(Vec3::ZERO),
+        });
+    }
+    app.update();
+    assert!(app.world().resource::<Log>().0.is_empty());
+}
+
+#[test]
+fn fuel_from_vertex_colours_limits_the_burn() {
+    let mut app = app(FireSettings {
+        flame_density: 0.0,
+        ..quick()
+    });
+    let core = shapes::icosphere(3);
+    let colours: Vec<[f32; 4]> = core
+        .positions
+        .iter()
+        .map(|p| {
+            if p.y > 0.0 {
+                [1.0; 4]
+            } else {
+                [0.0, 1.0, 1.0, 1.0]
+            }
+        })
+        .collect();
+    let mesh = to_bevy_mesh(&core).with_inserted_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+    let mesh = add_mesh(&mut app, mesh);
+    let e = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh),
+            Flammable {
+                fuel: Fuel::VertexColor(ColorChannel::Red),
+                ..default()
+            },
+        ))
+        .id();
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::World(Vec3::Y),
+    });
+    for _ in 0..400 {
+        app.update();
+    }
+    let s = state(&app, e);
+    assert_eq!(s.live_samples(), 0);
+    assert!(
+        s.burnt_fraction() > 0.4 && s.burnt_fraction() < 0.6,
+        "{}",
+        s.burnt_fraction()
+    );
+    // Every vertex with fuel burnt: that is all of it.
+    assert_eq!(app.world().resource::<Log>().count("burnt", e), 1);
+}
+
+#[test]
+fn clicking_an_ignite_on_click_entity_lights_it_and_extinguish_puts_it_out() {
+    let mut app = app(quick());
+    let mesh = sphere(&mut app, 2);
+    let e = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), IgniteOnClick::default()))
+        .id();
+    app.update();
+    assert!(app.world().get::<Flammable>(e).is_some(), "required");
+    let location = Location {
+        target: NormalizedRenderTarget::None {
+            width: 1,
+            height: 1,
+        },
+        position: Vec2::ZERO,
+    };
+    let click = |button| Click {
+        button,
+        hit: HitData::new(
+            Entity::PLACEHOLDER,
+            1.0,
+            Some(Vec3::new(0.0, 0.0, 1.0)),
+            None,
+        ),
+        duration: Duration::from_millis(50),
+        count: 1,
+    };
+    app.world_mut().trigger(Pointer::new(
+        PointerId::Mouse,
+        location.clone(),
+        click(PointerButton::Secondary),
+        e,
+    ));
+    app.world_mut().flush();
+    assert_eq!(app.world().resource::<Log>().count("started", e), 0);
+    app.world_mut().trigger(Pointer::new(
+        PointerId::Mouse,
+        location,
+        click(PointerButton::Primary),
+        e,
+    ));
+    // The observer lights it through commands, applied at the next flush.
+    app.world_mut().flush();
+    assert_eq!(app.world().resource::<Log>().count("started", e), 1);
+    let start = samples_world(&mut app, e);
+    assert!(start.iter().all(|p| p.distance(Vec3::Z) < 0.1));
+    for _ in 0..20 {
+        app.update();
+    }
+    assert!(app.world().get::<Burning>(e).is_some());
+    app.world_mut().trigger(Extinguish {
+        center: Vec3::ZERO,
+        radius: 5.0,
+    });
+    for _ in 0..400 {
+        app.update();
+        if app.world().resource::<Log>().count("out", e) > 0 {
+            break;
+        }
+    }
+    assert_eq!(app.world().resource::<Log>().count("out", e), 1);
+    assert!(state(&app, e).burnt_fraction() < 0.9);
+}
+
+#[test]
+fn facade_reexports_the_core() {
+    let torus = shapes::torus(48, 24, 1.0, 0.3);
+    let surface = Surface::from_mesh(&torus).unwrap();
+    assert!(surface.diagnostics().is_closed());
+    // Around the outer equator of a torus: a geodesic by symmetry, back after one turn.
+    let start = surface.closest_point(Vec3::new(1.3, 0.0, 0.0)).unwrap();
+    let ring = 48.0 * 2.0 * 1.3 * (std::f32::consts::PI / 48.0).sin();
+    let trace = surface.trace(start.point, Vec3::Z, ring, None).unwrap();
+    assert_eq!(trace.stop, TraceStop::Length);
+    let end = surface.position(trace.end).unwrap();
+    assert!(
+        end.distance(start.position) < 1e-3,
+        "{end} vs {}",
+        start.position
+    );
+}
