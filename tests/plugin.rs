@@ -285,7 +285,12 @@ fn fire_jumps_to_a_close_box_and_not_a_far_one() {
 
 #[test]
 fn fronts_follow_a_moving_entity() {
-    let mut app = app(quick());
+    let mut app = app(FireSettings {
+        debug_fronts: true,
+        ..quick()
+    });
+    // The debug view draws through gizmos when they are there.
+    app.add_plugins(bevy::gizmos::GizmoPlugin);
     let mesh = sphere(&mut app, 3);
     let e = app
         .world_mut()
@@ -674,6 +679,27 @@ fn clicking_an_ignite_on_click_entity_lights_it_and_extinguish_puts_it_out() {
     }
     assert_eq!(app.world().resource::<Log>().count("out", e), 1);
     assert!(state(&app, e).burnt_fraction() < 0.9);
+}
+
+#[test]
+fn public_types_are_registered_for_reflection() {
+    let app = app(quick());
+    let registry = app.world().resource::<AppTypeRegistry>().read();
+    use std::any::TypeId;
+    for (name, id) in [
+        ("Flammable", TypeId::of::<Flammable>()),
+        ("FireState", TypeId::of::<FireState>()),
+        ("Burning", TypeId::of::<Burning>()),
+        ("FireSettings", TypeId::of::<FireSettings>()),
+        ("Wind", TypeId::of::<Wind>()),
+        ("WindVortex", TypeId::of::<WindVortex>()),
+        ("WindGust", TypeId::of::<WindGust>()),
+        ("IgniteOnClick", TypeId::of::<IgniteOnClick>()),
+        ("Ignite", TypeId::of::<Ignite>()),
+        ("FullyBurnt", TypeId::of::<FullyBurnt>()),
+    ] {
+        assert!(registry.get(id).is_some(), "{name} is not registered");
+    }
 }
 
 #[test]

@@ -291,23 +291,60 @@ impl ClosestPointGrid {
     /// or off the grid, come back unchanged. Flames use it to make particles lick a surface
     /// instead of entering it.
     pub fn push_out(&self, p: Vec3, clearance: f32) -> Vec3 {
+        self.push_out_along_gradient(p, clearance).0
+    }
+
+    /// [`ClosestPointGrid::push_out`], also returning the distance gradient at the last
+    /// point it looked at (`None` when `p` was off the grid): the outward direction there.
+    /// Uses the trilinear field's own gradient, so each Newton step is one cell lookup.
+    pub fn push_out_along_gradient(&self, p: Vec3, clearance: f32) -> (Vec3, Option<Vec3>) {
         let mut p = p;
+        let mut last = None;
         for _ in 0..8 {
-            let Some(distance) = self.distance(p) else {
-                return p;
+            let Some((distance, g)) = self.distance_and_gradient(p) else {
+                return (p, last);
             };
+            last = Some(g);
             if distance >= clearance {
-                return p;
+                return (p, last);
             }
-            let Some(g) = self.gradient(p) else { return p };
             let g2 = g.length_squared();
             if g2.is_nan() || g2 <= 1e-12 {
-                return p;
+                return (p, last);
             }
             // Newton on d(p) = clearance, with a small overshoot for the next check.
             p += g * ((clearance - distance) / g2 + 0.01 * self.cell / g2.sqrt());
         }
-        p
+        (p, last)
+    }
+
+    /// The interpolated distance at `p` and its exact gradient (that of the trilinear
+    /// interpolant in `p`'s cell), from one lookup of the cell's eight corners. `None` off
+    /// the grid.
+    pub fn distance_and_gradient(&self, p: Vec3) -> Option<(f32, Vec3)> {
+        let u = (p - self.origin) * self.inv_cell;
+        if !u.is_finite() || u.min_element() < 0.0 {
+            return None;
+        }
+        let i = u.as_ivec3();
+        if i.x + 1 >= self.dims.x || i.y + 1 >= self.dims.y || i.z + 1 >= self.dims.z {
+            return None;
+        }
+        let f = u - i.as_vec3();
+        let d = |x: i32, y: i32, z: i32| self.distance[self.index(i.x + x, i.y + y, i.z + z)];
+        let (d000, d100, d010, d110) = (d(0, 0, 0), d(1, 0, 0), d(0, 1, 0), d(1, 1, 0));
+        let (d001, d101, d011, d111) = (d(0, 0, 1), d(1, 0, 1), d(0, 1, 1), d(1, 1, 1));
+        let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+        let (c00, c10) = (lerp(d000, d100, f.x), lerp(d010, d110, f.x));
+        let (c01, c11) = (lerp(d001, d101, f.x), lerp(d011, d111, f.x));
+        let (c0, c1) = (lerp(c00, c10, f.y), lerp(c01, c11, f.y));
+        let distance = lerp(c0, c1, f.z);
+        // d/dx: the x-differences, interpolated in y and z; likewise for y and z.
+        let (x00, x10, x01, x11) = (d100 - d000, d110 - d010, d101 - d001, d111 - d011);
+        let gx = lerp(lerp(x00, x10, f.y), lerp(x01, x11, f.y), f.z);
+        let gy = lerp(c10 - c00, c11 - c01, f.z);
+        let gz = c1 - c0;
+        Some((distance, Vec3::new(gx, gy, gz) * self.inv_cell))
     }
 
     /// Distance gradient at `p` by central differences of the interpolated field (points

@@ -211,6 +211,8 @@ pub struct FireSim {
     burn: BurnState,
     wind: Box<dyn WindSource>,
     vertex_pos: Vec<Vec3>,
+    /// Angle-weighted unit normals (flames leave the surface along them).
+    vertex_normal: Vec<Vec3>,
     face_area: Vec<f32>,
     total_area: f64,
     burnt_area: f64,
@@ -318,6 +320,9 @@ impl FireSim {
         let vertex_pos: Vec<Vec3> = (0..vertices as u32)
             .map(|v| surface.vertex_position(v).unwrap_or(Vec3::ZERO))
             .collect();
+        let vertex_normal: Vec<Vec3> = (0..vertices as u32)
+            .map(|v| surface.vertex_normal(v).as_vec3())
+            .collect();
         let face_area: Vec<f32> = (0..faces as u32)
             .map(|f| match (surface.is_degenerate(f), surface.face(f)) {
                 (false, Some([a, b, c])) => {
@@ -347,6 +352,7 @@ impl FireSim {
             burn: BurnState::new(vertices, faces),
             wind: Box::new(UniformWind(Vec3::ZERO)),
             vertex_pos,
+            vertex_normal,
             face_area,
             total_area,
             burnt_area: 0.0,
@@ -555,6 +561,11 @@ impl FireSim {
             .get(vertex as usize)
             .copied()
             .filter(|t| t.is_finite())
+    }
+
+    /// Angle-weighted unit normal of a welded vertex (zero where it has no faces), cached.
+    pub fn vertex_normal(&self, vertex: u32) -> Option<Vec3> {
+        self.vertex_normal.get(vertex as usize).copied()
     }
 
     /// Burn level of a welded vertex in `[0, 1]`.

@@ -503,35 +503,69 @@ impl Flames {
     }
 
     fn emit_from(&mut self, fire: &FireSim, transform: Affine3A, origin: u32, dt: f32) {
-        let s = self.settings;
-        let surface = fire.surface();
+        let expected = self.settings.emission_rate * dt;
+        if !(expected > 0.0 && expected.is_finite()) {
+            return;
+        }
         let now = fire.time();
-        for &v in fire.burning_vertices() {
-            if !fire.burn().is_burning(v, now) {
-                continue;
-            }
-            let expected = s.emission_rate * dt;
-            let mut n = expected.floor() as u32;
-            if self.rng.random_range(0.0..1.0) < expected - n as f32 {
-                n += 1;
-            }
-            let Some(base) = surface.vertex_position(v) else {
-                continue;
-            };
-            let base = transform.transform_point3(base);
-            let normal = transform.transform_vector3(surface.vertex_normal(v).as_vec3());
-            for _ in 0..n {
-                let offset = Vec3::new(
-                    self.rng.random_range(-1.0..1.0),
-                    self.rng.random_range(-1.0..1.0),
-                    self.rng.random_range(-1.0..1.0),
-                ) * (0.5 * s.contact_distance);
-                let position = base + normal * (2.0 * s.contact_distance) + offset;
-                if self.spawn(position, normal * 0.1)
-                    && let Some(o) = self.particles.origin.last_mut()
-                {
-                    *o = origin;
+        let list = fire.burning_vertices();
+        let whole = expected as u32; // positive: truncation is floor
+        let frac = f64::from(expected - whole as f32);
+        if whole > 0 {
+            for &v in list {
+                if fire.burn().is_burning(v, now) {
+                    self.emit_at(fire, v, whole, transform, origin);
                 }
+            }
+        }
+        // One more particle with probability `frac` per burning vertex: the vertices that
+        // get one are found by geometric skipping through the list (one draw per extra
+        // particle instead of one per vertex; same distribution).
+        if frac > 0.0 {
+            let log_q = (1.0 - frac).ln();
+            let mut k = 0usize;
+            loop {
+                let u: f64 = self.rng.random_range(f64::MIN_POSITIVE..1.0);
+                let gap = u.ln() / log_q;
+                let remaining = (list.len() - k.min(list.len())) as f64;
+                if gap.is_nan() || gap >= remaining {
+                    break;
+                }
+                k += gap as usize;
+                let v = list[k];
+                if fire.burn().is_burning(v, now) {
+                    self.emit_at(fire, v, 1, transform, origin);
+                }
+                k += 1;
+            }
+        }
+    }
+
+    /// Emits `n` particles just off burning vertex `v`.
+    fn emit_at(&mut self, fire: &FireSim, v: u32, n: u32, transform: Affine3A, origin: u32) {
+        let (Some(base), Some(normal)) = (fire.surface().vertex_position(v), fire.vertex_normal(v))
+        else {
+            return;
+        };
+        let s = self.settings;
+        let base = transform.transform_point3(base);
+        let normal = transform.transform_vector3(normal);
+        for _ in 0..n {
+            if self.particles.len() >= s.capacity {
+                // Full: count the drop without drawing its offset.
+                self.stats.dropped += 1;
+                continue;
+            }
+            let offset = Vec3::new(
+                self.rng.random_range(-1.0..1.0),
+                self.rng.random_range(-1.0..1.0),
+                self.rng.random_range(-1.0..1.0),
+            ) * (0.5 * s.contact_distance);
+            let position = base + normal * (2.0 * s.contact_distance) + offset;
+            if self.spawn(position, normal * 0.1)
+                && let Some(o) = self.particles.origin.last_mut()
+            {
+                *o = origin;
             }
         }
     }
@@ -610,17 +644,21 @@ fn advance_particle(
         if distance >= s.contact_distance {
             continue;
         }
-        let touched = grid.sample(local).map(|c| c.closest);
-        let out = grid.push_out(local, s.contact_distance);
+        // Only a free, hot particle can light the ground: look up where only then.
+        let touched = if *p.free && *p.temp >= s.ignition_temperature && matches!(fate, Fate::Lives)
+        {
+            grid.sample(local).map(|c| c.closest)
+        } else {
+            None
+        };
+        let (out, outward) = grid.push_out_along_gradient(local, s.contact_distance);
         pos = to_world.transform_point3(out);
         // Slide along the surface: drop the velocity into it.
-        if let Some(g) = grid.gradient(out) {
+        if let Some(g) = outward {
             let n = to_world.transform_vector3(g).normalize_or_zero();
             v -= n * v.dot(n).min(0.0);
         }
-        if let Some(point) = touched.filter(|_| *p.free && *p.temp >= s.ignition_temperature)
-            && matches!(fate, Fate::Lives)
-        {
+        if let Some(point) = touched {
             fate = Fate::Ignites(k, point);
         }
     }

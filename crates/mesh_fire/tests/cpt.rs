@@ -164,3 +164,47 @@ fn the_build_does_not_depend_on_the_thread_count() {
     }
     assert!(one.sample(Vec3::NAN).is_none());
 }
+
+#[test]
+fn the_trilinear_gradient_matches_the_interpolated_field() {
+    let surface = Surface::from_mesh(&shapes::icosphere(3)).unwrap();
+    let grid = ClosestPointGrid::build(
+        &surface,
+        CptSettings {
+            resolution: 32,
+            ..Default::default()
+        },
+    );
+    let mut rng = Pcg64::seed_from_u64(5);
+    let h = 1e-3 * grid.cell_size();
+    for _ in 0..500 {
+        let p = Vec3::new(
+            rng.random_range(-1.1..1.1),
+            rng.random_range(-1.1..1.1),
+            rng.random_range(-1.1..1.1),
+        );
+        let (d, g) = grid.distance_and_gradient(p).unwrap();
+        assert_eq!(d, grid.distance(p).unwrap());
+        // A one-sided difference inside the cell agrees with the analytic gradient.
+        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+            let (Some(a), Some(b)) = (grid.distance(p + axis * h), grid.distance(p - axis * h))
+            else {
+                continue;
+            };
+            let numeric = (a - b) / (2.0 * h);
+            // Skip points within h of a cell face, where the gradient jumps.
+            let u = (p - grid.origin()) / grid.cell_size();
+            let frac = u - u.floor();
+            if frac.min_element() < 0.01 || frac.max_element() > 0.99 {
+                continue;
+            }
+            assert!(
+                (numeric - g.dot(axis)).abs() < 2e-2,
+                "{numeric} vs {}",
+                g.dot(axis)
+            );
+        }
+    }
+    // Off the grid: nothing.
+    assert!(grid.distance_and_gradient(Vec3::splat(100.0)).is_none());
+}

@@ -1,0 +1,220 @@
+//! One fixed tick of the fire systems in a headless app: a 327,680-triangle flammable
+//! sphere (radius 10) kept at ≥ 10,000 live front samples (new fires are lit as fronts
+//! merge) with a full pool of ≥ 100,000 flame particles. Target: ≤ 4 ms per tick on the
+//! 2-core reference machine. After criterion's figure, the split across the
+//! `FireSystems` stages (medians over the measured ticks) is printed.
+//!
+//! `cargo bench -p bevy_mesh_fire_plugin --bench fixed_tick`
+
+use std::time::{Duration, Instant};
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_mesh_fire_plugin::mesh_fire::shapes;
+use bevy_mesh_fire_plugin::prelude::*;
+use bevy_mesh_fire_plugin::to_bevy_mesh;
+use criterion::{Criterion, criterion_group, criterion_main};
+
+const MIN_SAMPLES: u32 = 10_000;
+const MIN_PARTICLES: usize = 100_000;
+
+/// Instants at the stage boundaries of the latest tick.
+#[derive(Resource, Default)]
+struct Marks {
+    at: [Option<Instant>; 9],
+    /// Per stage, every measured tick.
+    stages: Vec<[Duration; 8]>,
+    measuring: bool,
+}
+
+const STAGES: [FireSystems; 8] = [
+    FireSystems::SampleWind,
+    FireSystems::AdvanceFronts,
+    FireSystems::MarkBurnt,
+    FireSystems::PruneSwallowTails,
+    FireSystems::Resample,
+    FireSystems::EmitFlames,
+    FireSystems::SimulateFlames,
+    FireSystems::RemoteIgnition,
+];
+
+fn mark<const K: usize>(mut marks: ResMut<Marks>) {
+    marks.at[K] = Some(Instant::now());
+    if K == 8 && marks.measuring {
+        let mut d = [Duration::ZERO; 8];
+        for (k, slot) in d.iter_mut().enumerate() {
+            if let (Some(a), Some(b)) = (marks.at[k], marks.at[k + 1]) {
+                *slot = b - a;
+            }
+        }
+        marks.stages.push(d);
+    }
+}
+
+struct Scene {
+    app: App,
+    sphere: Entity,
+    rng: u64,
+}
+
+impl Scene {
+    fn new() -> Self {
+        let mut app = App::new();
+        app.add_plugins((
+            MinimalPlugins,
+            AssetPlugin::default(),
+            bevy::mesh::MeshPlugin,
+            TransformPlugin,
+            MeshFirePlugin {
+                settings: FireSettings {
+                    speed: 0.05,
+                    flame_density: 3.0,
+                    particle_capacity: 110_000,
+                    flame_threads: 2,
+                    async_build_triangles: usize::MAX,
+                    ..default()
+                },
+            },
+        ))
+        .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
+        .insert_resource(Wind {
+            velocity: Vec3::new(0.3, 0.0, 0.1),
+            turbulence: None,
+        })
+        .init_resource::<Marks>();
+        app.add_systems(FixedUpdate, mark::<0>.before(STAGES[0]));
+        app.add_systems(FixedUpdate, mark::<1>.after(STAGES[0]).before(STAGES[1]));
+        app.add_systems(FixedUpdate, mark::<2>.after(STAGES[1]).before(STAGES[2]));
+        app.add_systems(FixedUpdate, mark::<3>.after(STAGES[2]).before(STAGES[3]));
+        app.add_systems(FixedUpdate, mark::<4>.after(STAGES[3]).before(STAGES[4]));
+        app.add_systems(FixedUpdate, mark::<5>.after(STAGES[4]).before(STAGES[5]));
+        app.add_systems(FixedUpdate, mark::<6>.after(STAGES[5]).before(STAGES[6]));
+        app.add_systems(FixedUpdate, mark::<7>.after(STAGES[6]).before(STAGES[7]));
+        app.add_systems(FixedUpdate, mark::<8>.after(STAGES[7]));
+        let mut mesh = shapes::icosphere(7);
+        mesh.positions.iter_mut().for_each(|p| *p *= 10.0);
+        let mesh = app
+            .world_mut()
+            .resource_mut::<Assets<Mesh>>()
+            .add(to_bevy_mesh(&mesh));
+        let sphere = app
+            .world_mut()
+            .spawn((
+                Mesh3d(mesh),
+                Flammable {
+                    burn_time: 6.0,
+                    ..default()
+                },
+            ))
+            .id();
+        app.update();
+        app.update();
+        let mut scene = Self {
+            app,
+            sphere,
+            rng: 0x9E37_79B9_7F4A_7C15,
+        };
+        // Warm up: enough fronts and a full particle pool.
+        for _ in 0..20_000 {
+            scene.tick();
+            let (samples, particles) = scene.load();
+            if samples >= MIN_SAMPLES + 500 && particles >= MIN_PARTICLES {
+                break;
+            }
+            if std::env::var_os("FIXED_TICK_TRACE").is_some() {
+                eprintln!("warm-up: {samples} samples, {particles} particles");
+            }
+        }
+        let (samples, particles) = scene.load();
+        assert!(
+            samples >= MIN_SAMPLES && particles >= MIN_PARTICLES,
+            "warm-up reached only {samples} samples, {particles} particles"
+        );
+        scene
+    }
+
+    fn load(&self) -> (u32, usize) {
+        let world = self.app.world();
+        let samples = world
+            .get::<FireState>(self.sphere)
+            .map_or(0, FireState::live_samples);
+        (samples, world.resource::<FireFlames>().particles().len())
+    }
+
+    /// One fixed tick; lights a new fire somewhere when the fronts thin out.
+    fn tick(&mut self) {
+        let (samples, _) = self.load();
+        if samples < MIN_SAMPLES + 500 {
+            {
+                // A pseudo-random direction (xorshift), deterministic.
+                let mut next = || {
+                    self.rng ^= self.rng << 13;
+                    self.rng ^= self.rng >> 7;
+                    self.rng ^= self.rng << 17;
+                    (self.rng >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+                };
+                let d = Vec3::new(next(), next(), next()).normalize_or(Vec3::Y);
+                self.app.world_mut().trigger(Ignite {
+                    entity: self.sphere,
+                    at: IgnitionPoint::World(d * 10.0),
+                });
+            }
+        }
+        self.app.update();
+    }
+}
+
+fn fixed_tick(c: &mut Criterion) {
+    let mut scene = Scene::new();
+    let mut group = c.benchmark_group("plugin");
+    group.sample_size(20);
+    group.measurement_time(Duration::from_secs(8));
+    let mut lowest = (u32::MAX, usize::MAX);
+    group.bench_function("fixed_tick_327k_faces_10k_samples_100k_particles", |b| {
+        b.iter_custom(|iters| {
+            scene.app.world_mut().resource_mut::<Marks>().measuring = true;
+            let mut fire = Duration::ZERO;
+            for _ in 0..iters {
+                scene.tick();
+                let (s, p) = scene.load();
+                lowest = (lowest.0.min(s), lowest.1.min(p));
+                let marks = scene.app.world().resource::<Marks>();
+                if let (Some(a), Some(b)) = (marks.at[0], marks.at[8]) {
+                    fire += b - a;
+                }
+            }
+            // Only the fire systems count (not the headless app's own update overhead).
+            fire
+        });
+    });
+    group.finish();
+    let marks = scene.app.world().resource::<Marks>();
+    let median = |k: usize| {
+        let mut v: Vec<Duration> = marks.stages.iter().map(|s| s[k]).collect();
+        v.sort();
+        v.get(v.len() / 2).copied().unwrap_or_default()
+    };
+    println!(
+        "fire systems per fixed tick, medians over {} ticks (lowest load: {} samples, {} particles):",
+        marks.stages.len(),
+        lowest.0,
+        lowest.1
+    );
+    let mut total = Duration::ZERO;
+    for (k, stage) in STAGES.iter().enumerate() {
+        println!(
+            "  {:<18} {:>8.3} ms",
+            format!("{stage:?}"),
+            median(k).as_secs_f64() * 1e3
+        );
+        total += median(k);
+    }
+    println!(
+        "  {:<18} {:>8.3} ms",
+        "sum of medians",
+        total.as_secs_f64() * 1e3
+    );
+}
+
+criterion_group!(benches, fixed_tick);
+criterion_main!(benches);

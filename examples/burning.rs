@@ -1,0 +1,258 @@
+//! The main demo: a hilly meadow, a log, crates and a ball, all flammable. A fire starts on
+//! the meadow; click anything to light it there.
+//!
+//! Keys: `F` debug fronts, `W` wind on/off, `X` put out fire around the cursor's target
+//! (the scene centre), `R` relight the meadow.
+//!
+//! `cargo run --release --example burning --features demo`
+//!
+//! Headless (no window, software rendering is fine): `MESH_FIRE_SCREENSHOT=out.png` renders
+//! the scene offscreen, saves a screenshot after `MESH_FIRE_FRAMES` frames (default 240)
+//! and exits. Flame particles are drawn as gizmo streaks here; the instanced flame renderer
+//! is its own crate.
+
+use std::time::Duration;
+
+use bevy::app::ScheduleRunnerPlugin;
+use bevy::camera::RenderTarget;
+use bevy::picking::mesh_picking::MeshPickingPlugin;
+use bevy::prelude::*;
+use bevy::render::RenderPlugin;
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+use bevy_mesh_fire::mesh_fire::{flame_colour, shapes};
+use bevy_mesh_fire::prelude::*;
+use bevy_mesh_fire::to_bevy_mesh;
+
+/// Headless screenshot mode: where to save, and after how many frames.
+#[derive(Resource, Clone)]
+struct Shot {
+    path: String,
+    frames: u32,
+    target: Option<Handle<Image>>,
+}
+
+#[derive(Component)]
+struct Meadow;
+
+fn main() {
+    let shot = std::env::var("MESH_FIRE_SCREENSHOT").ok().map(|path| Shot {
+        path,
+        frames: std::env::var("MESH_FIRE_FRAMES")
+            .ok()
+            .and_then(|f| f.parse().ok())
+            .unwrap_or(240),
+        target: None,
+    });
+    let mut app = App::new();
+    match &shot {
+        None => {
+            app.add_plugins(DefaultPlugins.set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: "bevy_mesh_fire".into(),
+                    ..default()
+                }),
+                ..default()
+            }));
+        }
+        Some(shot) => {
+            app.add_plugins(
+                DefaultPlugins
+                    .set(WindowPlugin {
+                        primary_window: None,
+                        exit_condition: ExitCondition::DontExit,
+                        ..default()
+                    })
+                    .set(RenderPlugin {
+                        synchronous_pipeline_compilation: true,
+                        ..default()
+                    })
+                    .disable::<WinitPlugin>(),
+            )
+            .add_plugins(ScheduleRunnerPlugin::run_loop(Duration::ZERO))
+            .insert_resource(shot.clone())
+            // One fixed tick per frame, so the picture does not depend on how slow
+            // software rendering is.
+            .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+                Duration::from_secs_f64(1.0 / 64.0),
+            ))
+            .add_systems(Update, take_screenshot);
+        }
+    }
+    app.add_plugins((MeshPickingPlugin, MeshFirePlugin::default()))
+        .insert_resource(Wind {
+            velocity: Vec3::new(0.8, 0.0, 0.3),
+            turbulence: Some(WindTurbulence::default()),
+        })
+        .insert_resource(ClearColor(Color::srgb(0.55, 0.65, 0.8)))
+        .add_systems(Startup, setup)
+        .add_systems(Update, (keys, draw_flames))
+        .add_observer(|e: On<FireJumped>| info!("fire jumped from {} to {}", e.from, e.to))
+        .add_observer(|e: On<FullyBurnt>| info!("{} is ash", e.entity))
+        .run();
+}
+
+fn setup(
+    mut commands: Commands,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut images: ResMut<Assets<Image>>,
+    shot: Option<ResMut<Shot>>,
+) {
+    let material = |materials: &mut Assets<StandardMaterial>, c: Color| {
+        materials.add(StandardMaterial {
+            base_color: c,
+            perceptual_roughness: 0.9,
+            ..default()
+        })
+    };
+    // A meadow with two hills (fire runs faster uphill with k_slope).
+    let meadow = shapes::heightfield(96, 96, 12.0, |x, z| {
+        0.9 * (-((x - 2.5).powi(2) + (z + 1.5).powi(2)) / 4.0).exp()
+            + 0.6 * (-((x + 3.0).powi(2) + (z - 2.5).powi(2)) / 3.0).exp()
+    });
+    let grass = material(&mut materials, Color::srgb(0.35, 0.55, 0.2));
+    let meadow = commands
+        .spawn((
+            Meadow,
+            Mesh3d(meshes.add(to_bevy_mesh(&meadow))),
+            MeshMaterial3d(grass),
+            Flammable {
+                k_slope: Some(0.8),
+                burn_time: 4.0,
+                ..default()
+            },
+            IgniteOnClick::default(),
+        ))
+        .id();
+    commands.trigger(Ignite {
+        entity: meadow,
+        at: IgnitionPoint::World(Vec3::new(-4.0, 0.0, -3.5)),
+    });
+    let wood = material(&mut materials, Color::srgb(0.55, 0.38, 0.2));
+    let log = shapes::cylinder(48, 24, 0.35, 3.0);
+    commands.spawn((
+        Mesh3d(meshes.add(to_bevy_mesh(&log))),
+        MeshMaterial3d(wood.clone()),
+        Transform::from_xyz(0.5, 0.4, 0.5)
+            .with_rotation(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)),
+        Flammable::default(),
+        IgniteOnClick::default(),
+    ));
+    let crate_mesh = meshes.add(to_bevy_mesh(&shapes::cube(16)));
+    for (k, x) in [-1.5f32, 3.5].into_iter().enumerate() {
+        commands.spawn((
+            Mesh3d(crate_mesh.clone()),
+            MeshMaterial3d(wood.clone()),
+            Transform::from_xyz(x, 0.55, 2.5 - 2.0 * k as f32).with_scale(Vec3::splat(1.1)),
+            Flammable::default(),
+            IgniteOnClick::default(),
+        ));
+    }
+    let cloth = material(&mut materials, Color::srgb(0.85, 0.8, 0.7));
+    commands.spawn((
+        Mesh3d(meshes.add(to_bevy_mesh(&shapes::icosphere(4)))),
+        MeshMaterial3d(cloth),
+        Transform::from_xyz(-2.0, 0.8, 3.5).with_scale(Vec3::splat(0.8)),
+        Flammable {
+            speed: Some(1.0),
+            ..default()
+        },
+        IgniteOnClick::default(),
+    ));
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9_000.0,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(4.0, 8.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    let camera = Transform::from_xyz(-7.0, 7.5, 9.0).looking_at(Vec3::new(0.0, 0.0, 0.5), Vec3::Y);
+    match shot {
+        None => {
+            commands.spawn((Camera3d::default(), camera));
+        }
+        Some(mut shot) => {
+            let mut image =
+                Image::new_target_texture(960, 540, TextureFormat::Rgba8UnormSrgb, None);
+            image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+            let target = images.add(image);
+            commands.spawn((
+                Camera3d::default(),
+                RenderTarget::Image(target.clone().into()),
+                camera,
+            ));
+            shot.target = Some(target);
+        }
+    }
+}
+
+fn keys(
+    input: Res<ButtonInput<KeyCode>>,
+    mut settings: ResMut<FireSettings>,
+    mut wind: ResMut<Wind>,
+    meadow: Query<Entity, With<Meadow>>,
+    mut commands: Commands,
+) {
+    if input.just_pressed(KeyCode::KeyF) {
+        settings.debug_fronts = !settings.debug_fronts;
+    }
+    if input.just_pressed(KeyCode::KeyW) {
+        wind.velocity = if wind.velocity == Vec3::ZERO {
+            Vec3::new(0.8, 0.0, 0.3)
+        } else {
+            Vec3::ZERO
+        };
+    }
+    if input.just_pressed(KeyCode::KeyX) {
+        commands.trigger(Extinguish {
+            center: Vec3::ZERO,
+            radius: 3.0,
+        });
+    }
+    if input.just_pressed(KeyCode::KeyR) {
+        for entity in &meadow {
+            commands.trigger(Ignite {
+                entity,
+                at: IgnitionPoint::World(Vec3::new(-4.0, 0.0, -3.5)),
+            });
+        }
+    }
+}
+
+/// Flame particles as short streaks along their velocity, coloured by temperature.
+fn draw_flames(flames: Res<FireFlames>, mut gizmos: Gizmos) {
+    let p = flames.particles();
+    // A stride keeps the gizmo count modest; the instanced renderer draws them all.
+    let stride = (p.len() / 20_000).max(1);
+    for i in (0..p.len()).step_by(stride) {
+        let [r, g, b] = flame_colour(p.temperature[i]);
+        let tip = p.position[i] + p.velocity[i].clamp_length_max(1.0) * 0.08 + Vec3::Y * p.size[i];
+        gizmos.line(
+            p.position[i],
+            tip,
+            Color::linear_rgba(r, g, b, p.mass[i].clamp(0.0, 1.0)),
+        );
+    }
+}
+
+fn take_screenshot(mut commands: Commands, shot: Res<Shot>, mut frame: Local<u32>) {
+    *frame += 1;
+    if *frame != shot.frames {
+        return;
+    }
+    let Some(target) = shot.target.clone() else {
+        return;
+    };
+    commands
+        .spawn(Screenshot::image(target))
+        .observe(save_to_disk(shot.path.clone()))
+        .observe(
+            |_: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
+                exit.write(AppExit::Success);
+            },
+        );
+}
