@@ -129,7 +129,7 @@ fn setup(
         .id();
     commands.trigger(Ignite {
         entity: meadow,
-        at: IgnitionPoint::World(Vec3::new(-4.0, 0.0, -3.5)),
+        at: IgnitionPoint::World(Vec3::new(-3.0, 0.0, -1.5)),
     });
     let wood = material(&mut materials, Color::srgb(0.55, 0.38, 0.2));
     let log = shapes::cylinder(48, 24, 0.35, 3.0);
@@ -155,7 +155,7 @@ fn setup(
     commands.spawn((
         Mesh3d(meshes.add(to_bevy_mesh(&shapes::icosphere(4)))),
         MeshMaterial3d(cloth),
-        Transform::from_xyz(-2.0, 0.8, 3.5).with_scale(Vec3::splat(0.8)),
+        Transform::from_xyz(-3.5, 0.8, 1.5).with_scale(Vec3::splat(0.8)),
         Flammable {
             speed: Some(1.0),
             ..default()

@@ -681,6 +681,72 @@ fn clicking_an_ignite_on_click_entity_lights_it_and_extinguish_puts_it_out() {
     assert!(state(&app, e).burnt_fraction() < 0.9);
 }
 
+/// Centroid x of the burnt ground after a second of fire lit at the centre of a flat grid.
+fn burnt_centroid_x(wind: Wind, emitter: Option<(WindSource, Transform)>) -> f32 {
+    let mut app = app(FireSettings {
+        speed: 0.5,
+        k_wind: 0.5,
+        flame_density: 0.0,
+        ..quick()
+    });
+    app.insert_resource(wind);
+    if let Some(emitter) = emitter {
+        app.world_mut().spawn(emitter);
+    }
+    let mesh = add_mesh(&mut app, to_bevy_mesh(&shapes::grid(40, 40, 4.0)));
+    let e = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), Flammable::default()))
+        .id();
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::World(Vec3::ZERO),
+    });
+    for _ in 0..64 {
+        app.update();
+    }
+    let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+    let fires = param.get(app.world()).unwrap();
+    let (sim, _) = fires.get(e).unwrap();
+    let s = sim.surface();
+    let burnt: Vec<Vec3> = (0..s.vertex_count() as u32)
+        .filter(|&v| sim.arrival_time(v).is_some())
+        .filter_map(|v| s.vertex_position(v))
+        .collect();
+    assert!(burnt.len() > 20, "only {} burnt", burnt.len());
+    burnt.iter().map(|p| p.x).sum::<f32>() / burnt.len() as f32
+}
+
+#[test]
+fn the_wind_resource_and_emitters_push_the_fire_downwind() {
+    let calm = burnt_centroid_x(Wind::default(), None);
+    assert!(calm.abs() < 0.02, "calm fire drifted to {calm}");
+    let breeze = burnt_centroid_x(
+        Wind {
+            velocity: Vec3::new(2.0, 0.0, 0.0),
+            turbulence: None,
+        },
+        None,
+    );
+    assert!(breeze > 0.05, "a +x breeze left the centroid at {breeze}");
+    // A source to the west blows east over the grid.
+    let source = burnt_centroid_x(
+        Wind::default(),
+        Some((
+            WindSource {
+                flux: 200.0,
+                core_radius: 0.5,
+            },
+            Transform::from_xyz(-3.0, 0.0, 0.0),
+        )),
+    );
+    assert!(
+        source > 0.05,
+        "a source to the west left the centroid at {source}"
+    );
+}
+
 #[test]
 fn public_types_are_registered_for_reflection() {
     let app = app(quick());
