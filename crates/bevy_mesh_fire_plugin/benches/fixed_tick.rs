@@ -68,9 +68,12 @@ impl Scene {
             MeshFirePlugin {
                 settings: FireSettings {
                     speed: 0.05,
-                    flame_density: 3.0,
+                    flame_density: 6.0,
                     particle_capacity: 110_000,
-                    flame_threads: 2,
+                    flame_threads: std::env::var("FIXED_TICK_THREADS")
+                        .ok()
+                        .and_then(|t| t.parse().ok())
+                        .unwrap_or(2),
                     async_build_triangles: usize::MAX,
                     ..default()
                 },
