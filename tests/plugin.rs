@@ -763,6 +763,7 @@ fn public_types_are_registered_for_reflection() {
         ("IgniteOnClick", TypeId::of::<IgniteOnClick>()),
         ("Ignite", TypeId::of::<Ignite>()),
         ("FullyBurnt", TypeId::of::<FullyBurnt>()),
+        ("FireFlames", TypeId::of::<FireFlames>()),
     ] {
         assert!(registry.get(id).is_some(), "{name} is not registered");
     }

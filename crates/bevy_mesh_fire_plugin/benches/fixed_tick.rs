@@ -173,6 +173,7 @@ fn fixed_tick(c: &mut Criterion) {
     group.sample_size(20);
     group.measurement_time(Duration::from_secs(8));
     let mut lowest = (u32::MAX, usize::MAX);
+    let mut loads: Vec<u32> = Vec::new();
     group.bench_function("fixed_tick_327k_faces_10k_samples_100k_particles", |b| {
         b.iter_custom(|iters| {
             scene.app.world_mut().resource_mut::<Marks>().measuring = true;
@@ -181,6 +182,7 @@ fn fixed_tick(c: &mut Criterion) {
                 scene.tick();
                 let (s, p) = scene.load();
                 lowest = (lowest.0.min(s), lowest.1.min(p));
+                loads.push(s);
                 let marks = scene.app.world().resource::<Marks>();
                 if let (Some(a), Some(b)) = (marks.at[0], marks.at[8]) {
                     fire += b - a;
@@ -197,11 +199,13 @@ fn fixed_tick(c: &mut Criterion) {
         v.sort();
         v.get(v.len() / 2).copied().unwrap_or_default()
     };
+    loads.sort_unstable();
     println!(
-        "fire systems per fixed tick, medians over {} ticks (lowest load: {} samples, {} particles):",
+        "fire systems per fixed tick, medians over {} ticks (lowest load: {} samples, {} particles; median {} samples):",
         marks.stages.len(),
         lowest.0,
-        lowest.1
+        lowest.1,
+        loads.get(loads.len() / 2).copied().unwrap_or(0)
     );
     let mut total = Duration::ZERO;
     for (k, stage) in STAGES.iter().enumerate() {

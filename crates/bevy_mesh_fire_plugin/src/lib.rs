@@ -152,6 +152,7 @@ impl Plugin for MeshFirePlugin {
             .insert_resource(systems::FireFlames::new(&settings))
             .register_type::<FireSettings>()
             .register_type::<Wind>()
+            .register_type::<FireFlames>()
             .register_type::<Flammable>()
             .register_type::<FireState>()
             .register_type::<Burning>()

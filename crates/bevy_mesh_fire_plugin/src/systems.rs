@@ -31,7 +31,9 @@ use crate::wind::WorldWind;
 /// }
 /// # let _ = hottest;
 /// ```
-#[derive(Resource)]
+#[derive(Resource, Reflect, Clone)]
+#[reflect(opaque)]
+#[reflect(Resource)]
 pub struct FireFlames {
     pub(crate) flames: Flames,
     /// Live particles per body id (index), after the latest simulation stage.

@@ -6,7 +6,7 @@
 //! particle per step.
 //!
 //! - **Resolution rule**: `resolution` cells along the bounding box's longest axis (64 by
-//!   default); cubic cells; a margin of [`CptSettings::margin_cells`] cells (at least 2) on
+//!   default); cubic cells; a margin of [`CptSettings::margin_cells`] cells (2 to 16) on
 //!   every side, so particles approaching from outside are seen before they touch.
 //! - **Sign**: for closed surfaces (no boundary, no non-manifold edge) the distance is signed,
 //!   negative inside, decided by the angle-weighted pseudo-normal of the closest feature (face,
@@ -31,7 +31,7 @@ use crate::surface::{Surface, SurfacePoint};
 pub struct CptSettings {
     /// Cells along the bounding box's longest axis (clamped to 2..=512).
     pub resolution: u32,
-    /// Empty cells around the bounding box on every side (at least 2).
+    /// Empty cells around the bounding box on every side (clamped to 2..=16).
     pub margin_cells: u32,
     /// Threads used to build (1 builds on the calling thread).
     pub threads: usize,
@@ -86,12 +86,18 @@ impl ClosestPointGrid {
         let extent = (hi - lo).max(Vec3::splat(1e-6));
         let resolution = settings.resolution.clamp(2, 512) as f32;
         let cell = extent.max_element() / resolution;
-        let margin = settings.margin_cells.max(2) as f32 * cell;
+        let margin_cells = settings.margin_cells.clamp(2, 16) as f32;
+        let margin = margin_cells * cell;
         let origin = lo - Vec3::splat(margin);
-        let dims = ((extent + Vec3::splat(2.0 * margin)) / cell)
-            .ceil()
-            .as_ivec3()
-            + IVec3::ONE;
+        // Near f32::MAX the padded box overflows to infinity: clamp the cell counts (such a
+        // grid is coarse but valid) instead of overflowing the integer conversion.
+        let cells = ((extent + Vec3::splat(2.0 * margin)) / cell).ceil();
+        let cells = if cells.is_finite() {
+            cells.min(Vec3::splat(resolution + 2.0 * margin_cells + 1.0))
+        } else {
+            Vec3::splat(resolution + 2.0 * margin_cells)
+        };
+        let dims = cells.as_ivec3() + IVec3::ONE;
         // Signs need a closed, consistently wound surface.
         let signed = surface.diagnostics().is_closed()
             && surface.diagnostics().inconsistent_winding_edges == 0;

@@ -208,3 +208,28 @@ fn the_trilinear_gradient_matches_the_interpolated_field() {
     // Off the grid: nothing.
     assert!(grid.distance_and_gradient(Vec3::splat(100.0)).is_none());
 }
+
+/// Fuzzing found it (surface_build): a box spanning nearly all of f32 overflowed the grid
+/// size. Now it builds a coarse grid and answers without panicking.
+#[test]
+fn a_surface_spanning_the_f32_range_gets_a_grid() {
+    let positions = [
+        Vec3::new(-1.7e38, 0.0, 0.0),
+        Vec3::new(1.7e38, 0.0, 0.0),
+        Vec3::new(0.0, 1.7e38, 3.0),
+    ];
+    let surface = Surface::new(&positions, &[0, 1, 2]).unwrap();
+    for margin_cells in [0, 3, u32::MAX] {
+        let grid = ClosestPointGrid::build(
+            &surface,
+            CptSettings {
+                resolution: 16,
+                margin_cells,
+                threads: 2,
+            },
+        );
+        assert!(grid.dims().max_element() <= 16 + 2 * 16 + 2);
+        let _ = grid.sample(Vec3::ZERO);
+        let _ = grid.push_out(Vec3::ZERO, 0.1);
+    }
+}
