@@ -521,14 +521,15 @@ impl Flames {
         // One more particle with probability `frac` per burning vertex: the vertices that
         // get one are found by geometric skipping through the list (one draw per extra
         // particle instead of one per vertex; same distribution).
-        if frac > 0.0 {
+        if frac > 0.0 && !list.is_empty() {
             let log_q = (1.0 - frac).ln();
             let mut k = 0usize;
             loop {
                 let u: f64 = self.rng.random_range(f64::MIN_POSITIVE..1.0);
                 let gap = u.ln() / log_q;
                 let remaining = (list.len() - k.min(list.len())) as f64;
-                if gap.is_nan() || gap >= remaining {
+                // A probability too small for f64 gives ln(1) = 0 and an infinite gap.
+                if gap.is_nan() || gap < 0.0 || gap >= remaining {
                     break;
                 }
                 k += gap as usize;
@@ -550,11 +551,11 @@ impl Flames {
         let s = self.settings;
         let base = transform.transform_point3(base);
         let normal = transform.transform_vector3(normal);
-        for _ in 0..n {
+        for i in 0..n {
             if self.particles.len() >= s.capacity {
-                // Full: count the drop without drawing its offset.
-                self.stats.dropped += 1;
-                continue;
+                // Full: count the rest as dropped without drawing their offsets.
+                self.stats.dropped += u64::from(n - i);
+                break;
             }
             let offset = Vec3::new(
                 self.rng.random_range(-1.0..1.0),

@@ -303,3 +303,36 @@ fn thread_count_does_not_change_the_flames() {
     assert_eq!(one, sim(2));
     assert_eq!(one, sim(3));
 }
+
+/// Fuzzing found it (fire_step): an emission probability below f64's resolution made the
+/// geometric skip infinite and indexed an empty list. Extreme rates now emit nothing, or
+/// at most the pool's capacity.
+#[test]
+fn extreme_emission_rates_neither_panic_nor_overflow_the_pool() {
+    let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(2)).unwrap());
+    let grid = ClosestPointGrid::build(&surface, CptSettings::default());
+    for (rate, expect_some) in [(1e-30f32, false), (1e-12, false), (f32::MAX, true)] {
+        for lit in [false, true] {
+            let mut fire = FireSim::new(Arc::clone(&surface), FireSimSettings::default()).unwrap();
+            if lit {
+                fire.ignite(IgnitionSite::Vertex(0)).unwrap();
+            }
+            let mut flames = Flames::new(FlameSettings {
+                emission_rate: rate,
+                capacity: 300,
+                ..FlameSettings::default()
+            });
+            for _ in 0..5 {
+                fire.step();
+                let dt = fire.dt();
+                flames.step(&mut fire, &grid, &UniformWind(Vec3::ZERO), dt);
+            }
+            assert!(flames.particles().len() <= 300);
+            assert_eq!(
+                !flames.particles().is_empty(),
+                expect_some && lit,
+                "rate {rate}, lit {lit}"
+            );
+        }
+    }
+}

@@ -141,6 +141,13 @@ proptest! {
         // Find an interior edge, starting from a random face.
         let Some((f, j, g, k)) = (0..n).flat_map(|i| (0..3).map(move |e| ((pick + i) % n, (edge + e) % 3)))
             .find_map(|(f, j)| s.neighbour(f, j).map(|(g, k)| (f, j, g, k))) else { return Ok(()) };
+        // On a sliver the face normal, and so "the same direction in each face's plane", is
+        // ill-conditioned (fuzzed directions a hair off the edge leave through a neighbour
+        // edge instead): the property is about well-shaped faces.
+        let well_shaped = |face: u32| s.corner_angles(face).is_some_and(|a| a.iter().all(|&x| x > 1e-2));
+        if !well_shaped(f) || !well_shaped(g) {
+            return Ok(());
+        }
         let vf = s.face(f).unwrap();
         let vg = s.face(g).unwrap();
         let (a, c) = (vf[(j + 1) % 3], vf[(j + 2) % 3]);
