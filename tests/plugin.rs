@@ -446,9 +446,10 @@ fn systems_after_mark_burnt_see_this_ticks_burn() {
     assert!(grew > 10, "the burn grew in only {grew} ticks");
 }
 
-fn scripted_run() -> Vec<(FireState, usize)> {
+fn scripted_run(flame_threads: usize) -> Vec<(FireState, usize)> {
     let mut app = app(FireSettings {
         speed: 1.0,
+        flame_threads,
         ..quick()
     });
     app.insert_resource(Wind {
@@ -499,9 +500,11 @@ fn scripted_run() -> Vec<(FireState, usize)> {
 
 #[test]
 fn the_same_run_twice_gives_the_same_fire() {
-    let (first, second) = (scripted_run(), scripted_run());
+    let (first, second) = (scripted_run(2), scripted_run(2));
     assert!(first.last().unwrap().1 > 0, "flames flew");
     assert_eq!(first, second);
+    // The flames' thread count does not change the result either.
+    assert_eq!(first, scripted_run(1));
 }
 
 #[test]

@@ -32,6 +32,33 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! # Bad input: what happens
+//! Nothing here panics or loops forever on bad input; each case gets a typed error or a
+//! documented fallback (tested in `tests/surface.rs`, `tests/geodesic.rs`, `tests/fire.rs`,
+//! `tests/cpt.rs`, `tests/flames.rs`, the property tests, and the `fuzz/` targets).
+//!
+//! | input | outcome |
+//! |---|---|
+//! | empty mesh, no triangles | [`SurfaceError::Empty`] |
+//! | NaN / infinite coordinate | [`SurfaceError::NonFinitePosition`] |
+//! | index out of range | [`SurfaceError::IndexOutOfRange`] |
+//! | index count not a multiple of 3 | [`SurfaceError::IndexCount`] |
+//! | every face degenerate | [`SurfaceError::AllFacesDegenerate`] |
+//! | more faces than `u32` ids allow | [`SurfaceError::TooManyFaces`] |
+//! | some zero-area faces, repeated corners | kept, skipped by tracing, fronts and the BVH ([`surface`] docs) |
+//! | duplicated vertices / unreferenced vertices | welded / reported in [`SurfaceDiagnostics`] |
+//! | non-manifold edges and vertices, inconsistent winding | reported; such edges stop geodesics like a boundary; winding flips are unfolded |
+//! | huge coordinates (1e20) | supported: geometry in `f64`; grids near the `f32` limit are coarse but valid |
+//! | one triangle | a surface with a boundary: traces stop there, fires burn it |
+//! | query off the surface (bad face, NaN barycentrics or direction) | [`QueryError`] |
+//! | ignition off the mesh ([`IgnitionSite::Point`] anywhere) | lit at the closest surface point |
+//! | ignition on burnt, wet or fuel-less ground | `Ok(`[`Ignition::AlreadyBurnt`] / [`Ignition::NotFlammable`]`)` |
+//! | invalid settings (speed ≤ 0, NaN, `h_min_fraction` outside (0, ½), …) | [`FireError::InvalidSetting`] |
+//! | fuel of the wrong length, negative or NaN | [`FireError::FuelLength`] / [`FireError::InvalidFuel`] |
+//! | a wind source returning NaN | that sample feels no wind |
+//! | absurd lengths (1e30) | a trace stops after [`geodesic::MAX_CROSSINGS`] crossings ([`TraceStop::CrossingLimit`]) |
+//! | flame emission rates from 1e-30 to `f32::MAX` | none, or up to the pool's capacity (drops counted) |
+//!
 //! [bevy_mesh_fire]: https://github.com/bevy-mesh-fire/bevy_mesh_fire
 #![warn(missing_docs)]
 
