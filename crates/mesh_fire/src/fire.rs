@@ -63,6 +63,9 @@ pub const SELF_MERGE_STEPS: f32 = 4.0;
 /// Added to cell coordinates so that truncation floors them (positions within a million
 /// cells of the origin; farther ones saturate, which only merges buckets).
 const CELL_OFFSET: f32 = 1_048_576.0;
+/// Farthest a sample moves in one step, in units of `h_max` (faster fronts are clamped, so
+/// that no step can trace millions of edge crossings).
+pub const MAX_ADVANCE_SPACINGS: f32 = 16.0;
 /// Steps between prunings of the burning-vertex list.
 const BURNING_PRUNE_STEPS: u64 = 8;
 /// How many segments ahead a front segment is tested for crossings.
@@ -1142,7 +1145,10 @@ impl FireSim {
                     point: SurfacePoint::new(face, bary),
                     dir: self.samples.dir[i],
                 };
-                let adv = surface.advance(&mut tangent, v * dt, Some(&mut path));
+                // At most MAX_ADVANCE_SPACINGS spacings per step: a step stays bounded whatever the
+                // speed (a fire that fast is under-resolved anyway).
+                let reach = (v * dt).min(MAX_ADVANCE_SPACINGS * self.h_max);
+                let adv = surface.advance(&mut tangent, reach, Some(&mut path));
                 let p1 = self.point_position(tangent.point);
                 let d1 = surface.tangent_direction_3d(&tangent);
                 self.samples.face[i] = tangent.point.face;

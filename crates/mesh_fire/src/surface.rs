@@ -704,9 +704,8 @@ impl Surface {
         let q = query.as_dvec3();
         // The BVH is never empty: a surface has at least one usable face.
         let (face, bary, dist2) = self.bvh.closest(&self.positions, &self.faces, q);
-        let bary32 = [bary.x as f32, bary.y as f32, bary.z as f32];
         Ok(ClosestPoint {
-            point: SurfacePoint::new(face, bary32),
+            point: SurfacePoint::new(face, bary_to_f32(bary)),
             position: self.bary_position(face as usize, bary).as_vec3(),
             distance: dist2.sqrt() as f32,
         })
@@ -725,7 +724,7 @@ impl Surface {
             })
             .min_by(|a, b| a.3.total_cmp(&b.3))
             .map(|(f, bary, point, d2)| ClosestPoint {
-                point: SurfacePoint::new(f, [bary.x as f32, bary.y as f32, bary.z as f32]),
+                point: SurfacePoint::new(f, bary_to_f32(bary)),
                 position: point.as_vec3(),
                 distance: d2.sqrt() as f32,
             })
@@ -906,6 +905,20 @@ fn weld(positions: &[Vec3]) -> (Vec<DVec3>, Vec<u32>) {
         map[i] = new_id[rep];
     }
     (welded, map)
+}
+
+/// Barycentrics from the `f64` closest-point math as a valid `f32` point: rounding on huge
+/// or sliver triangles can leave a weight a hair below zero (fuzzing found -1.9e-28), which
+/// [`Surface::validate_point`] would reject.
+fn bary_to_f32(b: DVec3) -> [f32; 3] {
+    let c = b.max(DVec3::ZERO);
+    let sum = c.x + c.y + c.z;
+    let c = if sum > 0.0 && sum.is_finite() {
+        c / sum
+    } else {
+        DVec3::new(1.0, 0.0, 0.0)
+    };
+    [c.x as f32, c.y as f32, c.z as f32]
 }
 
 pub(crate) fn face_axes_of(p: [DVec3; 3]) -> [DVec3; 3] {

@@ -590,3 +590,38 @@ fn wind_and_slope_on_terrain_still_burn_everything_reachable() {
     burn_out(&mut fire, 20_000);
     assert_eq!(fire.unburnt_reachable(), 0, "turbulent wind");
 }
+
+/// Fuzzing found it (fire_step timed out): an absurd speed made each sample trace millions
+/// of crossings per step. A sample now moves at most `MAX_ADVANCE_SPACINGS · h_max` per step.
+#[test]
+fn absurd_speeds_keep_steps_bounded() {
+    // Fine enough that the clamped reach (16 spacings) is shorter than the diameter.
+    let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(4)).unwrap());
+    let mut fire = FireSim::new(
+        surface,
+        FireSimSettings {
+            speed: 1e30,
+            dt: Some(1.0),
+            ..FireSimSettings::default()
+        },
+    )
+    .unwrap();
+    fire.ignite(IgnitionSite::Vertex(0)).unwrap();
+    let (_, h_max) = fire.spacing();
+    let start = fire.samples().position[0];
+    fire.step();
+    // The first step's samples have moved at most the clamped reach (a geodesic is at
+    // least as long as the chord).
+    let reach = mesh_fire::fire::MAX_ADVANCE_SPACINGS * h_max;
+    assert!(reach < 1.5, "reach {reach}");
+    assert!(
+        fire.samples()
+            .position
+            .iter()
+            .all(|p| p.is_finite() && p.distance(start) <= reach * 1.01)
+    );
+    for _ in 0..10 {
+        fire.step();
+        assert!(fire.samples().position.iter().all(|p| p.is_finite()));
+    }
+}

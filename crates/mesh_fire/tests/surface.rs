@@ -201,3 +201,29 @@ fn huge_and_tiny_meshes_build() {
     let s = Surface::new(&tiny, &[0, 1, 2]).unwrap();
     assert!(!s.is_degenerate(0));
 }
+
+/// Fuzzing found it (surface_build): on a triangle with coordinates up to 1e38, the closest
+/// point's f64 barycentrics rounded to -1.9e-28, an invalid point. Closest points are now
+/// always valid.
+#[test]
+fn closest_points_on_huge_triangles_are_valid_points() {
+    let positions = [
+        Vec3::new(-0.58, 4.59e27, -0.58),
+        Vec3::new(-0.58, -0.58, 4.0),
+        Vec3::new(4.0, -0.58, 4.0),
+        Vec3::new(4.0, -0.867, 3.997),
+        Vec3::new(-1.7e38, -0.58, -0.58),
+    ];
+    let surface = Surface::new(&positions, &[4, 3, 0, 0, 1, 2]).unwrap();
+    for q in [
+        Vec3::ZERO,
+        Vec3::splat(1e30),
+        Vec3::new(-1e38, 0.0, 0.0),
+        Vec3::Y * 1e27,
+    ] {
+        let c = surface.closest_point(q).unwrap();
+        assert!(surface.position(c.point).is_ok(), "{c:?}");
+        let among = surface.closest_point_among(q, &[0, 1]).unwrap();
+        assert!(surface.position(among.point).is_ok(), "{among:?}");
+    }
+}
