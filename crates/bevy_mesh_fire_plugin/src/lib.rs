@@ -50,6 +50,10 @@
 //! the step is fixed, the core is deterministic, flame targets are processed in a stable
 //! order, and no step iterates a hash map.
 
+// Library code returns errors instead of panicking on values user input can reach.
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
+
 mod access;
 mod body;
 mod components;

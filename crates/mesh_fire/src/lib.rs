@@ -32,6 +32,15 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! # Determinism
+//! The same build on the same platform, given the same inputs (mesh, settings, seed, calls in
+//! the same order), produces bit-identical state: steps are fixed, random draws come from
+//! seeded PCG streams (flame emission) or counter-based hashes (the particles' random walk),
+//! nothing iterates a hash map, and parallel work (flame particles, grid builds) is split so
+//! that results do not depend on the thread count (tested in `tests/flames.rs`,
+//! `tests/cpt.rs`, and the plugin's tests). Across compilers, targets or CPU features (FMA,
+//! libm differences) results may differ in the last bits.
+//!
 //! # Bad input: what happens
 //! Nothing here panics or loops forever on bad input; each case gets a typed error or a
 //! documented fallback (tested in `tests/surface.rs`, `tests/geodesic.rs`, `tests/fire.rs`,
@@ -61,6 +70,9 @@
 //!
 //! [bevy_mesh_fire]: https://github.com/bevy-mesh-fire/bevy_mesh_fire
 #![warn(missing_docs)]
+// Library code returns errors instead of panicking on values user input can reach.
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod burn;
 pub mod cpt;
