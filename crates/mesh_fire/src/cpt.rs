@@ -270,13 +270,15 @@ impl ClosestPointGrid {
     #[inline]
     pub fn distance(&self, p: Vec3) -> Option<f32> {
         let u = (p - self.origin) * self.inv_cell;
-        if !u.is_finite() || u.min_element() < 0.0 {
+        // Range-check in floats first: far points would saturate the integer conversion
+        // (and overflow `i + 1`; fuzzing found it).
+        if !u.is_finite()
+            || u.min_element() < 0.0
+            || u.cmpge((self.dims - IVec3::ONE).as_vec3()).any()
+        {
             return None;
         }
         let i = u.as_ivec3();
-        if i.x + 1 >= self.dims.x || i.y + 1 >= self.dims.y || i.z + 1 >= self.dims.z {
-            return None;
-        }
         let f = u - i.as_vec3();
         let d = |x: i32, y: i32, z: i32| self.distance[self.index(i.x + x, i.y + y, i.z + z)];
         let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
@@ -329,13 +331,15 @@ impl ClosestPointGrid {
     /// the grid.
     pub fn distance_and_gradient(&self, p: Vec3) -> Option<(f32, Vec3)> {
         let u = (p - self.origin) * self.inv_cell;
-        if !u.is_finite() || u.min_element() < 0.0 {
+        // Range-check in floats first: far points would saturate the integer conversion
+        // (and overflow `i + 1`; fuzzing found it).
+        if !u.is_finite()
+            || u.min_element() < 0.0
+            || u.cmpge((self.dims - IVec3::ONE).as_vec3()).any()
+        {
             return None;
         }
         let i = u.as_ivec3();
-        if i.x + 1 >= self.dims.x || i.y + 1 >= self.dims.y || i.z + 1 >= self.dims.z {
-            return None;
-        }
         let f = u - i.as_vec3();
         let d = |x: i32, y: i32, z: i32| self.distance[self.index(i.x + x, i.y + y, i.z + z)];
         let (d000, d100, d010, d110) = (d(0, 0, 0), d(1, 0, 0), d(0, 1, 0), d(1, 1, 0));

@@ -233,3 +233,21 @@ fn a_surface_spanning_the_f32_range_gets_a_grid() {
         let _ = grid.push_out(Vec3::ZERO, 0.1);
     }
 }
+
+/// Fuzzing found it (surface_build): a query far outside the grid saturated the cell index
+/// and overflowed. Far queries are simply off the grid.
+#[test]
+fn far_queries_are_off_the_grid() {
+    let surface = Surface::from_mesh(&shapes::icosphere(1)).unwrap();
+    let grid = ClosestPointGrid::build(&surface, CptSettings::default());
+    for q in [
+        Vec3::splat(3e9),
+        Vec3::new(1e30, 0.0, 0.0),
+        Vec3::new(0.0, -1e38, 1e38),
+    ] {
+        assert!(grid.distance(q).is_none());
+        assert!(grid.sample(q).is_none());
+        assert!(grid.distance_and_gradient(q).is_none());
+        assert_eq!(grid.push_out(q, 0.1), q);
+    }
+}
