@@ -216,7 +216,8 @@ pub struct FireSim {
     vertex_pos: Vec<Vec3>,
     /// Angle-weighted unit normals (flames leave the surface along them).
     vertex_normal: Vec<Vec3>,
-    face_area: Vec<f32>,
+    /// In f64: areas of huge faces (coordinates near 1e20 and beyond) overflow f32.
+    face_area: Vec<f64>,
     total_area: f64,
     burnt_area: f64,
     reachable: Vec<bool>,
@@ -326,20 +327,20 @@ impl FireSim {
         let vertex_normal: Vec<Vec3> = (0..vertices as u32)
             .map(|v| surface.vertex_normal(v).as_vec3())
             .collect();
-        let face_area: Vec<f32> = (0..faces as u32)
+        let face_area: Vec<f64> = (0..faces as u32)
             .map(|f| match (surface.is_degenerate(f), surface.face(f)) {
                 (false, Some([a, b, c])) => {
                     let (a, b, c) = (
-                        vertex_pos[a as usize],
-                        vertex_pos[b as usize],
-                        vertex_pos[c as usize],
+                        vertex_pos[a as usize].as_dvec3(),
+                        vertex_pos[b as usize].as_dvec3(),
+                        vertex_pos[c as usize].as_dvec3(),
                     );
                     0.5 * (b - a).cross(c - a).length()
                 }
                 _ => 0.0,
             })
             .collect();
-        let total_area = face_area.iter().map(|&a| f64::from(a)).sum();
+        let total_area: f64 = face_area.iter().sum();
         Ok(Self {
             h_min: h_max * settings.h_min_fraction,
             h_max,
@@ -1348,7 +1349,7 @@ impl FireSim {
                 let verts = self.surface.face(face).unwrap_or([x; 3]);
                 if verts.iter().all(|&v| self.burn.is_burnt(v)) {
                     self.burn.face_burnt[fi] = true;
-                    self.burnt_area += f64::from(self.face_area[fi]);
+                    self.burnt_area += self.face_area[fi];
                 }
                 for y in verts {
                     // Each unburnt neighbour is examined once a step.

@@ -625,3 +625,20 @@ fn absurd_speeds_keep_steps_bounded() {
         assert!(fire.samples().position.iter().all(|p| p.is_finite()));
     }
 }
+
+/// Fuzzing found it (fire_step): face areas of a mesh with coordinates near 1e30 overflowed
+/// f32, and the burnt fraction became NaN. Areas are f64 now.
+#[test]
+fn huge_meshes_have_a_finite_burnt_fraction() {
+    let mut mesh = shapes::grid(4, 4, 2.0);
+    mesh.positions.iter_mut().for_each(|p| *p *= 1e30);
+    let surface = Arc::new(Surface::from_mesh(&mesh).unwrap());
+    let mut fire = FireSim::new(surface, FireSimSettings::default()).unwrap();
+    fire.ignite(IgnitionSite::Vertex(12)).unwrap();
+    for _ in 0..200 {
+        fire.step();
+        let f = fire.burnt_fraction();
+        assert!(f.is_finite() && (0.0..=1.0).contains(&f), "{f}");
+    }
+    assert!(fire.burnt_fraction() > 0.0);
+}
