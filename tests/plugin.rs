@@ -533,6 +533,33 @@ fn a_large_mesh_builds_off_thread_and_queued_ignitions_apply() {
 }
 
 #[test]
+fn an_entity_spawned_and_lit_in_one_frame_lights_where_it_is() {
+    let mut app = app(quick());
+    let mesh = sphere(&mut app, 3);
+    let centre = Vec3::new(4.0, 2.0, -3.0);
+    let e = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh),
+            Transform::from_translation(centre),
+            Flammable::default(),
+        ))
+        .id();
+    // Before any update: no GlobalTransform has been computed yet.
+    let hit = centre + Vec3::Y;
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::World(hit),
+    });
+    app.update();
+    let samples = samples_world(&mut app, e);
+    assert!(!samples.is_empty());
+    for p in samples {
+        assert!(p.distance(hit) < 0.1, "{p} is not near {hit}");
+    }
+}
+
+#[test]
 fn meshes_that_cannot_burn_fail_with_a_reason() {
     let mut app = app(quick());
     let mut nan = to_bevy_mesh(&shapes::icosphere(1));

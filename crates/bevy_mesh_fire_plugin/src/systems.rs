@@ -83,6 +83,20 @@ fn to_world(at: &GlobalTransform) -> bevy::math::Affine3A {
     at.affine()
 }
 
+/// Local → world now, for gameplay events: a root entity's `Transform` is its placement
+/// even before transform propagation has run (an entity spawned and lit in one frame);
+/// children use their `GlobalTransform`.
+fn placement(
+    transform: &Transform,
+    global: &GlobalTransform,
+    parent: Option<&ChildOf>,
+) -> bevy::math::Affine3A {
+    match parent {
+        None => transform.compute_affine(),
+        Some(_) => global.affine(),
+    }
+}
+
 /// `SampleWind`: live settings, local gravity, and the world wind at every sample.
 pub(crate) fn sample_wind(
     settings: Res<FireSettings>,
@@ -306,14 +320,14 @@ pub(crate) fn update_burning(
 fn ignite_body(
     body: &mut FireBody,
     at: IgnitionPoint,
-    transform: &GlobalTransform,
+    to_world: bevy::math::Affine3A,
 ) -> Result<Ignition, String> {
     let site = match at {
         IgnitionPoint::World(p) => {
             if !p.is_finite() {
                 return Err(format!("ignition point {p} is not finite"));
             }
-            IgnitionSite::Point(transform.affine().inverse().transform_point3(p))
+            IgnitionSite::Point(to_world.inverse().transform_point3(p))
         }
         IgnitionPoint::Surface {
             triangle,
@@ -345,12 +359,17 @@ fn ignite_body(
 pub(crate) fn on_ignite(
     ignite: On<Ignite>,
     mut commands: Commands,
-    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+    mut bodies: Query<(
+        &mut FireBody,
+        &Transform,
+        &GlobalTransform,
+        Option<&ChildOf>,
+    )>,
     flammable: Query<(), With<Flammable>>,
     mut pending: Query<&mut PendingIgnitions>,
 ) {
     let entity = ignite.entity;
-    let Ok((mut body, at)) = bodies.get_mut(entity) else {
+    let Ok((mut body, transform, global, parent)) = bodies.get_mut(entity) else {
         if flammable.contains(entity) {
             // Not built yet: light it once it is.
             match pending.get_mut(entity) {
@@ -366,7 +385,7 @@ pub(crate) fn on_ignite(
         }
         return;
     };
-    match ignite_body(&mut body, ignite.at, at) {
+    match ignite_body(&mut body, ignite.at, placement(transform, global, parent)) {
         Ok(Ignition::Started(front_id)) => {
             body.colors_dirty = true;
             commands.trigger(FireStarted {
@@ -390,16 +409,22 @@ pub(crate) fn on_extinguish(
     extinguish: On<Extinguish>,
     settings: Res<FireSettings>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+    mut bodies: Query<(
+        &mut FireBody,
+        &Transform,
+        &GlobalTransform,
+        Option<&ChildOf>,
+    )>,
 ) {
     let (center, radius) = (extinguish.center, extinguish.radius);
     if !(center.is_finite() && radius.is_finite() && radius >= 0.0) {
         warn!("bevy_mesh_fire: Extinguish at {center} radius {radius} ignored (not finite)");
         return;
     }
-    for (mut body, at) in &mut bodies {
-        let (scale, _, _) = at.to_scale_rotation_translation();
-        let local = at.affine().inverse().transform_point3(center);
+    for (mut body, transform, global, parent) in &mut bodies {
+        let to_world = placement(transform, global, parent);
+        let (scale, _, _) = to_world.to_scale_rotation_translation();
+        let local = to_world.inverse().transform_point3(center);
         let local_radius = radius / scale.min_element().max(f32::MIN_POSITIVE);
         body.sim.extinguish(local, local_radius, settings.wet_time);
         body.colors_dirty = true;
