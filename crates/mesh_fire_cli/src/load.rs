@@ -103,6 +103,20 @@ pub fn load_mesh(path: &Path) -> Result<TriangleMesh, LoadError> {
     Ok(mesh)
 }
 
+/// Parses a mesh from bytes, choosing the format by content: binary glTF (`glTF` magic),
+/// glTF JSON (starts with `{`; external buffers cannot be resolved), PLY (`ply`), else
+/// OBJ. For fuzzing and in-memory callers.
+pub fn parse_bytes(bytes: &[u8]) -> Result<TriangleMesh, String> {
+    let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
+    if bytes.starts_with(b"glTF") || first == Some(&b'{') {
+        parse_gltf(bytes, None)
+    } else if bytes.starts_with(b"ply") {
+        parse_ply(bytes)
+    } else {
+        parse_obj(bytes)
+    }
+}
+
 fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
