@@ -66,6 +66,10 @@ const CELL_OFFSET: f32 = 1_048_576.0;
 /// Farthest a sample moves in one step, in units of `h_max` (faster fronts are clamped, so
 /// that no step can trace millions of edge crossings).
 pub const MAX_ADVANCE_SPACINGS: f32 = 16.0;
+/// Most edge and vertex crossings a sample may make in one step (on a sane mesh a sample
+/// makes a handful): a pathological mesh (tiny faces next to huge ones) cannot make a step
+/// take seconds. A sample that reaches it stops there and dies, like at a boundary.
+pub const MAX_STEP_CROSSINGS: u32 = 4096;
 /// Steps between prunings of the burning-vertex list.
 const BURNING_PRUNE_STEPS: u64 = 8;
 /// How many segments ahead a front segment is tested for crossings.
@@ -1149,7 +1153,12 @@ impl FireSim {
                 // At most MAX_ADVANCE_SPACINGS spacings per step: a step stays bounded whatever the
                 // speed (a fire that fast is under-resolved anyway).
                 let reach = (v * dt).min(MAX_ADVANCE_SPACINGS * self.h_max);
-                let adv = surface.advance(&mut tangent, reach, Some(&mut path));
+                let adv = surface.advance_limited(
+                    &mut tangent,
+                    reach,
+                    Some(&mut path),
+                    MAX_STEP_CROSSINGS,
+                );
                 let p1 = self.point_position(tangent.point);
                 let d1 = surface.tangent_direction_3d(&tangent);
                 self.samples.face[i] = tangent.point.face;

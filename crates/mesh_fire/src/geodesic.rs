@@ -395,6 +395,19 @@ impl Surface {
         length: f32,
         path: Option<&mut TracePath>,
     ) -> Advance {
+        self.advance_limited(tangent, length, path, MAX_CROSSINGS)
+    }
+
+    /// [`Surface::advance`] that stops with [`TraceStop::CrossingLimit`] after
+    /// `max_crossings` edge and vertex crossings (at most [`MAX_CROSSINGS`]): a caller with a
+    /// time budget per step (fire fronts) bounds its work whatever the mesh.
+    pub fn advance_limited(
+        &self,
+        tangent: &mut SurfaceTangent,
+        length: f32,
+        path: Option<&mut TracePath>,
+        max_crossings: u32,
+    ) -> Advance {
         let mut path = path;
         if let Some(p) = path.as_deref_mut() {
             p.points.clear();
@@ -423,7 +436,8 @@ impl Surface {
             p.points
                 .push(self.bary_position(s.face, DVec3::from(s.b)).as_vec3());
         }
-        let (traced, stop) = self.run(&mut s, f64::from(length), &mut out, path);
+        let limit = max_crossings.min(MAX_CROSSINGS);
+        let (traced, stop) = self.run(&mut s, f64::from(length), limit, &mut out, path);
         out.length = traced as f32;
         out.stop = stop;
         *tangent = self.export(&s);
@@ -435,6 +449,7 @@ impl Surface {
         &self,
         s: &mut State,
         length: f64,
+        limit: u32,
         out: &mut Advance,
         mut path: Option<&mut TracePath>,
     ) -> (f64, TraceStop) {
@@ -480,7 +495,7 @@ impl Surface {
             traced += t_exit;
             remaining -= t_exit;
             let (a, c) = ((j_exit + 1) % 3, (j_exit + 2) % 3);
-            if out.edge_crossings + out.vertex_crossings >= MAX_CROSSINGS {
+            if out.edge_crossings + out.vertex_crossings >= limit {
                 s.b = b;
                 self.push(&mut path, s, None);
                 return (traced, TraceStop::CrossingLimit);

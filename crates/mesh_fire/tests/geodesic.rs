@@ -373,3 +373,18 @@ fn boundary_vertex_fan_spans_the_whole_wedge() {
     );
     assert!((dirs[1].dot(dirs[0]) - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5);
 }
+
+/// Fuzzing found it (fire_step timed out on a mesh of tiny faces next to huge ones): a
+/// caller can bound a trace's crossings, and fire steps do (`MAX_STEP_CROSSINGS`).
+#[test]
+fn advance_limited_stops_at_its_crossing_budget() {
+    let s = Surface::from_mesh(&shapes::icosphere(3)).unwrap();
+    let start = s.closest_point(Vec3::X).unwrap().point;
+    let mut t = s.tangent_at(start, Vec3::Y).unwrap();
+    let adv = s.advance_limited(&mut t, 100.0, None, 10);
+    assert_eq!(adv.stop, TraceStop::CrossingLimit);
+    assert_eq!(adv.edge_crossings + adv.vertex_crossings, 10);
+    assert!(adv.length > 0.0 && adv.length < 1.0);
+    // The end is a valid point.
+    assert!(s.position(t.point).is_ok());
+}
