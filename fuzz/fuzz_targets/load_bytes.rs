@@ -6,6 +6,11 @@ use libfuzzer_sys::fuzz_target;
 use mesh_fire::Surface;
 
 fuzz_target!(|data: &[u8]| {
+    // The glTF loader contains the gltf crate's own panics (catch_unwind, turned into an
+    // error); libfuzzer-sys's hook would abort on those before they are caught. A quiet
+    // hook keeps uncaught panics fatal (libfuzzer-sys aborts on them) and caught ones not.
+    static QUIET: std::sync::Once = std::sync::Once::new();
+    QUIET.call_once(|| std::panic::set_hook(Box::new(|_| {})));
     // The first byte picks a format prefix, so each parser sees plenty of its own syntax.
     let (tag, rest) = data.split_first().unwrap_or((&0, &[]));
     let mut bytes = match tag % 4 {

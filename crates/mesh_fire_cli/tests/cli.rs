@@ -626,3 +626,13 @@ fn burn_with_flames_lights_an_overhang() {
         "the lower plate is the first front's"
     );
 }
+
+/// Fuzzing found it (load_bytes): a GLB whose mesh names an accessor that does not exist
+/// makes the gltf crate's own validation index out of bounds (gltf-json 1.4.1,
+/// `mesh.rs:151`). The loader turns that panic into an error.
+#[test]
+fn a_glb_naming_a_missing_accessor_is_an_error() {
+    let bytes = include_bytes!("data/gltf_accessor_out_of_range.bin");
+    let result = mesh_fire_cli::load::parse_bytes(bytes);
+    assert!(result.is_err(), "{result:?}");
+}
