@@ -264,81 +264,64 @@ pub(crate) fn prepare_surfaces(
     )>,
 ) {
     for (entity, mut build, flammable, at, mut state, pending) in &mut builds {
-        if let Some(task) = build.task.as_mut() {
+        let result = if let Some(task) = build.task.as_mut() {
             let Some(result) = check_ready(task) else {
                 continue;
             };
             build.task = None;
-            match result {
-                Ok(built) => {
-                    let source = build.source.clone();
-                    install(
-                        &mut commands,
-                        &mut meshes,
-                        &mut index,
-                        entity,
-                        source,
-                        built,
-                        &mut state,
-                        pending,
-                    );
-                }
-                Err(e) => fail(&mut commands, entity, &mut state, e),
-            }
-            continue;
-        }
-        let Some(mesh) = meshes.get(&build.source) else {
-            state.status = SurfaceStatus::WaitingForMesh;
-            continue;
-        };
-        let input = read_triangles(mesh).and_then(|(positions, indices)| {
-            let fuel = read_fuel(mesh, &positions, &flammable.fuel)?;
-            Ok(BuildInput {
-                positions,
-                indices,
-                fuel,
-                sim: sim_settings(&settings, flammable, at.rotation().inverse()),
-                spacing: settings.spacing,
-                grid: CptSettings {
-                    resolution: settings.grid_resolution,
-                    ..CptSettings::default()
-                },
-            })
-        });
-        let input = match input {
-            Ok(input) => input,
-            Err(e) => {
-                fail(&mut commands, entity, &mut state, e);
-                continue;
-            }
-        };
-        if input.indices.len() / 3 > settings.async_build_triangles {
-            state.status = SurfaceStatus::Building;
-            build.task = Some(AsyncComputeTaskPool::get().spawn(async move { build_fire(input) }));
+            result
         } else {
-            let input = BuildInput {
-                grid: CptSettings {
-                    threads: 1,
-                    ..input.grid
-                },
-                ..input
+            let Some(mesh) = meshes.get(&build.source) else {
+                state.status = SurfaceStatus::WaitingForMesh;
+                continue;
             };
-            match build_fire(input) {
-                Ok(built) => {
-                    let source = build.source.clone();
-                    install(
-                        &mut commands,
-                        &mut meshes,
-                        &mut index,
-                        entity,
-                        source,
-                        built,
-                        &mut state,
-                        pending,
-                    );
+            let input = read_triangles(mesh).and_then(|(positions, indices)| {
+                let fuel = read_fuel(mesh, &positions, &flammable.fuel)?;
+                Ok(BuildInput {
+                    positions,
+                    indices,
+                    fuel,
+                    sim: sim_settings(&settings, flammable, at.rotation().inverse()),
+                    spacing: settings.spacing,
+                    grid: CptSettings {
+                        resolution: settings.grid_resolution,
+                        ..CptSettings::default()
+                    },
+                })
+            });
+            match input {
+                Err(e) => Err(e),
+                Ok(input) if input.indices.len() / 3 > settings.async_build_triangles => {
+                    state.status = SurfaceStatus::Building;
+                    build.task =
+                        Some(AsyncComputeTaskPool::get().spawn(async move { build_fire(input) }));
+                    continue;
                 }
-                Err(e) => fail(&mut commands, entity, &mut state, e),
+                // Small: at once, on this thread.
+                Ok(input) => build_fire(BuildInput {
+                    grid: CptSettings {
+                        threads: 1,
+                        ..input.grid
+                    },
+                    ..input
+                }),
             }
+        };
+        match result {
+            Ok(built) => {
+                let source = build.source.clone();
+                install(
+                    &mut commands,
+                    &mut meshes,
+                    &mut index,
+                    entity,
+                    source,
+                    built,
+                    &mut state,
+                    pending,
+                );
+            }
+            Err(e) => fail(&mut commands, entity, &mut state, e),
         }
     }
 }

@@ -269,17 +269,7 @@ impl ClosestPointGrid {
     /// non-finite `p`.
     #[inline]
     pub fn distance(&self, p: Vec3) -> Option<f32> {
-        let u = (p - self.origin) * self.inv_cell;
-        // Range-check in floats first: far points would saturate the integer conversion
-        // (and overflow `i + 1`; fuzzing found it).
-        if !u.is_finite()
-            || u.min_element() < 0.0
-            || u.cmpge((self.dims - IVec3::ONE).as_vec3()).any()
-        {
-            return None;
-        }
-        let i = u.as_ivec3();
-        let f = u - i.as_vec3();
+        let (i, f) = self.locate(p)?;
         let d = |x: i32, y: i32, z: i32| self.distance[self.index(i.x + x, i.y + y, i.z + z)];
         let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
         let c00 = lerp(d(0, 0, 0), d(1, 0, 0), f.x);
@@ -287,6 +277,22 @@ impl ClosestPointGrid {
         let c01 = lerp(d(0, 0, 1), d(1, 0, 1), f.x);
         let c11 = lerp(d(0, 1, 1), d(1, 1, 1), f.x);
         Some(lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z))
+    }
+
+    /// The cell holding `p` and `p`'s position within it; `None` off the grid or for
+    /// non-finite `p`. Range-checked in floats first: far points would saturate the integer
+    /// conversion (and overflow `i + 1`; fuzzing found it).
+    #[inline]
+    fn locate(&self, p: Vec3) -> Option<(IVec3, Vec3)> {
+        let u = (p - self.origin) * self.inv_cell;
+        if !u.is_finite()
+            || u.min_element() < 0.0
+            || u.cmpge((self.dims - IVec3::ONE).as_vec3()).any()
+        {
+            return None;
+        }
+        let i = u.as_ivec3();
+        Some((i, u - i.as_vec3()))
     }
 
     #[inline]
@@ -330,17 +336,7 @@ impl ClosestPointGrid {
     /// interpolant in `p`'s cell), from one lookup of the cell's eight corners. `None` off
     /// the grid.
     pub fn distance_and_gradient(&self, p: Vec3) -> Option<(f32, Vec3)> {
-        let u = (p - self.origin) * self.inv_cell;
-        // Range-check in floats first: far points would saturate the integer conversion
-        // (and overflow `i + 1`; fuzzing found it).
-        if !u.is_finite()
-            || u.min_element() < 0.0
-            || u.cmpge((self.dims - IVec3::ONE).as_vec3()).any()
-        {
-            return None;
-        }
-        let i = u.as_ivec3();
-        let f = u - i.as_vec3();
+        let (i, f) = self.locate(p)?;
         let d = |x: i32, y: i32, z: i32| self.distance[self.index(i.x + x, i.y + y, i.z + z)];
         let (d000, d100, d010, d110) = (d(0, 0, 0), d(1, 0, 0), d(0, 1, 0), d(1, 1, 0));
         let (d001, d101, d011, d111) = (d(0, 0, 1), d(1, 0, 1), d(0, 1, 1), d(1, 1, 1));
