@@ -598,6 +598,105 @@ fn meshes_that_cannot_burn_fail_with_a_reason() {
 }
 
 #[test]
+fn every_kind_of_broken_bevy_mesh_fails_cleanly() {
+    let mut app = app(quick());
+    let base = || to_bevy_mesh(&shapes::icosphere(1));
+    let tri = |positions: Vec<[f32; 3]>| {
+        Mesh::new(
+            PrimitiveTopology::TriangleList,
+            RenderAssetUsages::default(),
+        )
+        .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
+    };
+    let meshes: Vec<(&str, Mesh)> = vec![
+        (
+            "no positions",
+            Mesh::new(
+                PrimitiveTopology::TriangleList,
+                RenderAssetUsages::default(),
+            ),
+        ),
+        ("empty", tri(Vec::new())),
+        (
+            "two vertices, unindexed",
+            tri(vec![[0.0; 3], [1.0, 0.0, 0.0]]),
+        ),
+        (
+            "index count not a multiple of 3",
+            base().with_inserted_indices(Indices::U32(vec![0, 1, 2, 3])),
+        ),
+        (
+            "u16 index out of range",
+            base().with_inserted_indices(Indices::U16(vec![0, 1, 60_000])),
+        ),
+        ("all degenerate", tri(vec![[1.0, 2.0, 3.0]; 6])),
+        (
+            "infinite coordinate",
+            tri(vec![[0.0; 3], [f32::INFINITY, 0.0, 0.0], [0.0, 1.0, 0.0]]),
+        ),
+        (
+            "triangle strip",
+            Mesh::new(
+                PrimitiveTopology::TriangleStrip,
+                RenderAssetUsages::default(),
+            )
+            .with_inserted_attribute(
+                Mesh::ATTRIBUTE_POSITION,
+                vec![[0.0f32; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            ),
+        ),
+    ];
+    let mut entities = Vec::new();
+    for (name, mesh) in meshes {
+        let h = add_mesh(&mut app, mesh);
+        entities.push((
+            name,
+            app.world_mut()
+                .spawn((Mesh3d(h), Flammable::default()))
+                .id(),
+        ));
+    }
+    // Fuel that the mesh cannot supply fails too (no such attribute, no colours).
+    for fuel in [
+        Fuel::Attribute("Vertex_Fuel".into()),
+        Fuel::VertexColor(ColorChannel::Green),
+    ] {
+        let h = add_mesh(&mut app, base());
+        let e = app
+            .world_mut()
+            .spawn((Mesh3d(h), Flammable { fuel, ..default() }))
+            .id();
+        entities.push(("missing fuel source", e));
+    }
+    // Negative fuel from a function.
+    let h = add_mesh(&mut app, base());
+    let e = app
+        .world_mut()
+        .spawn((
+            Mesh3d(h),
+            Flammable {
+                fuel: Fuel::Function(bevy_mesh_fire::FuelFn::new(|_| -1.0)),
+                ..default()
+            },
+        ))
+        .id();
+    entities.push(("negative fuel", e));
+    app.update();
+    for (name, e) in entities {
+        let s = state(&app, e);
+        assert!(
+            matches!(s.status(), SurfaceStatus::Failed(_)),
+            "{name}: {:?}",
+            s.status()
+        );
+    }
+    // The app goes on.
+    for _ in 0..5 {
+        app.update();
+    }
+}
+
+#[test]
 fn fuel_from_vertex_colours_limits_the_burn() {
     let mut app = app(FireSettings {
         flame_density: 0.0,
