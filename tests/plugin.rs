@@ -65,6 +65,17 @@ fn sphere(app: &mut App, subdivisions: u32) -> Handle<Mesh> {
     add_mesh(app, to_bevy_mesh(&shapes::icosphere(subdivisions)))
 }
 
+/// Spawns a flammable entity with `mesh`, lets its surface build (one update), lights it.
+fn spawn_lit(app: &mut App, mesh: Handle<Mesh>, at: IgnitionPoint) -> Entity {
+    let e = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), Flammable::default()))
+        .id();
+    app.update();
+    app.world_mut().trigger(Ignite { entity: e, at });
+    e
+}
+
 fn state(app: &App, e: Entity) -> FireState {
     app.world().get::<FireState>(e).cloned().expect("FireState")
 }
@@ -220,15 +231,7 @@ fn surface_and_world_ignition_agree_and_bad_ignitions_are_no_ops() {
     assert!(app.world().get::<FireState>(plain).is_none());
     // A vertex ignition spreads from that vertex.
     let mesh = add_mesh(&mut app, to_bevy_mesh(&core));
-    let c = app
-        .world_mut()
-        .spawn((Mesh3d(mesh), Flammable::default()))
-        .id();
-    app.update();
-    app.world_mut().trigger(Ignite {
-        entity: c,
-        at: IgnitionPoint::Vertex(5),
-    });
+    let c = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(5));
     let pc = samples_world(&mut app, c);
     assert!(!pc.is_empty());
     assert!(pc.iter().all(|p| p.distance(core.positions[5]) < 1e-4));
@@ -292,15 +295,7 @@ fn fronts_follow_a_moving_entity() {
     // The debug view draws through gizmos when they are there.
     app.add_plugins(bevy::gizmos::GizmoPlugin);
     let mesh = sphere(&mut app, 3);
-    let e = app
-        .world_mut()
-        .spawn((Mesh3d(mesh), Flammable::default()))
-        .id();
-    app.update();
-    app.world_mut().trigger(Ignite {
-        entity: e,
-        at: IgnitionPoint::World(Vec3::Y),
-    });
+    let e = spawn_lit(&mut app, mesh, IgnitionPoint::World(Vec3::Y));
     for _ in 0..20 {
         app.update();
     }
@@ -426,15 +421,7 @@ fn systems_after_mark_burnt_see_this_ticks_burn() {
         ),
     );
     let mesh = sphere(&mut app, 4);
-    let e = app
-        .world_mut()
-        .spawn((Mesh3d(mesh), Flammable::default()))
-        .id();
-    app.update();
-    app.world_mut().trigger(Ignite {
-        entity: e,
-        at: IgnitionPoint::Vertex(3),
-    });
+    let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(3));
     let mut grew = 0;
     for _ in 0..40 {
         app.update();
@@ -823,15 +810,7 @@ fn burnt_centroid_x(wind: Wind, emitter: Option<(WindSource, Transform)>) -> f32
         app.world_mut().spawn(emitter);
     }
     let mesh = add_mesh(&mut app, to_bevy_mesh(&shapes::grid(40, 40, 4.0)));
-    let e = app
-        .world_mut()
-        .spawn((Mesh3d(mesh), Flammable::default()))
-        .id();
-    app.update();
-    app.world_mut().trigger(Ignite {
-        entity: e,
-        at: IgnitionPoint::World(Vec3::ZERO),
-    });
+    let e = spawn_lit(&mut app, mesh, IgnitionPoint::World(Vec3::ZERO));
     for _ in 0..64 {
         app.update();
     }

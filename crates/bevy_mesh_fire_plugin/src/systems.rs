@@ -83,6 +83,14 @@ fn to_world(at: &GlobalTransform) -> bevy::math::Affine3A {
     at.affine()
 }
 
+/// A body with what [`placement`] needs.
+type Placed = (
+    &'static mut FireBody,
+    &'static Transform,
+    &'static GlobalTransform,
+    Option<&'static ChildOf>,
+);
+
 /// Local → world now, for gameplay events: a root entity's `Transform` is its placement
 /// even before transform propagation has run (an entity spawned and lit in one frame);
 /// children use their `GlobalTransform`.
@@ -359,12 +367,7 @@ fn ignite_body(
 pub(crate) fn on_ignite(
     ignite: On<Ignite>,
     mut commands: Commands,
-    mut bodies: Query<(
-        &mut FireBody,
-        &Transform,
-        &GlobalTransform,
-        Option<&ChildOf>,
-    )>,
+    mut bodies: Query<Placed>,
     flammable: Query<(), With<Flammable>>,
     mut pending: Query<&mut PendingIgnitions>,
 ) {
@@ -409,12 +412,7 @@ pub(crate) fn on_extinguish(
     extinguish: On<Extinguish>,
     settings: Res<FireSettings>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<(
-        &mut FireBody,
-        &Transform,
-        &GlobalTransform,
-        Option<&ChildOf>,
-    )>,
+    mut bodies: Query<Placed>,
 ) {
     let (center, radius) = (extinguish.center, extinguish.radius);
     if !(center.is_finite() && radius.is_finite() && radius >= 0.0) {
