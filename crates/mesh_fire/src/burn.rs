@@ -8,10 +8,12 @@ use glam::Vec3;
 use crate::front::{FrontId, NO_FRONT};
 
 /// Per-vertex and per-face burn state (structure of arrays, readable by renderers).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BurnState {
     /// When the front passed the vertex (`f32::INFINITY` while unburnt), interpolated
     /// within a step.
+    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::column"))]
     pub arrival: Vec<f32>,
     /// The front that burnt the vertex ([`NO_FRONT`] while unburnt). Never changes once set.
     pub front: Vec<FrontId>,
@@ -20,8 +22,10 @@ pub struct BurnState {
     /// Display darkening in `[0, 1]`, only ever increasing (1 once burnt).
     pub level: Vec<f32>,
     /// When the vertex stops burning (its fuel is spent): `arrival + burn_time · fuel`.
+    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::column"))]
     pub burn_out: Vec<f32>,
     /// Until when the vertex is wet (extinguished) and cannot burn.
+    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::column"))]
     pub wet_until: Vec<f32>,
     /// Fuel density (1 = default, 0 = not flammable); scales the front speed.
     pub fuel: Vec<f32>,

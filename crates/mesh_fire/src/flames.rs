@@ -30,6 +30,9 @@ use rand_pcg::Pcg64;
 use crate::cpt::ClosestPointGrid;
 use crate::fire::{FireSim, Ignition, IgnitionSite};
 use crate::front::FrontId;
+use crate::snapshot::{
+    FlamesSnapshot, RestoreError, SNAPSHOT_FORMAT, check, check_columns, check_finite,
+};
 use crate::wind::WindSource;
 
 /// Settings of the flame particles. Lengths in mesh units, times in seconds.
@@ -97,7 +100,8 @@ impl Default for FlameSettings {
 }
 
 /// Structure-of-arrays pool of live flame particles.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FlameParticles {
     /// Positions (surface frame).
     pub position: Vec<Vec3>,
@@ -174,6 +178,7 @@ pub struct FlameTarget<'a> {
 
 /// A front that a flame particle started, in [`Flames::ignited_fronts`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FlameIgnition {
     /// Index of the lit surface in the step's targets.
     pub target: usize,
@@ -185,6 +190,7 @@ pub struct FlameIgnition {
 
 /// Counters of a [`Flames`] system.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FlameStats {
     /// Particles emitted so far.
     pub emitted: u64,
@@ -245,6 +251,83 @@ impl Flames {
     /// Fronts started by particles during the latest step, in particle order.
     pub fn ignited_fronts(&self) -> &[FlameIgnition] {
         &self.ignited
+    }
+
+    /// The whole state of this system, to save and [`Flames::restore`] later (see
+    /// [`crate::snapshot`]).
+    pub fn snapshot(&self) -> FlamesSnapshot {
+        FlamesSnapshot {
+            format: SNAPSHOT_FORMAT,
+            settings: self.settings,
+            particles: self.particles.clone(),
+            rng: self.rng.clone(),
+            stats: self.stats,
+            steps: self.steps,
+            ignited: self.ignited.clone(),
+            contacts: self
+                .contacts
+                .iter()
+                .flatten()
+                .map(|&(origin, target, point)| (origin, target as u64, point))
+                .collect(),
+        }
+    }
+
+    /// A system in the state `snapshot` holds.
+    pub fn from_snapshot(snapshot: &FlamesSnapshot) -> Result<Self, RestoreError> {
+        let mut flames = Self::new(snapshot.settings);
+        flames.restore(snapshot)?;
+        Ok(flames)
+    }
+
+    /// Puts this system in the state `snapshot` holds (settings and seed included); it
+    /// continues bit-identically to the one the snapshot was taken of. A damaged snapshot
+    /// changes nothing and says why.
+    pub fn restore(&mut self, snapshot: &FlamesSnapshot) -> Result<(), RestoreError> {
+        let s = snapshot;
+        if s.format != SNAPSHOT_FORMAT {
+            return Err(RestoreError::Format { found: s.format });
+        }
+        let p = &s.particles;
+        check_columns(
+            "particles",
+            p.len(),
+            &[
+                p.velocity.len(),
+                p.temperature.len(),
+                p.mass.len(),
+                p.size.len(),
+                p.age.len(),
+                p.free.len(),
+                p.origin.len(),
+            ],
+        )?;
+        check(
+            p.position.iter().all(|v| v.is_finite()) && p.velocity.iter().all(|v| v.is_finite()),
+            || "a particle has a non-finite position or velocity".into(),
+        )?;
+        check_finite(
+            "particles",
+            p.temperature
+                .iter()
+                .chain(&p.mass)
+                .chain(&p.size)
+                .chain(&p.age),
+        )?;
+        self.settings = s.settings;
+        self.particles.clone_from(&s.particles);
+        self.rng = s.rng.clone();
+        self.stats = s.stats;
+        self.steps = s.steps;
+        self.ignited.clone_from(&s.ignited);
+        self.contacts.clear();
+        self.contacts.push(
+            s.contacts
+                .iter()
+                .map(|&(origin, target, point)| (origin, target as usize, point))
+                .collect(),
+        );
+        Ok(())
     }
 
     /// Changes the settings from the next step on. The random streams keep going (the seed

@@ -19,6 +19,7 @@ pub const NO_FRONT: FrontId = u32::MAX;
 
 /// One front: its id, where its samples are in the pool, and how it started.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Front {
     /// Unique id.
     pub id: FrontId,
@@ -48,7 +49,8 @@ impl Front {
 ///
 /// Renderers and debug drawing read the columns directly (`position`, `direction`,
 /// `alive`), with [`Front::range`] giving each front's slice.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FrontSamples {
     /// Face the sample is in.
     pub face: Vec<u32>,

@@ -16,7 +16,9 @@
 //!   [`FireSim`], which lights and advances them; [`wind`] drives them;
 //! - [`cpt`]: the closest-point-transform grid flame particles test surfaces with;
 //! - [`flames`]: flame particles, emitted where the ground burns, lighting new fronts where
-//!   they touch unburnt ground.
+//!   they touch unburnt ground;
+//! - [`snapshot`]: the whole state of a fire and its flames, to save mid-fire and restore
+//!   into a simulation that continues bit-identically (serde with the `serde` feature).
 //!
 //! ```
 //! use glam::Vec3;
@@ -66,6 +68,8 @@
 //! | fuel of the wrong length, negative or NaN | [`FireError::FuelLength`] / [`FireError::InvalidFuel`] |
 //! | a wind source returning NaN | that sample feels no wind |
 //! | absurd lengths (1e30) | a trace stops after [`geodesic::MAX_CROSSINGS`] crossings ([`TraceStop::CrossingLimit`]) |
+//! | a damaged, foreign-format or hand-edited snapshot | [`RestoreError::Corrupt`] / [`RestoreError::Format`]; nothing changes |
+//! | a snapshot restored onto another mesh | [`RestoreError::DifferentSurface`] |
 //! | flame emission rates from 1e-30 to `f32::MAX` | none, or up to the pool's capacity (drops counted) |
 //!
 //! [bevy_mesh_fire]: https://github.com/bevy-mesh-fire/bevy_mesh_fire
@@ -82,6 +86,7 @@ pub mod front;
 pub mod geodesic;
 pub mod mesh;
 pub mod shapes;
+pub mod snapshot;
 mod spatial;
 pub mod surface;
 pub mod wind;
@@ -100,6 +105,7 @@ pub use geodesic::{
     Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE,
 };
 pub use mesh::TriangleMesh;
+pub use snapshot::{FireSnapshot, FlamesSnapshot, RestoreError, SNAPSHOT_FORMAT, SurfaceKey};
 pub use surface::{
     ClosestPoint, QueryError, Surface, SurfaceDiagnostics, SurfaceError, SurfacePoint, VertexKind,
 };

@@ -64,6 +64,7 @@ const EXAMPLES: usize = 8;
 /// assert!(p.y.abs() < 1e-6);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SurfacePoint {
     /// Face (triangle) index, counting triangles in index-buffer order.
     pub face: u32,
