@@ -14,7 +14,7 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_mesh_fire::mesh_fire::{Surface, TraceStop, shapes};
 use bevy_mesh_fire::prelude::*;
-use bevy_mesh_fire::{ColorChannel, FireSimulations, to_bevy_mesh};
+use bevy_mesh_fire::{ColorChannel, FireSaveError, FireSimulations, to_bevy_mesh};
 
 /// Every outgoing event, in order.
 #[derive(Resource, Default, Debug)]
@@ -893,4 +893,189 @@ fn facade_reexports_the_core() {
         "{end} vs {}",
         start.position
     );
+}
+
+/// A level for save games: a sphere and a box beside it (fire jumps across) in turbulent
+/// wind with a vortex. `box_cells` picks the box's mesh.
+fn save_level(box_cells: u32) -> (App, Entity, Entity) {
+    let mut app = app(FireSettings {
+        speed: 1.0,
+        ..quick()
+    });
+    app.insert_resource(Wind {
+        velocity: Vec3::new(0.8, 0.0, 0.2),
+        turbulence: Some(WindTurbulence {
+            resolution: 8,
+            time_resolution: 4,
+            ..default()
+        }),
+    });
+    let a = sphere(&mut app, 2);
+    let b = add_mesh(&mut app, to_bevy_mesh(&shapes::cube(box_cells)));
+    let ea = app
+        .world_mut()
+        .spawn((Mesh3d(a), Flammable::default()))
+        .id();
+    let eb = app
+        .world_mut()
+        .spawn((
+            Mesh3d(b),
+            Transform::from_xyz(1.5, 0.0, 0.0),
+            Flammable::default(),
+        ))
+        .id();
+    app.world_mut().spawn((
+        WindGust {
+            speed: 0.7,
+            period: 1.3,
+            ..default()
+        },
+        Transform::default().looking_to(Vec3::X, Vec3::Y),
+    ));
+    app.update();
+    (app, ea, eb)
+}
+
+/// What the game sees of the fire this tick.
+fn observed(app: &App, es: [Entity; 2]) -> (FireState, FireState, usize, bool, bool) {
+    (
+        state(app, es[0]),
+        state(app, es[1]),
+        app.world().resource::<FireFlames>().particles().len(),
+        app.world().get::<Burning>(es[0]).is_some(),
+        app.world().get::<Burning>(es[1]).is_some(),
+    )
+}
+
+fn burn_colors(app: &App, e: Entity) -> Vec<[f32; 4]> {
+    let handle = &app.world().get::<Mesh3d>(e).unwrap().0;
+    let mesh = app.world().resource::<Assets<Mesh>>().get(handle).unwrap();
+    match mesh.attribute(Mesh::ATTRIBUTE_COLOR) {
+        Some(VertexAttributeValues::Float32x4(c)) => c.clone(),
+        _ => panic!("no burn colours"),
+    }
+}
+
+#[test]
+fn a_saved_world_restores_into_a_new_app_and_continues_bit_identically() {
+    let (mut original, ea, eb) = save_level(5);
+    original.world_mut().trigger(Ignite {
+        entity: ea,
+        at: IgnitionPoint::World(Vec3::new(1.0, 0.2, 0.0)),
+    });
+    for _ in 0..70 {
+        original.update();
+    }
+    let save = FireSave::capture(original.world_mut());
+    assert_eq!(save.entities().count(), 2);
+    let bytes = save.to_bytes().unwrap();
+    let json = save.to_json().unwrap();
+    original.world_mut().resource_mut::<Log>().0.clear();
+
+    // Loaded games: the level spawned again (other entity ids are fine), then the save.
+    let mut loaded = Vec::new();
+    for encoded in [Ok(bytes), Err(json)] {
+        let (mut app, la, lb) = save_level(5);
+        let save = match &encoded {
+            Ok(bytes) => FireSave::from_bytes(bytes).unwrap(),
+            Err(json) => FireSave::from_json(json).unwrap(),
+        };
+        save.restore_mapped(app.world_mut(), |e| {
+            (e == ea).then_some(la).or((e == eb).then_some(lb))
+        })
+        .unwrap();
+        assert_eq!(
+            observed(&app, [la, lb]),
+            observed(&original, [ea, eb]),
+            "restored state"
+        );
+        loaded.push((app, la, lb));
+    }
+    for tick in 0..150 {
+        original.update();
+        let expected = observed(&original, [ea, eb]);
+        for (app, la, lb) in &mut loaded {
+            app.update();
+            assert_eq!(observed(app, [*la, *lb]), expected, "tick {tick}");
+        }
+        if tick == 0 {
+            // Burn colours were repainted from the restored state.
+            for (app, la, lb) in &loaded {
+                assert_eq!(burn_colors(app, *la), burn_colors(&original, ea));
+                assert_eq!(burn_colors(app, *lb), burn_colors(&original, eb));
+            }
+        }
+    }
+    let end = FireSave::capture(original.world_mut()).to_bytes().unwrap();
+    let expected_log: Vec<&str> = original
+        .world()
+        .resource::<Log>()
+        .0
+        .iter()
+        .map(|(k, _)| *k)
+        .collect();
+    assert!(expected_log.contains(&"jumped"), "{expected_log:?}");
+    for (app, _, _) in &mut loaded {
+        // The same bits (the level spawned the same way gives the same entity ids).
+        assert_eq!(FireSave::capture(app.world_mut()).to_bytes().unwrap(), end);
+        let log: Vec<&str> = app
+            .world()
+            .resource::<Log>()
+            .0
+            .iter()
+            .map(|(k, _)| *k)
+            .collect();
+        assert_eq!(log, expected_log, "the same events after loading");
+    }
+}
+
+#[test]
+fn restoring_onto_another_mesh_or_an_unbuilt_entity_is_an_error_that_changes_nothing() {
+    let (mut original, ea, eb) = save_level(5);
+    original.world_mut().trigger(Ignite {
+        entity: ea,
+        at: IgnitionPoint::World(Vec3::new(1.0, 0.2, 0.0)),
+    });
+    for _ in 0..20 {
+        original.update();
+    }
+    let save = FireSave::capture(original.world_mut());
+
+    // The box has a finer mesh in this "level".
+    let (mut other, oa, ob) = save_level(6);
+    other.world_mut().trigger(Ignite {
+        entity: ob,
+        at: IgnitionPoint::World(Vec3::new(2.0, 0.0, 0.0)),
+    });
+    other.update();
+    let before = FireSave::capture(other.world_mut());
+    let err = save
+        .restore_mapped(other.world_mut(), |e| {
+            (e == ea).then_some(oa).or((e == eb).then_some(ob))
+        })
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            FireSaveError::Restore {
+                entity,
+                error: bevy_mesh_fire::mesh_fire::RestoreError::DifferentSurface { .. }
+            } if entity == ob
+        ),
+        "{err}"
+    );
+    assert_eq!(
+        FireSave::capture(other.world_mut()),
+        before,
+        "nothing changed"
+    );
+
+    // An entity that is not flammable (or not built yet).
+    let plain = other.world_mut().spawn(Transform::default()).id();
+    let err = save
+        .restore_mapped(other.world_mut(), |e| (e == ea).then_some(plain))
+        .unwrap_err();
+    assert_eq!(err, FireSaveError::NotReady(plain));
+    assert!(FireSave::from_bytes(b"not a save").is_err());
+    assert!(FireSave::from_json("{}").is_err());
 }

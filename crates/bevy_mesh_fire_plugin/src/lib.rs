@@ -49,6 +49,12 @@
 //! Same build, same inputs (spawn order, events, fixed ticks) and seed give the same fire:
 //! the step is fixed, the core is deterministic, flame targets are processed in a stable
 //! order, and no step iterates a hash map.
+//!
+//! # Save games
+//! [`FireSave`] captures all fire state of a `World` (fronts, burn state, flame particles
+//! and their RNG, the fire clock the wind runs on), encodes it as compact binary or JSON,
+//! and restores it onto the same or newly spawned entities; the restored fire continues
+//! bit-identically. Restoring onto an entity with another mesh is an error.
 
 // Library code returns errors instead of panicking on values user input can reach.
 #![deny(clippy::unwrap_used, clippy::expect_used)]
@@ -58,6 +64,7 @@ mod access;
 mod body;
 mod components;
 mod events;
+mod save;
 mod settings;
 mod systems;
 mod visuals;
@@ -73,6 +80,7 @@ pub use components::{
     Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, IgniteOnClick, SurfaceStatus,
 };
 pub use events::{Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint};
+pub use save::{FIRE_SAVE_FORMAT, FireSave, FireSaveError};
 pub use settings::FireSettings;
 pub use systems::FireFlames;
 pub use wind::{Wind, WindGust, WindSource, WindTurbulence, WindVortex};
@@ -80,10 +88,10 @@ pub use wind::{Wind, WindGust, WindSource, WindTurbulence, WindVortex};
 /// Everything a game needs: `use bevy_mesh_fire_plugin::prelude::*;`.
 pub mod prelude {
     pub use crate::{
-        Burning, Extinguish, FireFlames, FireJumped, FireOut, FireSettings, FireSimulations,
-        FireStarted, FireState, FireSystems, Flammable, Fuel, FullyBurnt, Ignite, IgniteOnClick,
-        IgnitionPoint, MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence,
-        WindVortex,
+        Burning, Extinguish, FireFlames, FireJumped, FireOut, FireSave, FireSettings,
+        FireSimulations, FireStarted, FireState, FireSystems, Flammable, Fuel, FullyBurnt, Ignite,
+        IgniteOnClick, IgnitionPoint, MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource,
+        WindTurbulence, WindVortex,
     };
 }
 

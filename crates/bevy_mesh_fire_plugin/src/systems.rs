@@ -58,6 +58,26 @@ impl FireFlames {
         self.flames.stats()
     }
 
+    /// Recounts [`FireFlames::per_origin`] from the particles' origins.
+    pub(crate) fn count_origins(&mut self) {
+        self.per_origin.iter_mut().for_each(|n| *n = 0);
+        for &origin in &self.flames.particles().origin {
+            if origin == NO_ORIGIN {
+                continue;
+            }
+            let k = origin as usize;
+            if k >= self.per_origin.len() {
+                self.per_origin.resize(k + 1, 0);
+            }
+            self.per_origin[k] += 1;
+        }
+    }
+
+    /// Live particles emitted by body `id` (after the latest count).
+    pub(crate) fn live_on(&self, id: u32) -> u32 {
+        self.per_origin.get(id as usize).copied().unwrap_or(0)
+    }
+
     /// The core flame system, for gameplay sparks ([`Flames::spawn`]).
     pub fn flames_mut(&mut self) -> &mut Flames {
         &mut self.flames
@@ -246,17 +266,7 @@ pub(crate) fn simulate_flames(
         wind.time,
         settings.timestep.as_secs_f32(),
     );
-    flames.per_origin.iter_mut().for_each(|n| *n = 0);
-    for &origin in &flames.flames.particles().origin {
-        if origin == NO_ORIGIN {
-            continue;
-        }
-        let k = origin as usize;
-        if k >= flames.per_origin.len() {
-            flames.per_origin.resize(k + 1, 0);
-        }
-        flames.per_origin[k] += 1;
-    }
+    flames.count_origins();
 }
 
 /// `RemoteIgnition`: hot particles light the ground they touched; then [`Burning`] and
@@ -297,11 +307,7 @@ pub(crate) fn update_burning(
     mut bodies: Query<(Entity, &mut FireBody, &mut FireState)>,
 ) {
     for (entity, mut body, mut state) in &mut bodies {
-        let particles = flames
-            .per_origin
-            .get(body.id as usize)
-            .copied()
-            .unwrap_or(0);
+        let particles = flames.live_on(body.id);
         state.live_particles = particles;
         let sim = &body.sim;
         let now = sim.time();

@@ -182,7 +182,10 @@ impl Default for WindGust {
 pub(crate) struct WorldWind {
     pub field: WindField,
     built_turbulence: Option<WindTurbulence>,
-    /// World time the field is sampled at (the fixed clock).
+    /// The fire clock: seconds of fixed ticks so far (saved with the fire, so a loaded game
+    /// feels the same gusts and turbulence).
+    pub clock: f64,
+    /// `clock` as the field samples it.
     pub time: f32,
 }
 
@@ -196,7 +199,9 @@ pub(crate) fn gather_wind(
     gusts: Query<(&WindGust, &GlobalTransform)>,
 ) {
     let world_wind = &mut *world_wind;
-    world_wind.time = time.elapsed_secs();
+    // `Time` is `Time<Fixed>` here: one timestep per tick.
+    world_wind.clock += time.delta_secs_f64();
+    world_wind.time = world_wind.clock as f32;
     if world_wind.built_turbulence != wind.turbulence {
         match wind.turbulence {
             Some(t) => {

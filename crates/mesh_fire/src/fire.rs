@@ -968,7 +968,7 @@ impl FireSim {
     /// taken on, and the snapshot consistent; otherwise nothing changes and the error says
     /// why. The wind source set here stays.
     pub fn restore(&mut self, snapshot: &FireSnapshot) -> Result<(), RestoreError> {
-        self.check_snapshot(snapshot)?;
+        self.check_restore(snapshot)?;
         let s = snapshot;
         self.settings = s.settings.clone();
         self.h_max = s.h_max;
@@ -1028,8 +1028,10 @@ impl FireSim {
         Ok(())
     }
 
-    /// Everything [`FireSim::restore`] relies on, checked before anything changes.
-    fn check_snapshot(&self, s: &FireSnapshot) -> Result<(), RestoreError> {
+    /// Whether [`FireSim::restore`] would accept `snapshot` (same surface, supported format,
+    /// consistent contents), without changing anything: hosts restoring several fires at
+    /// once check them all first.
+    pub fn check_restore(&self, s: &FireSnapshot) -> Result<(), RestoreError> {
         if s.format != SNAPSHOT_FORMAT {
             return Err(RestoreError::Format { found: s.format });
         }
@@ -1142,11 +1144,17 @@ impl FireSim {
                 .all(|c| front_ok(c.front) && !c.time.is_nan() && c.direction.is_finite()),
             || "an invalid burn candidate".into(),
         )?;
+        let unburnt_reachable = (0..vertices)
+            .filter(|&v| s.reachable[v] && b.front[v] == NO_FRONT)
+            .count();
+        check(unburnt_reachable as u64 == s.unburnt_reachable, || {
+            format!(
+                "{} unburnt reachable vertices counted, {unburnt_reachable} flagged",
+                s.unburnt_reachable
+            )
+        })?;
         check(
-            s.unburnt_reachable as usize <= vertices
-                && s.burnt_area.is_finite()
-                && s.burnt_area >= 0.0
-                && !s.wet_until.is_nan(),
+            s.burnt_area.is_finite() && s.burnt_area >= 0.0 && !s.wet_until.is_nan(),
             || "invalid counters".into(),
         )?;
         if let Some(w) = &s.wind_at {
@@ -1565,7 +1573,7 @@ impl FireSim {
             self.burn.burn_out[xi] = t + self.settings.burn_time * self.burn.fuel[xi];
             self.burning.push(x);
             if self.reachable[xi] {
-                self.unburnt_reachable -= 1;
+                self.unburnt_reachable = self.unburnt_reachable.saturating_sub(1);
             }
         }
         // Faces and enclosed neighbours, once every vertex of the step is in.

@@ -284,6 +284,26 @@ impl Flames {
     /// continues bit-identically to the one the snapshot was taken of. A damaged snapshot
     /// changes nothing and says why.
     pub fn restore(&mut self, snapshot: &FlamesSnapshot) -> Result<(), RestoreError> {
+        self.check_restore(snapshot)?;
+        let s = snapshot;
+        self.settings = s.settings;
+        self.particles.clone_from(&s.particles);
+        self.rng = s.rng.clone();
+        self.stats = s.stats;
+        self.steps = s.steps;
+        self.ignited.clone_from(&s.ignited);
+        self.contacts.clear();
+        self.contacts.push(
+            s.contacts
+                .iter()
+                .map(|&(origin, target, point)| (origin, target as usize, point))
+                .collect(),
+        );
+        Ok(())
+    }
+
+    /// Whether [`Flames::restore`] would accept `snapshot`, without changing anything.
+    pub fn check_restore(&self, snapshot: &FlamesSnapshot) -> Result<(), RestoreError> {
         let s = snapshot;
         if s.format != SNAPSHOT_FORMAT {
             return Err(RestoreError::Format { found: s.format });
@@ -313,21 +333,7 @@ impl Flames {
                 .chain(&p.mass)
                 .chain(&p.size)
                 .chain(&p.age),
-        )?;
-        self.settings = s.settings;
-        self.particles.clone_from(&s.particles);
-        self.rng = s.rng.clone();
-        self.stats = s.stats;
-        self.steps = s.steps;
-        self.ignited.clone_from(&s.ignited);
-        self.contacts.clear();
-        self.contacts.push(
-            s.contacts
-                .iter()
-                .map(|&(origin, target, point)| (origin, target as usize, point))
-                .collect(),
-        );
-        Ok(())
+        )
     }
 
     /// Changes the settings from the next step on. The random streams keep going (the seed

@@ -348,6 +348,13 @@ fn inconsistent_snapshots_are_refused_with_a_reason() {
         ),
         ("bad dt", Box::new(|j| j["dt"] = (-0.1).into())),
         ("bad spacing", Box::new(|j| j["h_min"] = 5.0.into())),
+        // Found by fuzzing: a count that disagrees with its flags underflowed later.
+        (
+            "reachable count",
+            Box::new(|j| {
+                j["unburnt_reachable"] = (j["unburnt_reachable"].as_u64().unwrap() + 1).into()
+            }),
+        ),
     ];
     for (what, edit) in edits {
         let bad = edited(&saved, edit);
