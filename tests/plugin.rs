@@ -1079,3 +1079,128 @@ fn restoring_onto_another_mesh_or_an_unbuilt_entity_is_an_error_that_changes_not
     assert!(FireSave::from_bytes(b"not a save").is_err());
     assert!(FireSave::from_json("{}").is_err());
 }
+
+/// Everything a long game can grow: meshes, particles, per-entity counters.
+fn footprint(app: &mut App) -> (usize, usize, usize) {
+    let meshes = app.world().resource::<Assets<Mesh>>().len();
+    let particles = app.world().resource::<FireFlames>().particles().len();
+    let save = FireSave::capture(app.world_mut());
+    (meshes, particles, save.entities().count())
+}
+
+#[test]
+fn a_long_game_stays_bounded_and_finite() {
+    let mut app = app(FireSettings {
+        particle_capacity: 4000,
+        ..quick()
+    });
+    app.insert_resource(Wind {
+        velocity: Vec3::new(0.6, 0.1, 0.0),
+        turbulence: Some(WindTurbulence {
+            resolution: 8,
+            time_resolution: 4,
+            ..default()
+        }),
+    });
+    let ball = sphere(&mut app, 2);
+    let crate_mesh = add_mesh(&mut app, to_bevy_mesh(&shapes::cube(4)));
+    let spawn = |app: &mut App, mesh: &Handle<Mesh>, x: f32| {
+        app.world_mut()
+            .spawn((
+                Mesh3d(mesh.clone()),
+                Transform::from_xyz(x, 0.0, 0.0),
+                Flammable {
+                    burn_time: 0.5,
+                    ..default()
+                },
+            ))
+            .id()
+    };
+    let mut entities = vec![
+        spawn(&mut app, &ball, 0.0),
+        spawn(&mut app, &crate_mesh, 1.4),
+        spawn(&mut app, &ball, -1.4),
+    ];
+    app.update();
+    let mut peak = (0, 0, 0);
+    let mut settled = None;
+    for tick in 0..3000u32 {
+        match tick % 250 {
+            // Relight everything (burnt ground stays burnt: rebuild one entity's mesh so
+            // there is always fresh fuel).
+            0 => {
+                let k = (tick / 250) as usize % entities.len();
+                let mesh = if k == 1 { &crate_mesh } else { &ball };
+                app.world_mut()
+                    .entity_mut(entities[k])
+                    .insert(Mesh3d(mesh.clone()));
+                for &e in &entities {
+                    app.world_mut().trigger(Ignite {
+                        entity: e,
+                        at: IgnitionPoint::Vertex(tick % 7),
+                    });
+                }
+            }
+            60 => app.world_mut().trigger(Extinguish {
+                center: Vec3::new(0.3, 0.5, 0.0),
+                radius: 0.6,
+            }),
+            // Despawn a burning entity and spawn a new one in its place.
+            120 => {
+                let k = (tick / 250) as usize % entities.len();
+                app.world_mut().despawn(entities[k]);
+                let (mesh, x) = if k == 1 {
+                    (&crate_mesh, 1.4)
+                } else {
+                    (&ball, -1.4 + 1.4 * k as f32)
+                };
+                entities[k] = spawn(&mut app, mesh, x);
+            }
+            // Quick-save and quick-load mid-fire.
+            180 => {
+                let bytes = FireSave::capture(app.world_mut()).to_bytes().unwrap();
+                FireSave::from_bytes(&bytes)
+                    .unwrap()
+                    .restore(app.world_mut())
+                    .unwrap();
+            }
+            _ => {}
+        }
+        // Move one entity around.
+        let t = tick as f32 * 0.01;
+        if let Some(mut at) = app.world_mut().get_mut::<Transform>(entities[0]) {
+            at.translation = Vec3::new(0.2 * t.sin(), 0.0, 0.2 * t.cos());
+            at.rotation = Quat::from_rotation_y(t);
+        }
+        app.update();
+        let flames = app.world().resource::<FireFlames>().particles();
+        assert!(
+            flames.position.iter().all(|p| p.is_finite()) && flames.len() <= 4000,
+            "tick {tick}"
+        );
+        for &e in &entities {
+            if let Some(s) = app.world().get::<FireState>(e) {
+                assert!(s.burnt_fraction().is_finite() && s.time().is_finite());
+            }
+        }
+        let now = footprint(&mut app);
+        if tick == 1500 {
+            settled = Some(peak);
+        }
+        peak = (peak.0.max(now.0), peak.1.max(now.1), peak.2.max(now.2));
+    }
+    // Nothing grows in the second half of the game: meshes are freed with their bodies.
+    assert_eq!(settled, Some(peak), "footprint kept growing");
+    assert!(peak.2 <= entities.len(), "{peak:?}");
+    assert!(peak.1 > 100, "flames flew: {peak:?}");
+    let started = app
+        .world()
+        .resource::<Log>()
+        .0
+        .iter()
+        .filter(|(k, _)| *k == "started")
+        .count();
+    assert!(started >= 12, "fires lit: {started}");
+    let index_bodies = FireSave::capture(app.world_mut()).entities().count();
+    assert_eq!(index_bodies, entities.len());
+}
