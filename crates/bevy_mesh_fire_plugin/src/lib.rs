@@ -88,10 +88,10 @@ pub use wind::{Wind, WindGust, WindSource, WindTurbulence, WindVortex};
 /// Everything a game needs: `use bevy_mesh_fire_plugin::prelude::*;`.
 pub mod prelude {
     pub use crate::{
-        Burning, Extinguish, FireFlames, FireJumped, FireOut, FireSave, FireSettings,
-        FireSimulations, FireStarted, FireState, FireSystems, Flammable, Fuel, FullyBurnt, Ignite,
-        IgniteOnClick, IgnitionPoint, MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource,
-        WindTurbulence, WindVortex,
+        Burning, Extinguish, FireFlames, FireJumped, FireOut, FireSave, FireSaveError,
+        FireSettings, FireSimulations, FireStarted, FireState, FireSystems, Flammable, Fuel,
+        FullyBurnt, Ignite, IgniteOnClick, IgnitionPoint, MeshFirePlugin, SurfaceStatus, Wind,
+        WindGust, WindSource, WindTurbulence, WindVortex,
     };
 }
 

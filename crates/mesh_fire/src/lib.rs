@@ -60,6 +60,7 @@
 //! | duplicated vertices / unreferenced vertices | welded / reported in [`SurfaceDiagnostics`] |
 //! | non-manifold edges and vertices, inconsistent winding | reported; such edges stop geodesics like a boundary; winding flips are unfolded |
 //! | huge coordinates (1e20) | supported: geometry in `f64`; grids near the `f32` limit are coarse but valid |
+//! | millions of faces | supported: a 5,242,880-face sphere builds in about 11 s (release, 2 cores) and burns, saves and restores in about 3.4 GB (`tests/soak.rs`) |
 //! | one triangle | a surface with a boundary: traces stop there, fires burn it |
 //! | query off the surface (bad face, NaN barycentrics or direction) | [`QueryError`] |
 //! | ignition off the mesh ([`IgnitionSite::Point`] anywhere) | lit at the closest surface point |

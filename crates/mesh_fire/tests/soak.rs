@@ -140,3 +140,38 @@ fn a_hundred_thousand_steps_of_relit_and_extinguished_fire() {
     );
     assert!(fire.time() > 190.0);
 }
+
+/// Millions of faces: a 5,242,880-face sphere builds, lights, steps, snapshots and grids
+/// within a bounded time (the bad-input table's "millions of faces" row).
+#[test]
+#[ignore = "long: run in release with --ignored"]
+fn a_five_million_face_mesh_builds_burns_and_saves() {
+    let clock = Instant::now();
+    let mesh = shapes::icosphere(9);
+    assert!(mesh.triangle_count() > 5_000_000);
+    let surface = Arc::new(Surface::from_mesh(&mesh).unwrap());
+    drop(mesh);
+    let built = clock.elapsed();
+    let mut fire = FireSim::new(Arc::clone(&surface), FireSimSettings::default()).unwrap();
+    fire.ignite(IgnitionSite::Point(Vec3::new(0.3, 1.0, 0.2)))
+        .unwrap();
+    for _ in 0..200 {
+        fire.step();
+    }
+    assert!(fire.live_samples() > 100 && fire.burnt_fraction() > 0.0);
+    common::check_front_invariants(&fire, true);
+    let saved = fire.snapshot();
+    let mut restored = FireSim::from_snapshot(Arc::clone(&surface), &saved).unwrap();
+    fire.step();
+    restored.step();
+    assert_eq!(fire.snapshot(), restored.snapshot());
+    let grid = ClosestPointGrid::build(&surface, CptSettings::default());
+    let d = grid.distance(Vec3::new(0.0, 1.05, 0.0));
+    assert!(d.is_some_and(|d| (d - 0.05).abs() < 0.02), "{d:?}");
+    let total = clock.elapsed();
+    println!(
+        "{} faces: surface built in {built:?}, all of it in {total:?}",
+        surface.face_count()
+    );
+    assert!(total < Duration::from_secs(240), "{total:?}");
+}
