@@ -78,6 +78,8 @@ pub const MAX_STEP_CROSSINGS: u32 = 4096;
 const BURNING_PRUNE_STEPS: u64 = 8;
 /// How many segments ahead a front segment is tested for crossings.
 const LOCAL_CROSSING_SPAN: usize = 16;
+/// Most live segments in one chunk of the global crossing pass ([`FireSim::untangle`]).
+const UNTANGLE_CHUNK: usize = 8;
 /// Largest cluster of unburnt vertices, enclosed by burnt ones, that is filled in.
 const ENCLOSED_CLUSTER: usize = 12;
 /// Largest unburnt pocket filled where samples died (at boundaries and merges, where
@@ -1489,7 +1491,7 @@ impl FireSim {
     /// span) it burnt `(x−p)·d / v` ago; ahead of it, it is only scorched — unless the sample
     /// is dying on the boundary (`boundary_end`), whose line still sweeps the boundary
     /// vertices ahead of it: those burn when the line reaches them.
-    #[inline]
+    #[inline(always)]
     fn consider(&mut self, x: u32, line: &FrontLine, boundary_end: bool) {
         let xi = x as usize;
         if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, line.t1) {
@@ -1720,9 +1722,17 @@ impl FireSim {
             }
             // Write out, inserting samples into gaps wider than h_max.
             let start = next.len() as u32;
+            // Kept samples are copied in runs of consecutive indices (column by column), cut
+            // where samples are inserted.
+            let mut run = 0..0;
             for k in 0..keep.len() {
                 let a = keep[k] as usize;
-                next.push(self.samples.get(a));
+                if run.end == a {
+                    run.end += 1;
+                } else {
+                    next.extend_from_range(&self.samples, run);
+                    run = a..a + 1;
+                }
                 let b = if k + 1 < keep.len() {
                     keep[k + 1] as usize
                 } else if wrap && keep.len() > 2 {
@@ -1730,13 +1740,25 @@ impl FireSim {
                 } else {
                     continue;
                 };
+                let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
                 match (self.samples.alive[a], self.samples.alive[b]) {
-                    (true, true) => live += self.insert_between(a, b, &mut next),
-                    (true, false) => live += self.grow_chain_end(a, b, &mut next),
-                    (false, true) => live += self.grow_chain_end(b, a, &mut next),
-                    (false, false) => {}
+                    // (Closer than h_max: nothing to insert, the run goes on.)
+                    (true, true) if pa.distance(pb) > self.h_max => {
+                        next.extend_from_range(&self.samples, std::mem::replace(&mut run, 0..0));
+                        live += self.insert_between(a, b, &mut next);
+                    }
+                    (true, true) | (false, false) => {}
+                    (true, false) => {
+                        next.extend_from_range(&self.samples, std::mem::replace(&mut run, 0..0));
+                        live += self.grow_chain_end(a, b, &mut next);
+                    }
+                    (false, true) => {
+                        next.extend_from_range(&self.samples, std::mem::replace(&mut run, 0..0));
+                        live += self.grow_chain_end(b, a, &mut next);
+                    }
                 }
             }
+            next.extend_from_range(&self.samples, run);
             let f = &mut self.fronts[fi];
             f.start = start;
             f.len = next.len() as u32 - start;
@@ -1752,15 +1774,56 @@ impl FireSim {
     /// fronts, that have run into each other; folds longer than the local scan) that cross
     /// another live segment kill their four endpoints — the arms have met and stop there.
     ///
-    /// Segments are bucketed in a uniform grid of cells `2·h_max` wide (each segment, at
-    /// most `h_max` long, lands in 1 to 8 cells) through a fixed hash table of chained
-    /// buckets (stamped, so it is never cleared); only segments sharing a bucket are tested.
-    /// Deterministic (a fixed hash, insertion order), no allocation in steady state.
+    /// Broad phase over *chunks*: runs of up to [`UNTANGLE_CHUNK`] consecutive live segments
+    /// of one front, each with its bounding box (padded by `h_max / 4`, so float noise on a
+    /// flat surface cannot hide a crossing). Chunks are bucketed in a uniform grid of cells
+    /// `UNTANGLE_CHUNK · h_max` wide through a fixed hash table of chained buckets (stamped,
+    /// so never cleared); two chunks are compared once, in the first cell they share, when
+    /// their boxes overlap and they are far enough apart along their front for the local
+    /// scan not to cover them; then their segments are tested pairwise. A front's chunks
+    /// overlap only their neighbours until arms meet, so the pass costs little more than one
+    /// read of the live samples. Deterministic (a fixed hash, insertion order), no
+    /// allocation in steady state.
     fn untangle(&mut self) {
         let mut grid = std::mem::take(&mut self.grid);
         grid.entries.clear();
-        let live = self.live_samples();
-        let slots = (4 * live).next_power_of_two().max(64);
+        grid.chunks.clear();
+        let pad = Vec3::splat(0.25 * self.h_max);
+        grid.segments.clear();
+        for front in &self.fronts {
+            let r = front.range();
+            let n = r.len();
+            if n < 4 {
+                continue;
+            }
+            let segments = if front.closed { n } else { n - 1 };
+            let mut open: Option<usize> = None;
+            for k in 0..segments {
+                let b = if k + 1 == n { r.start } else { r.start + k + 1 };
+                let a = r.start + k;
+                if !self.samples.alive[a] || !self.samples.alive[b] {
+                    open = None;
+                    continue;
+                }
+                let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
+                let (lo, hi) = (pa.min(pb) - pad, pa.max(pb) + pad);
+                grid.segments.push((a as u32, b as u32, lo, hi));
+                let s = grid.segments.len() as u32 - 1;
+                match open {
+                    Some(c) if grid.chunks[c].1 - grid.chunks[c].0 < UNTANGLE_CHUNK as u32 => {
+                        let chunk = &mut grid.chunks[c];
+                        chunk.1 = s + 1;
+                        chunk.2 = chunk.2.min(lo);
+                        chunk.3 = chunk.3.max(hi);
+                    }
+                    _ => {
+                        grid.chunks.push((s, s + 1, lo, hi));
+                        open = Some(grid.chunks.len() - 1);
+                    }
+                }
+            }
+        }
+        let slots = (4 * grid.chunks.len()).next_power_of_two().max(64);
         if grid.heads.len() < slots {
             grid.heads = vec![(0, 0); slots];
         }
@@ -1771,9 +1834,9 @@ impl FireSim {
             grid.stamp = 1;
         }
         let stamp = grid.stamp;
-        let inv = 1.0 / (2.0 * self.h_max);
+        let inv = 1.0 / (UNTANGLE_CHUNK as f32 * self.h_max);
         // Cell coordinates by truncation of offset values: a float floor is a libm call here
-        // (no SSE4.1 in the baseline target) and dominated this pass.
+        // (no SSE4.1 in the baseline target).
         let cell_of = |q: Vec3| {
             let v = q * inv + Vec3::splat(CELL_OFFSET);
             glam::IVec3::new(v.x as i32, v.y as i32, v.z as i32)
@@ -1784,56 +1847,75 @@ impl FireSim {
                 ^ (c.z as u32).wrapping_mul(0xC2B2_AE3D);
             (h ^ (h >> 15)) as usize & mask
         };
-        for front in &self.fronts {
-            let r = front.range();
-            let n = r.len();
-            if n < 4 {
-                continue;
-            }
-            let segments = if front.closed { n } else { n - 1 };
-            for k in 0..segments {
-                let b = if k + 1 == n { r.start } else { r.start + k + 1 };
-                let a = r.start + k;
-                if !self.samples.alive[a] || !self.samples.alive[b] {
-                    continue;
-                }
-                let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
-                let (lo, hi) = (cell_of(pa.min(pb)), cell_of(pa.max(pb)));
-                for x in lo.x..=hi.x {
-                    for y in lo.y..=hi.y {
-                        for z in lo.z..=hi.z {
-                            let slot = hash(glam::IVec3::new(x, y, z));
-                            let (head_stamp, head) = grid.heads[slot];
-                            let next = if head_stamp == stamp { head } else { u32::MAX };
-                            grid.heads[slot] = (stamp, grid.entries.len() as u32);
-                            grid.entries.push((a as u32, b as u32, next));
-                        }
+        for (ci, chunk) in grid.chunks.iter().enumerate() {
+            let (lo, hi) = (cell_of(chunk.2), cell_of(chunk.3));
+            for x in lo.x..=hi.x {
+                for y in lo.y..=hi.y {
+                    for z in lo.z..=hi.z {
+                        let cell = glam::IVec3::new(x, y, z);
+                        let slot = hash(cell);
+                        let (head_stamp, head) = grid.heads[slot];
+                        let next = if head_stamp == stamp { head } else { u32::MAX };
+                        grid.heads[slot] = (stamp, grid.entries.len() as u32);
+                        grid.entries.push((ci as u32, cell, next));
                     }
                 }
             }
         }
         let mut kill = std::mem::take(&mut self.doomed);
         kill.clear();
+        let h2 = 4.0 * self.h_max * self.h_max;
         for e in 0..grid.entries.len() {
-            let (a, b, mut next) = grid.entries[e];
-            let (a, b) = (a as usize, b as usize);
-            // Later entries of the same bucket (each pair is met once per shared bucket).
+            let (ci, cell, mut next) = grid.entries[e];
+            let p = grid.chunks[ci as usize];
             while next != u32::MAX {
-                let (c, d, after) = grid.entries[next as usize];
+                let (cj, other_cell, after) = grid.entries[next as usize];
                 next = after;
-                let (c, d) = (c as usize, d as usize);
-                // Neighbouring segments share an endpoint, and segments a few samples apart
-                // along one front are the local scan's (swallow tails).
-                if c == a || c == b || d == a || d == b || a.abs_diff(c) <= LOCAL_CROSSING_SPAN {
-                    continue;
-                }
-                if self.samples.position[c].distance_squared(self.samples.position[a])
-                    > 4.0 * self.h_max * self.h_max
+                let q = grid.chunks[cj as usize];
+                // Another cell in the same slot, or boxes apart: nothing to compare.
+                if other_cell != cell || cj == ci || !(p.2.cmple(q.3).all() && q.2.cmple(p.3).all())
                 {
                     continue;
                 }
-                if self.segments_cross_on_surface(a, b, c, d) {
-                    kill.extend([a, b, c, d]);
+                // Compare each pair once: in the first cell both boxes share.
+                if cell_of(p.2).max(cell_of(q.2)) != cell {
+                    continue;
+                }
+                // Every pair of segments this close along the pool is the local scan's.
+                let (p0, p1) = (
+                    grid.segments[p.0 as usize].0,
+                    grid.segments[p.1 as usize - 1].0,
+                );
+                let (q0, q1) = (
+                    grid.segments[q.0 as usize].0,
+                    grid.segments[q.1 as usize - 1].0,
+                );
+                if p1.abs_diff(q0).max(q1.abs_diff(p0)) as usize <= LOCAL_CROSSING_SPAN {
+                    continue;
+                }
+                for s in p.0..p.1 {
+                    let (a, b, alo, ahi) = grid.segments[s as usize];
+                    for t in q.0..q.1 {
+                        let (c, d, clo, chi) = grid.segments[t as usize];
+                        let (a, b, c, d) = (a as usize, b as usize, c as usize, d as usize);
+                        // Neighbouring segments share an endpoint, and segments a few samples
+                        // apart along one front are the local scan's (swallow tails).
+                        if c == a
+                            || c == b
+                            || d == a
+                            || d == b
+                            || a.abs_diff(c) <= LOCAL_CROSSING_SPAN
+                            || !(alo.cmple(chi).all() && clo.cmple(ahi).all())
+                            || self.samples.position[c].distance_squared(self.samples.position[a])
+                                > h2
+                        {
+                            continue;
+                        }
+                        // (a, b) is the later chunk's: the tangent plane is taken there.
+                        if self.segments_cross_on_surface(a, b, c, d) {
+                            kill.extend([a, b, c, d]);
+                        }
+                    }
                 }
             }
         }
@@ -2145,8 +2227,12 @@ fn check_settings(settings: &FireSimSettings) -> Result<(), FireError> {
 struct SegmentGrid {
     /// Per slot: the stamp of the step that wrote it and its first entry.
     heads: Vec<(u32, u32)>,
-    /// Segments `(a, b)` with the next entry of their bucket (`u32::MAX` ends it).
-    entries: Vec<(u32, u32, u32)>,
+    /// Chunk, its cell, and the next entry of its bucket (`u32::MAX` ends it).
+    entries: Vec<(u32, glam::IVec3, u32)>,
+    /// Live segments `(a, b)` with their padded boxes, chunk by chunk.
+    segments: Vec<(u32, u32, Vec3, Vec3)>,
+    /// Chunks: their segments (a range of `segments`) and the union of their boxes.
+    chunks: Vec<(u32, u32, Vec3, Vec3)>,
     stamp: u32,
 }
 

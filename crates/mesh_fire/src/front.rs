@@ -113,17 +113,25 @@ impl FrontSamples {
         self.alive.push(s.alive);
     }
 
-    pub(crate) fn get(&self, i: usize) -> SampleState {
-        SampleState {
-            face: self.face[i],
-            bary: self.bary[i],
-            dir: self.dir[i],
-            position: self.position[i],
-            direction: self.direction[i],
-            speed: self.speed[i],
-            id: self.id[i],
-            alive: self.alive[i],
+    /// Appends the samples `range` of `other`, column by column.
+    pub(crate) fn extend_from_range(
+        &mut self,
+        other: &FrontSamples,
+        range: std::ops::Range<usize>,
+    ) {
+        if range.is_empty() {
+            return;
         }
+        self.face.extend_from_slice(&other.face[range.clone()]);
+        self.bary.extend_from_slice(&other.bary[range.clone()]);
+        self.dir.extend_from_slice(&other.dir[range.clone()]);
+        self.position
+            .extend_from_slice(&other.position[range.clone()]);
+        self.direction
+            .extend_from_slice(&other.direction[range.clone()]);
+        self.speed.extend_from_slice(&other.speed[range.clone()]);
+        self.id.extend_from_slice(&other.id[range.clone()]);
+        self.alive.extend_from_slice(&other.alive[range]);
     }
 }
 
