@@ -52,9 +52,11 @@ pub const VERTEX_TOLERANCE: f64 = 1e-6;
 /// Barycentric distance below which a point counts as lying on an edge.
 const EDGE_TOLERANCE: f64 = 1e-12;
 /// A safety valve: no single trace crosses more edges than this (it then stops with
-/// [`TraceStop::CrossingLimit`]). At 10+ million crossings a second this is over a second
-/// of tracing, far beyond any fire step.
-pub const MAX_CROSSINGS: u32 = 1 << 24;
+/// [`TraceStop::CrossingLimit`]): about 0.1 s of tracing at 10+ million crossings a
+/// second, and a recorded path of at most a million points — a game calling it with an
+/// absurd length on a mesh of tiny faces stalls one frame, not several seconds. (Paths
+/// that long are a thousand times the width of a thousand-edge mesh.)
+pub const MAX_CROSSINGS: u32 = 1 << 20;
 
 /// A point on the surface with a unit tangent direction: the state a geodesic carries.
 ///

@@ -388,3 +388,21 @@ fn advance_limited_stops_at_its_crossing_budget() {
     // The end is a valid point.
     assert!(s.position(t.point).is_ok());
 }
+
+/// The bad-input table's "absurd lengths" row: a trace of length 1e30 stops at
+/// `MAX_CROSSINGS` with a bounded path (fuzzing kept finding slow units before the limit
+/// came down to a frame's worth of tracing).
+#[test]
+fn an_absurd_length_stops_at_the_crossing_limit_with_a_bounded_path() {
+    let s = Surface::from_mesh(&shapes::icosphere(2)).unwrap();
+    let start = s.closest_point(Vec3::X).unwrap().point;
+    let mut path = TracePath::default();
+    let trace = s.trace(start, Vec3::Y, 1e30, Some(&mut path)).unwrap();
+    assert_eq!(trace.advance.stop, TraceStop::CrossingLimit);
+    assert_eq!(
+        trace.advance.edge_crossings + trace.advance.vertex_crossings,
+        mesh_fire::MAX_CROSSINGS
+    );
+    assert!(path.points.len() <= mesh_fire::MAX_CROSSINGS as usize + 2);
+    assert!(s.position(trace.end).is_ok_and(|p| p.is_finite()));
+}
