@@ -1491,7 +1491,7 @@ impl FireSim {
     /// span) it burnt `(x−p)·d / v` ago; ahead of it, it is only scorched — unless the sample
     /// is dying on the boundary (`boundary_end`), whose line still sweeps the boundary
     /// vertices ahead of it: those burn when the line reaches them.
-    #[inline(always)]
+    #[inline]
     fn consider(&mut self, x: u32, line: &FrontLine, boundary_end: bool) {
         let xi = x as usize;
         if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, line.t1) {
