@@ -139,23 +139,47 @@ impl FlameParticles {
         self.position.is_empty()
     }
 
-    /// Drops the particles flagged in `dead`, keeping the others' order.
-    fn retain_alive(&mut self, dead: &[bool]) {
-        fn keep<T>(column: &mut Vec<T>, dead: &[bool]) {
-            let mut k = 0;
-            column.retain(|_| {
-                k += 1;
-                !dead[k - 1]
-            });
+    /// Drops the particles flagged in `dead`, keeping the others' order; `extra` is a
+    /// column kept alongside (compacted when it has one entry per particle).
+    fn retain_alive(&mut self, dead: &[bool], extra: &mut Vec<f32>) {
+        let n = self.len();
+        // (`dead` is built per particle; anything else is not a mask of these.)
+        let Some(first) = dead.iter().position(|&d| d).filter(|_| dead.len() == n) else {
+            return;
+        };
+        let with_extra = extra.len() == self.len();
+        // One pass moving every column (a retain per column re-reads `dead` eight times).
+        let mut w = first;
+        for r in first + 1..n {
+            if dead[r] {
+                continue;
+            }
+            self.position[w] = self.position[r];
+            self.velocity[w] = self.velocity[r];
+            self.temperature[w] = self.temperature[r];
+            self.mass[w] = self.mass[r];
+            self.size[w] = self.size[r];
+            self.age[w] = self.age[r];
+            self.free[w] = self.free[r];
+            self.origin[w] = self.origin[r];
+            if with_extra {
+                extra[w] = extra[r];
+            }
+            w += 1;
         }
-        keep(&mut self.position, dead);
-        keep(&mut self.velocity, dead);
-        keep(&mut self.temperature, dead);
-        keep(&mut self.mass, dead);
-        keep(&mut self.size, dead);
-        keep(&mut self.age, dead);
-        keep(&mut self.free, dead);
-        keep(&mut self.origin, dead);
+        self.position.truncate(w);
+        self.velocity.truncate(w);
+        self.temperature.truncate(w);
+        self.mass.truncate(w);
+        self.size.truncate(w);
+        self.age.truncate(w);
+        self.free.truncate(w);
+        self.origin.truncate(w);
+        if with_extra {
+            extra.truncate(w);
+        } else {
+            extra.clear();
+        }
     }
 }
 
@@ -208,11 +232,20 @@ pub struct Flames {
     rng: Pcg64,
     stats: FlameStats,
     ignited: Vec<FlameIgnition>,
-    boxes: Vec<(Vec3, Vec3, Affine3A)>,
+    boxes: Vec<(Vec3, Vec3, Affine3A, f32)>,
     /// Per chunk: (origin of the particle, target index, touched point).
     contacts: Vec<Vec<(u32, usize, crate::SurfacePoint)>>,
     dead: Vec<bool>,
     steps: u64,
+    /// Per particle: how far (world units) it may move before it could touch a surface or
+    /// enter another grid — a cache that lets far particles skip the grid lookups (see
+    /// [`Flames::simulate`]); 0 means "look". Not part of the state: outcomes never depend
+    /// on it, and it is rebuilt after a restore.
+    clearance: Vec<f32>,
+    /// The targets (id, transform bits, grid address) the clearances were measured against.
+    clearance_keys: Vec<(u32, [u32; 12], usize)>,
+    /// Whether far particles may skip lookups (always on but in tests).
+    skip_lookups: bool,
 }
 
 impl Flames {
@@ -228,13 +261,25 @@ impl Flames {
             contacts: Vec::new(),
             dead: Vec::new(),
             steps: 0,
+            clearance: Vec::new(),
+            clearance_keys: Vec::new(),
+            skip_lookups: true,
         }
+    }
+
+    /// Turns off the lookup skipping of far particles, for tests that check it never
+    /// changes a result.
+    #[doc(hidden)]
+    pub fn set_lookup_skipping(&mut self, on: bool) {
+        self.skip_lookups = on;
+        self.clearance.clear();
     }
 
     /// The same system with the live particles of `other` copied in (for benchmarks and
     /// tests that start from a prepared cloud).
     pub fn with_particles_of(mut self, other: &Flames) -> Self {
         self.particles = other.particles.clone();
+        self.clearance.clear();
         self
     }
 
@@ -288,6 +333,7 @@ impl Flames {
         let s = snapshot;
         self.settings = s.settings;
         self.particles.clone_from(&s.particles);
+        self.clearance.clear();
         self.rng = s.rng.clone();
         self.stats = s.stats;
         self.steps = s.steps;
@@ -436,8 +482,21 @@ impl Flames {
                 wlo = wlo.min(w);
                 whi = whi.max(w);
             }
-            (wlo, whi, t.transform.inverse())
+            (wlo, whi, t.transform.inverse(), smallest_scale(t.transform))
         }));
+        // Clearances hold while every target stays where it was.
+        let keys = targets.iter().map(|t| {
+            let m = t.transform.to_cols_array().map(f32::to_bits);
+            (t.id, m, std::ptr::from_ref(t.grid) as usize)
+        });
+        let unmoved = self.skip_lookups && keys.clone().eq(self.clearance_keys.iter().copied());
+        if !unmoved {
+            self.clearance_keys.clear();
+            self.clearance_keys.extend(keys);
+            self.clearance.clear();
+        }
+        // New particles (emitted or spawned since) have none.
+        self.clearance.resize(self.particles.len(), 0.0);
         let s = self.settings;
         let consts = Motion {
             up: s.up.normalize_or(Vec3::Y),
@@ -472,6 +531,7 @@ impl Flames {
                 .zip(p.size.chunks_mut(chunk))
                 .zip(p.age.chunks_mut(chunk))
                 .zip(p.free.chunks_mut(chunk))
+                .zip(self.clearance.chunks_mut(chunk))
                 .zip(dead.chunks_mut(chunk))
                 .zip(contacts.iter_mut())
                 .enumerate();
@@ -479,8 +539,10 @@ impl Flames {
                 (&boxes, targets, &p.origin);
             let consts = &consts;
             std::thread::scope(|scope| {
-                for (c, ((((((((pos, vel), temp), mass), size), age), free), dead), found)) in
-                    columns
+                for (
+                    c,
+                    (((((((((pos, vel), temp), mass), size), age), free), clear), dead), found),
+                ) in columns
                 {
                     let mut work = move || {
                         for k in 0..pos.len() {
@@ -492,6 +554,7 @@ impl Flames {
                                 size: &mut size[k],
                                 age: &mut age[k],
                                 free: &mut free[k],
+                                clearance: &mut clear[k],
                             };
                             let index = c * chunk + k;
                             match advance_particle(particle, index, &s, consts, boxes, shared, wind)
@@ -514,7 +577,7 @@ impl Flames {
         }
         // Drop the dead, keeping order.
         if dead.contains(&true) {
-            self.particles.retain_alive(&dead);
+            self.particles.retain_alive(&dead, &mut self.clearance);
         }
         self.contacts = contacts;
         self.dead = dead;
@@ -561,7 +624,8 @@ impl Flames {
         );
         let killed = dead.iter().filter(|&&d| d).count();
         if killed > 0 {
-            self.particles.retain_alive(&dead);
+            self.clearance.clear();
+            self.particles.retain_alive(&dead, &mut self.clearance);
         }
         self.dead = dead;
         killed
@@ -682,6 +746,7 @@ struct Particle<'a> {
     size: &'a mut f32,
     age: &'a mut f32,
     free: &'a mut bool,
+    clearance: &'a mut f32,
 }
 
 /// What became of a particle this step.
@@ -700,7 +765,7 @@ fn advance_particle(
     index: usize,
     s: &FlameSettings,
     m: &Motion,
-    boxes: &[(Vec3, Vec3, Affine3A)],
+    boxes: &[(Vec3, Vec3, Affine3A, f32)],
     targets: &[FlameTarget<'_>],
     wind: &dyn WindSource,
 ) -> Fate {
@@ -718,22 +783,39 @@ fn advance_particle(
     if *p.temp < s.death_temperature || !pos.is_finite() {
         return Fate::Dies;
     }
-    // Nearest surface distance over the grids the particle is in (for the birth rule).
+    // A free particle that cannot have reached any surface since its clearance was measured
+    // skips the lookups: they could only have found it out of contact (the outcome is the
+    // same either way).
+    let left = *p.clearance - pos.distance(*p.pos);
+    if *p.free && left > 0.0 {
+        *p.clearance = left;
+        *p.pos = pos;
+        *p.vel = v;
+        return Fate::Lives;
+    }
+    // Nearest surface distance over the grids the particle is in (for the birth rule), and
+    // how far it may go before it could touch one or enter another grid.
     let mut nearest = f32::INFINITY;
+    let mut clearance = f32::INFINITY;
     let mut fate = Fate::Lives;
-    for (k, (&(lo, hi, to_local), target)) in boxes.iter().zip(targets).enumerate() {
+    for (k, (&(lo, hi, to_local, scale), target)) in boxes.iter().zip(targets).enumerate() {
         let (grid, to_world) = (target.grid, target.transform);
         if pos.cmplt(lo).any() || pos.cmpgt(hi).any() {
+            clearance = clearance.min(box_distance(pos, lo, hi));
             continue;
         }
         let local = to_local.transform_point3(pos);
         let Some(distance) = grid.distance(local) else {
+            let (glo, ghi) = grid_box(grid);
+            clearance = clearance.min(box_distance(local, glo, ghi) * scale);
             continue;
         };
         nearest = nearest.min(distance);
         if distance >= s.contact_distance {
+            clearance = clearance.min((distance - s.contact_distance) / GRID_LIPSCHITZ * scale);
             continue;
         }
+        clearance = 0.0;
         // Only a free, hot particle can light the ground: look up where only then.
         let touched = if *p.free && *p.temp >= s.ignition_temperature && matches!(fate, Fate::Lives)
         {
@@ -755,9 +837,51 @@ fn advance_particle(
     if nearest > s.birth_clearance {
         *p.free = true;
     }
+    // (Rounding margin; only free particles skip.)
+    *p.clearance = if *p.free && clearance.is_finite() {
+        clearance * 0.99
+    } else {
+        0.0
+    };
     *p.pos = pos;
     *p.vel = v;
     fate
+}
+
+/// A bound on how fast a closest-point grid's interpolated distance changes with position:
+/// trilinear interpolation of a distance field sampled at the nodes changes by at most 1
+/// per unit along each axis, so by at most √3 per unit of travel (with a margin).
+const GRID_LIPSCHITZ: f32 = 1.75;
+
+/// Distance from `p` to the box `[lo, hi]` (0 inside).
+#[inline]
+fn box_distance(p: Vec3, lo: Vec3, hi: Vec3) -> f32 {
+    (lo - p).max(p - hi).max(Vec3::ZERO).length()
+}
+
+/// A grid's box in its local frame.
+fn grid_box(grid: &ClosestPointGrid) -> (Vec3, Vec3) {
+    let lo = grid.origin();
+    (lo, lo + (grid.dims().as_vec3() - 1.0) * grid.cell_size())
+}
+
+/// The smallest factor by which `transform` scales lengths, when it is a similarity
+/// (rotation, translation, per-axis scale along its own axes); 0 otherwise (sheared
+/// transforms get no lookup skipping near their surface).
+fn smallest_scale(transform: Affine3A) -> f32 {
+    let m = transform.matrix3;
+    let (x, y, z) = (
+        Vec3::from(m.x_axis),
+        Vec3::from(m.y_axis),
+        Vec3::from(m.z_axis),
+    );
+    let orthogonal = |a: Vec3, b: Vec3| a.dot(b).abs() <= 1e-4 * a.length() * b.length();
+    if orthogonal(x, y) && orthogonal(y, z) && orthogonal(x, z) {
+        let scale = x.length().min(y.length()).min(z.length());
+        if scale.is_finite() { scale } else { 0.0 }
+    } else {
+        0.0
+    }
 }
 
 /// SplitMix64's finaliser: a well-mixed 64-bit value from a counter.

@@ -336,3 +336,86 @@ fn extreme_emission_rates_neither_panic_nor_overflow_the_pool() {
         }
     }
 }
+
+/// Far particles skip their grid lookups (their clearance says they cannot have reached a
+/// surface); that must never change a result: with moving, scaled and resting targets,
+/// extinguishes and spawned sparks, the run is bit-identical to one that looks up every
+/// particle every step (the benchmarks show the time saved).
+#[test]
+fn skipping_far_particles_lookups_never_changes_the_flames() {
+    use glam::Affine3A;
+    use mesh_fire::FlameTarget;
+    let run = |skip: bool| {
+        let cube = Arc::new(Surface::from_mesh(&shapes::cube(6)).unwrap());
+        let grid = ClosestPointGrid::build(&cube, CptSettings::default());
+        let mut a = FireSim::new(Arc::clone(&cube), FireSimSettings::default()).unwrap();
+        let mut b = FireSim::new(Arc::clone(&cube), FireSimSettings::default()).unwrap();
+        a.ignite(IgnitionSite::Point(Vec3::new(0.0, 0.5, 0.0)))
+            .unwrap();
+        let mut flames = Flames::new(FlameSettings {
+            emission_rate: 30.0,
+            seed: 4,
+            threads: 2,
+            ..FlameSettings::default()
+        });
+        flames.set_lookup_skipping(skip);
+        let wind = UniformWind(Vec3::new(1.2, 0.4, 0.0));
+        let dt = a.dt();
+        let mut trace = Vec::new();
+        for step in 0..900u32 {
+            a.step();
+            b.step();
+            // B rests, then slides towards A, then rests again (scaled by 1.5).
+            let x = 2.8 - 0.002 * step.clamp(300, 600).saturating_sub(300) as f32;
+            let place_b = Affine3A::from_scale_rotation_translation(
+                Vec3::splat(1.5),
+                glam::Quat::from_rotation_y(0.3),
+                Vec3::new(x, 0.2, 0.0),
+            );
+            let time = a.time();
+            let mut targets = [
+                FlameTarget {
+                    fire: &mut a,
+                    grid: &grid,
+                    transform: Affine3A::IDENTITY,
+                    id: 1,
+                },
+                FlameTarget {
+                    fire: &mut b,
+                    grid: &grid,
+                    transform: place_b,
+                    id: 2,
+                },
+            ];
+            flames.step_world(&mut targets, &wind, time, dt);
+            if step % 200 == 100 {
+                flames.extinguish(Vec3::new(0.5, 1.0, 0.0), 0.4);
+                flames.spawn(Vec3::new(1.0, 0.6, 0.0), Vec3::X);
+            }
+            let p = flames.particles();
+            trace.push((
+                p.position
+                    .iter()
+                    .map(|v| v.to_array().map(f32::to_bits))
+                    .collect::<Vec<_>>(),
+                p.velocity
+                    .iter()
+                    .map(|v| v.to_array().map(f32::to_bits))
+                    .collect::<Vec<_>>(),
+                p.free.clone(),
+                flames.stats(),
+                b.front_count(),
+            ));
+        }
+        trace
+    };
+    let looked = run(false);
+    let skipped = run(true);
+    let most = looked.iter().map(|t| t.0.len()).max().unwrap();
+    assert!(most > 1000, "a real cloud: {most}");
+    assert!(looked.last().unwrap().4 > 0, "the moving cube caught fire");
+    assert_eq!(looked.len(), skipped.len());
+    for (k, (l, s)) in looked.iter().zip(&skipped).enumerate() {
+        assert_eq!(l, s, "step {k}");
+    }
+}
