@@ -956,17 +956,33 @@ fn burn_colors(app: &App, e: Entity) -> Vec<[f32; 4]> {
     }
 }
 
-#[test]
-fn a_saved_world_restores_into_a_new_app_and_continues_bit_identically() {
-    let (mut original, ea, eb) = save_level(5);
-    original.world_mut().trigger(Ignite {
+/// The save level lit on the sphere and run `ticks`, and a save of it.
+fn burning_level(ticks: u32) -> (App, Entity, Entity, FireSave) {
+    let (mut app, ea, eb) = save_level(5);
+    app.world_mut().trigger(Ignite {
         entity: ea,
         at: IgnitionPoint::World(Vec3::new(1.0, 0.2, 0.0)),
     });
-    for _ in 0..70 {
-        original.update();
+    for _ in 0..ticks {
+        app.update();
     }
-    let save = FireSave::capture(original.world_mut());
+    let save = FireSave::capture(app.world_mut());
+    (app, ea, eb, save)
+}
+
+/// The kinds of event the log holds, in order.
+fn event_kinds(app: &App) -> Vec<&'static str> {
+    app.world()
+        .resource::<Log>()
+        .0
+        .iter()
+        .map(|(k, _)| *k)
+        .collect()
+}
+
+#[test]
+fn a_saved_world_restores_into_a_new_app_and_continues_bit_identically() {
+    let (mut original, ea, eb, save) = burning_level(70);
     assert_eq!(save.entities().count(), 2);
     let bytes = save.to_bytes().unwrap();
     let json = save.to_json().unwrap();
@@ -1007,39 +1023,22 @@ fn a_saved_world_restores_into_a_new_app_and_continues_bit_identically() {
         }
     }
     let end = FireSave::capture(original.world_mut()).to_bytes().unwrap();
-    let expected_log: Vec<&str> = original
-        .world()
-        .resource::<Log>()
-        .0
-        .iter()
-        .map(|(k, _)| *k)
-        .collect();
+    let expected_log = event_kinds(&original);
     assert!(expected_log.contains(&"jumped"), "{expected_log:?}");
     for (app, _, _) in &mut loaded {
         // The same bits (the level spawned the same way gives the same entity ids).
         assert_eq!(FireSave::capture(app.world_mut()).to_bytes().unwrap(), end);
-        let log: Vec<&str> = app
-            .world()
-            .resource::<Log>()
-            .0
-            .iter()
-            .map(|(k, _)| *k)
-            .collect();
-        assert_eq!(log, expected_log, "the same events after loading");
+        assert_eq!(
+            event_kinds(app),
+            expected_log,
+            "the same events after loading"
+        );
     }
 }
 
 #[test]
 fn restoring_onto_another_mesh_or_an_unbuilt_entity_is_an_error_that_changes_nothing() {
-    let (mut original, ea, eb) = save_level(5);
-    original.world_mut().trigger(Ignite {
-        entity: ea,
-        at: IgnitionPoint::World(Vec3::new(1.0, 0.2, 0.0)),
-    });
-    for _ in 0..20 {
-        original.update();
-    }
-    let save = FireSave::capture(original.world_mut());
+    let (_original, ea, eb, save) = burning_level(20);
 
     // The box has a finer mesh in this "level".
     let (mut other, oa, ob) = save_level(6);
