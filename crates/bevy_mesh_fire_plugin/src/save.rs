@@ -214,7 +214,13 @@ impl FireSave {
                 e.remove::<Burning>();
             }
         }
-        flames.remap_origins(|old| ids.iter().find(|(o, _)| *o == old).map(|(_, new)| *new));
+        // (Sorted for a lookup per particle.)
+        ids.sort_unstable();
+        flames.remap_origins(|old| {
+            ids.binary_search_by_key(&old, |&(o, _)| o)
+                .ok()
+                .map(|k| ids[k].1)
+        });
         if let Some(mut current) = world.get_resource_mut::<FireFlames>() {
             // Checked above: cannot fail.
             let _ = current.flames.restore(&flames);
