@@ -433,6 +433,25 @@ fn systems_after_mark_burnt_see_this_ticks_burn() {
     assert!(grew > 10, "the burn grew in only {grew} ticks");
 }
 
+/// A flammable unit sphere at the origin and a flammable `cells`-cube box `x` along +x.
+fn sphere_and_box(app: &mut App, cells: u32, x: f32) -> (Entity, Entity) {
+    let a = sphere(app, 2);
+    let b = add_mesh(app, to_bevy_mesh(&shapes::cube(cells)));
+    let ea = app
+        .world_mut()
+        .spawn((Mesh3d(a), Flammable::default()))
+        .id();
+    let eb = app
+        .world_mut()
+        .spawn((
+            Mesh3d(b),
+            Transform::from_xyz(x, 0.0, 0.0),
+            Flammable::default(),
+        ))
+        .id();
+    (ea, eb)
+}
+
 fn scripted_run(flame_threads: usize) -> Vec<(FireState, usize)> {
     let mut app = app(FireSettings {
         speed: 1.0,
@@ -447,21 +466,7 @@ fn scripted_run(flame_threads: usize) -> Vec<(FireState, usize)> {
             ..default()
         }),
     });
-    let a = sphere(&mut app, 2);
-    let b = to_bevy_mesh(&shapes::cube(5));
-    let b = add_mesh(&mut app, b);
-    let ea = app
-        .world_mut()
-        .spawn((Mesh3d(a), Flammable::default()))
-        .id();
-    let eb = app
-        .world_mut()
-        .spawn((
-            Mesh3d(b),
-            Transform::from_xyz(1.6, 0.0, 0.0),
-            Flammable::default(),
-        ))
-        .id();
+    let (ea, eb) = sphere_and_box(&mut app, 5, 1.6);
     app.world_mut()
         .spawn((WindVortex::default(), Transform::from_xyz(0.5, 0.0, 0.0)));
     app.update();
@@ -910,20 +915,7 @@ fn save_level(box_cells: u32) -> (App, Entity, Entity) {
             ..default()
         }),
     });
-    let a = sphere(&mut app, 2);
-    let b = add_mesh(&mut app, to_bevy_mesh(&shapes::cube(box_cells)));
-    let ea = app
-        .world_mut()
-        .spawn((Mesh3d(a), Flammable::default()))
-        .id();
-    let eb = app
-        .world_mut()
-        .spawn((
-            Mesh3d(b),
-            Transform::from_xyz(1.5, 0.0, 0.0),
-            Flammable::default(),
-        ))
-        .id();
+    let (ea, eb) = sphere_and_box(&mut app, box_cells, 1.5);
     app.world_mut().spawn((
         WindGust {
             speed: 0.7,
