@@ -786,12 +786,16 @@ fn advance_particle(
     // A free particle that cannot have reached any surface since its clearance was measured
     // skips the lookups: they could only have found it out of contact (the outcome is the
     // same either way).
-    let left = *p.clearance - pos.distance(*p.pos);
-    if *p.free && left > 0.0 {
-        *p.clearance = left;
-        *p.pos = pos;
-        *p.vel = v;
-        return Fate::Lives;
+    if *p.free {
+        // The L1 length bounds the travel from above without a square root.
+        let step = (pos - *p.pos).abs();
+        let left = *p.clearance - (step.x + step.y + step.z);
+        if left > 0.0 {
+            *p.clearance = left;
+            *p.pos = pos;
+            *p.vel = v;
+            return Fate::Lives;
+        }
     }
     // Nearest surface distance over the grids the particle is in (for the birth rule), and
     // how far it may go before it could touch one or enter another grid.
