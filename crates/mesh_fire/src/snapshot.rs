@@ -1,14 +1,14 @@
-//! Snapshots: the whole state of a [`FireSim`] or [`Flames`], to save a game mid-fire and
-//! restore it later (or to roll back).
+//! Snapshots: the whole state of a [`FireSim`](crate::FireSim) or [`Flames`](crate::Flames),
+//! to save a game mid-fire and restore it later (or to roll back).
 //!
 //! A snapshot holds everything that changes while a fire burns — fronts and their samples,
 //! the burn state, burn candidates waiting for a later step, the burning-vertex list, time
 //! and step counters, flame particles, the flame RNG's state and counters — but not what can
 //! be rebuilt from the mesh (the [`Surface`], its closest-point grid, per-face areas and
 //! normals) nor the wind source (any closure may be one: give the restored simulation the
-//! same wind with [`FireSim::set_wind`], or keep passing it to
-//! [`FireSim::sample_wind_from`] at the same times). A restored simulation continues
-//! **bit-identically** to one that never stopped (same build and platform, see the crate's
+//! same wind with [`FireSim::set_wind`](crate::FireSim::set_wind), or keep passing it to
+//! [`FireSim::sample_wind_from`](crate::FireSim::sample_wind_from) at the same times). A
+//! restored simulation continues **bit-identically** to one that never stopped (same build and platform, see the crate's
 //! determinism notes), also when the snapshot went through a file.
 //!
 //! With the `serde` feature, snapshots serialize with any serde format; the crate tests a
@@ -52,9 +52,6 @@ use crate::fire::{FireError, FireSimSettings};
 use crate::flames::{FlameIgnition, FlameParticles, FlameSettings, FlameStats};
 use crate::front::{Front, FrontId, FrontSamples};
 use crate::surface::{Surface, SurfacePoint};
-
-#[allow(unused_imports)] // doc links
-use crate::{fire::FireSim, flames::Flames};
 
 /// The snapshot layout this build writes and reads. Bumped whenever the layout changes;
 /// older snapshots are refused with [`RestoreError::Format`] rather than misread.
@@ -146,7 +143,7 @@ pub(crate) struct Candidate {
     pub direction: Vec3,
 }
 
-/// The whole state of a [`FireSim`] ([`FireSim::snapshot`], [`FireSim::restore`]; module
+/// The whole state of a [`FireSim`](crate::FireSim) ([`FireSim::snapshot`](crate::FireSim::snapshot), [`FireSim::restore`](crate::FireSim::restore); module
 /// docs). Its contents are private so that a restored simulation is always consistent.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -174,7 +171,7 @@ pub struct FireSnapshot {
     pub(crate) candidates: Vec<Candidate>,
     pub(crate) enclosed: Vec<u32>,
     pub(crate) death_seeds: Vec<u32>,
-    /// Wind sampled by [`FireSim::sample_wind_from`] and not yet used (a snapshot taken
+    /// Wind sampled by [`FireSim::sample_wind_from`](crate::FireSim::sample_wind_from) and not yet used (a snapshot taken
     /// between stages).
     pub(crate) wind_at: Option<Vec<Vec3>>,
     /// Swallow-tail flags found and not yet resampled (between stages).
@@ -208,7 +205,7 @@ impl FireSnapshot {
     }
 }
 
-/// The whole state of a [`Flames`] system ([`Flames::snapshot`], [`Flames::restore`]):
+/// The whole state of a [`Flames`](crate::Flames) system ([`Flames::snapshot`](crate::Flames::snapshot), [`Flames::restore`](crate::Flames::restore)):
 /// settings, live particles, the emission RNG's state, counters and the step count the
 /// random walk is keyed on.
 #[derive(Clone, Debug, PartialEq)]
@@ -221,7 +218,7 @@ pub struct FlamesSnapshot {
     pub(crate) stats: FlameStats,
     pub(crate) steps: u64,
     pub(crate) ignited: Vec<FlameIgnition>,
-    /// Touches recorded by [`Flames::simulate`] and not yet lit (between stages):
+    /// Touches recorded by [`Flames::simulate`](crate::Flames::simulate) and not yet lit (between stages):
     /// (origin, target index, point).
     pub(crate) contacts: Vec<(u32, u64, SurfacePoint)>,
 }
