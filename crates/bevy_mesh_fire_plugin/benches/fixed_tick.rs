@@ -1,8 +1,13 @@
 //! One fixed tick of the fire systems in a headless app: a 327,680-triangle flammable
-//! sphere (radius 10) kept at ≥ 10,000 live front samples (new fires are lit as fronts
-//! merge) with a full pool of ≥ 100,000 flame particles. Target: ≤ 4 ms per tick on the
-//! 2-core reference machine. After criterion's figure, the split across the
-//! `FireSystems` stages (medians over the measured ticks) is printed.
+//! sphere (radius 10) burning with ≥ 10,000 live front samples and a full pool of
+//! ≥ 100,000 flame particles. Target: ≤ 4 ms per tick on the 2-core reference machine.
+//! After criterion's figure, the split across the `FireSystems` stages (medians over the
+//! measured ticks) is printed.
+//!
+//! The load is held steady: after warming up to the load, the fire is saved
+//! ([`FireSave`]) and every measured round of ticks starts from that save (restored, plus
+//! one untimed tick that refills the flames' lookup cache), so every measured tick burns
+//! about the same fire however long criterion runs.
 //!
 //! `cargo bench -p bevy_mesh_fire_plugin --bench fixed_tick`
 
@@ -51,10 +56,16 @@ fn mark<const K: usize>(mut marks: ResMut<Marks>) {
     }
 }
 
+/// Ticks measured from each restore of the warmed-up save.
+const ROUND: u32 = 24;
+
 struct Scene {
     app: App,
     sphere: Entity,
     rng: u64,
+    /// The warmed-up fire, and ticks run since it was last restored.
+    save: Option<FireSave>,
+    since_restore: u32,
 }
 
 impl Scene {
@@ -116,6 +127,8 @@ impl Scene {
             app,
             sphere,
             rng: 0x9E37_79B9_7F4A_7C15,
+            save: None,
+            since_restore: 0,
         };
         // Warm up: enough fronts and a full particle pool.
         for _ in 0..20_000 {
@@ -133,7 +146,24 @@ impl Scene {
             samples >= MIN_SAMPLES && particles >= MIN_PARTICLES,
             "warm-up reached only {samples} samples, {particles} particles"
         );
+        scene.save = Some(FireSave::capture(scene.app.world_mut()));
         scene
+    }
+
+    /// Starts a new round from the save when the current one is over (untimed).
+    fn round(&mut self) {
+        if self.since_restore < ROUND {
+            return;
+        }
+        if let Some(save) = &self.save {
+            let measuring = self.app.world().resource::<Marks>().measuring;
+            save.restore(self.app.world_mut())
+                .expect("the warmed-up save restores");
+            self.app.world_mut().resource_mut::<Marks>().measuring = false;
+            self.tick();
+            self.app.world_mut().resource_mut::<Marks>().measuring = measuring;
+        }
+        self.since_restore = 0;
     }
 
     fn load(&self) -> (u32, usize) {
@@ -179,7 +209,9 @@ fn fixed_tick(c: &mut Criterion) {
             scene.app.world_mut().resource_mut::<Marks>().measuring = true;
             let mut fire = Duration::ZERO;
             for _ in 0..iters {
+                scene.round();
                 scene.tick();
+                scene.since_restore += 1;
                 let (s, p) = scene.load();
                 lowest = (lowest.0.min(s), lowest.1.min(p));
                 loads.push(s);

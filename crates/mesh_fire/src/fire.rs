@@ -811,9 +811,10 @@ impl FireSim {
     pub fn sample_wind_from(&mut self, wind: &dyn WindSource, time: f32) {
         self.wind_at.clear();
         self.wind_at.resize(self.samples.len(), Vec3::ZERO);
+        let uniform = wind.uniform(time);
         for (i, w) in self.wind_at.iter_mut().enumerate() {
             if self.samples.alive[i] {
-                let v = wind.sample(self.samples.position[i], time);
+                let v = uniform.unwrap_or_else(|| wind.sample(self.samples.position[i], time));
                 // A broken source must not poison the fronts.
                 *w = if v.is_finite() { v } else { Vec3::ZERO };
             }

@@ -506,6 +506,7 @@ impl Flames {
             jitter: s.diffusion * dt.sqrt(),
             dt,
             time,
+            wind: wind.uniform(time),
             // A counter-based stream: the same walk whatever the thread count.
             stream: self.settings.seed ^ self.steps.wrapping_mul(0x9E37_79B9_7F4A_7C15),
         };
@@ -734,6 +735,8 @@ struct Motion {
     jitter: f32,
     dt: f32,
     time: f32,
+    /// The wind when it is the same everywhere ([`WindSource::uniform`]).
+    wind: Option<Vec3>,
     stream: u64,
 }
 
@@ -769,7 +772,7 @@ fn advance_particle(
     targets: &[FlameTarget<'_>],
     wind: &dyn WindSource,
 ) -> Fate {
-    let w = wind.sample(*p.pos, m.time);
+    let w = m.wind.unwrap_or_else(|| wind.sample(*p.pos, m.time));
     let mut v = *p.vel;
     v += (w - v) * m.relax + m.up * (s.buoyancy * *p.temp * m.dt);
     let walk = unit_cube(mix(
@@ -783,24 +786,25 @@ fn advance_particle(
     if *p.temp < s.death_temperature || !pos.is_finite() {
         return Fate::Dies;
     }
-    // A free particle that cannot have reached any surface since its clearance was measured
-    // skips the lookups: they could only have found it out of contact (the outcome is the
-    // same either way).
-    if *p.free {
-        // The L1 length bounds the travel from above without a square root.
-        let step = (pos - *p.pos).abs();
-        let left = *p.clearance - (step.x + step.y + step.z);
-        if left > 0.0 {
-            *p.clearance = left;
-            *p.pos = pos;
-            *p.vel = v;
-            return Fate::Lives;
-        }
+    // A particle that cannot have reached any surface (nor, still in its birth region, left
+    // it) since its clearance was measured skips the lookups: they could only have found it
+    // out of contact and its birth state unchanged (the outcome is the same either way).
+    // The L1 length bounds the travel from above without a square root.
+    let step = (pos - *p.pos).abs();
+    let left = *p.clearance - (step.x + step.y + step.z);
+    if left > 0.0 {
+        *p.clearance = left;
+        *p.pos = pos;
+        *p.vel = v;
+        return Fate::Lives;
     }
     // Nearest surface distance over the grids the particle is in (for the birth rule), and
     // how far it may go before it could touch one or enter another grid.
     let mut nearest = f32::INFINITY;
     let mut clearance = f32::INFINITY;
+    // How far it may go and surely stay in its birth region: within birth clearance of the
+    // surface of one grid, inside that grid.
+    let mut unborn = 0.0f32;
     let mut fate = Fate::Lives;
     for (k, (&(lo, hi, to_local, scale), target)) in boxes.iter().zip(targets).enumerate() {
         let (grid, to_world) = (target.grid, target.transform);
@@ -815,6 +819,12 @@ fn advance_particle(
             continue;
         };
         nearest = nearest.min(distance);
+        if !*p.free && distance <= s.birth_clearance {
+            let (glo, ghi) = grid_box(grid);
+            let inside = (local - glo).min(ghi - local).min_element();
+            unborn = unborn
+                .max(((s.birth_clearance - distance) / GRID_LIPSCHITZ).min(inside) * scale);
+        }
         if distance >= s.contact_distance {
             clearance = clearance.min((distance - s.contact_distance) / GRID_LIPSCHITZ * scale);
             continue;
@@ -841,8 +851,11 @@ fn advance_particle(
     if nearest > s.birth_clearance {
         *p.free = true;
     }
-    // (Rounding margin; only free particles skip.)
-    *p.clearance = if *p.free && clearance.is_finite() {
+    if !*p.free {
+        clearance = clearance.min(unborn);
+    }
+    // (Rounding margin.)
+    *p.clearance = if clearance.is_finite() {
         clearance * 0.99
     } else {
         0.0

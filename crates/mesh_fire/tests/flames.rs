@@ -419,3 +419,52 @@ fn skipping_far_particles_lookups_never_changes_the_flames() {
         assert_eq!(l, s, "step {k}");
     }
 }
+
+/// Particles still in their birth region skip lookups too (bounded by how far they are from
+/// leaving it): a fire under a sphere keeps a cloud slowly leaving the birth band, and
+/// every step (positions, birth state) matches a run that looks up every particle.
+#[test]
+fn skipping_lookups_in_the_birth_region_keeps_every_birth() {
+    let sphere = Arc::new(Surface::from_mesh(&shapes::icosphere(4)).unwrap());
+    let grid = ClosestPointGrid::build(&sphere, CptSettings::default());
+    let run = |skip: bool| {
+        let mut fire = FireSim::new(Arc::clone(&sphere), FireSimSettings::default()).unwrap();
+        fire.ignite(IgnitionSite::Point(Vec3::new(0.3, -1.0, 0.1)))
+            .unwrap();
+        let mut flames = Flames::new(FlameSettings {
+            emission_rate: 20.0,
+            buoyancy: 0.6,
+            diffusion: 0.02,
+            seed: 9,
+            ..FlameSettings::default()
+        });
+        flames.set_lookup_skipping(skip);
+        let wind = UniformWind(Vec3::new(0.15, 0.0, 0.05));
+        let mut trace = Vec::new();
+        let (mut most_free, mut most_unborn) = (0, 0);
+        let dt = fire.dt();
+        for _ in 0..300 {
+            fire.step();
+            flames.step(&mut fire, &grid, &wind, dt);
+            let p = flames.particles();
+            let free = p.free.iter().filter(|&&f| f).count();
+            most_free = most_free.max(free);
+            most_unborn = most_unborn.max(p.len() - free);
+            trace.push((
+                p.position
+                    .iter()
+                    .map(|v| v.to_array().map(f32::to_bits))
+                    .collect::<Vec<_>>(),
+                p.free.clone(),
+            ));
+        }
+        (trace, most_free, most_unborn)
+    };
+    let (looked, free, unborn) = run(false);
+    let (skipped, ..) = run(true);
+    assert!(free > 300 && unborn > 300, "both kinds: {free} free, {unborn} unborn");
+    assert_eq!(looked.len(), skipped.len());
+    for (k, (l, s)) in looked.iter().zip(&skipped).enumerate() {
+        assert_eq!(l, s, "step {k}");
+    }
+}

@@ -313,3 +313,70 @@ fn a_front_in_turbulence_stays_valid_and_is_no_longer_a_circle() {
         "turbulence left the front a circle ({deviation})"
     );
 }
+
+/// `uniform` is the fast path fronts and flames take: it must say "the same everywhere"
+/// only when it is, and then be exactly what `sample` gives anywhere.
+#[test]
+fn a_uniform_wind_says_so_and_matches_every_sample() {
+    use mesh_fire::wind::LocalWind;
+    let mut wind = WindField::new();
+    wind
+        .add(WindPrimitive::Uniform {
+            velocity: Vec3::new(0.3, 0.0, 0.1),
+        })
+        .add(WindPrimitive::Gust {
+            direction: Vec3::new(1.0, 0.2, 0.0),
+            speed: 2.0,
+            period: 3.0,
+            duty: 0.4,
+            phase: 0.5,
+        });
+    wind.add_runtime(WindPrimitive::Uniform {
+        velocity: Vec3::new(0.0, 0.0, -0.7),
+    });
+    let to_world = glam::Affine3A::from_scale_rotation_translation(
+        Vec3::splat(2.0),
+        glam::Quat::from_rotation_y(0.7),
+        Vec3::new(1.0, 2.0, 3.0),
+    );
+    let mut rng = Pcg64::seed_from_u64(5);
+    for step in 0..200 {
+        let t = step as f32 * 0.037;
+        let w = wind.uniform(t).expect("uniform and gusts only");
+        let local = LocalWind::new(&wind, to_world, t);
+        let lw = local.uniform(t).expect("seen from a surface too");
+        for _ in 0..20 {
+            let p = Vec3::new(
+                rng.random_range(-50.0..50.0),
+                rng.random_range(-50.0..50.0),
+                rng.random_range(-50.0..50.0),
+            );
+            assert_eq!(wind.sample(p, t).to_array(), w.to_array());
+            assert_eq!(local.sample(p, t).to_array(), lw.to_array());
+        }
+    }
+    // Anything that varies in space is not uniform.
+    let mut vortex = WindField::new();
+    vortex.add(WindPrimitive::Vortex {
+        center: Vec3::ZERO,
+        axis: Vec3::Y,
+        circulation: 1.0,
+        core_radius: 0.5,
+    });
+    assert_eq!(vortex.uniform(0.0), None);
+    let mut closure = WindField::new();
+    closure.add_fn(|p: Vec3, _| p);
+    assert_eq!(closure.uniform(0.0), None);
+    let mut turbulent = WindField::new();
+    turbulent.set_turbulence(field(3));
+    assert_eq!(turbulent.uniform(0.0), None);
+    let mut later = WindField::new();
+    later.add_runtime(WindPrimitive::Source {
+        center: Vec3::ZERO,
+        flux: 1.0,
+        core_radius: 0.2,
+    });
+    assert_eq!(later.uniform(0.0), None);
+    let swirl = |p: Vec3, _t: f32| Vec3::new(-p.z, 0.0, p.x);
+    assert_eq!(swirl.uniform(0.0), None);
+}

@@ -34,6 +34,25 @@ pub use turbulence::{Turbulence, TurbulenceSettings};
 pub trait WindSource: Send + Sync {
     /// Wind velocity at `position` and time `time` (seconds).
     fn sample(&self, position: Vec3, time: f32) -> Vec3;
+
+    /// The wind at `time` when it is the same everywhere (then equal, bit for bit, to
+    /// [`WindSource::sample`] at any position), so a caller samples it once instead of at
+    /// every sample or particle; `None` (the default) when it may vary in space.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use mesh_fire::{UniformWind, WindField, WindPrimitive, WindSource};
+    /// assert_eq!(UniformWind(Vec3::X).uniform(0.0), Some(Vec3::X));
+    /// let mut field = WindField::new();
+    /// field.add(WindPrimitive::Uniform { velocity: Vec3::Z });
+    /// assert_eq!(field.uniform(1.0), Some(Vec3::Z));
+    /// field.add(WindPrimitive::Source { center: Vec3::ZERO, flux: 1.0, core_radius: 0.1 });
+    /// assert_eq!(field.uniform(1.0), None);
+    /// ```
+    fn uniform(&self, time: f32) -> Option<Vec3> {
+        let _ = time;
+        None
+    }
 }
 
 /// The same wind everywhere, always.
@@ -45,6 +64,10 @@ impl WindSource for UniformWind {
     #[inline]
     fn sample(&self, _position: Vec3, _time: f32) -> Vec3 {
         self.0
+    }
+
+    fn uniform(&self, _time: f32) -> Option<Vec3> {
+        Some(self.0)
     }
 }
 
@@ -60,6 +83,10 @@ impl<W: WindSource + ?Sized> WindSource for Arc<W> {
     #[inline]
     fn sample(&self, position: Vec3, time: f32) -> Vec3 {
         (**self).sample(position, time)
+    }
+
+    fn uniform(&self, time: f32) -> Option<Vec3> {
+        (**self).uniform(time)
     }
 }
 
@@ -185,6 +212,24 @@ impl WindSource for WindField {
             None => large,
         }
     }
+
+    /// Uniform and gust primitives alone (no turbulence, closures or fields that vary in
+    /// space) are the same everywhere.
+    fn uniform(&self, time: f32) -> Option<Vec3> {
+        let spatial = |p: &WindPrimitive| {
+            !matches!(
+                p,
+                WindPrimitive::Uniform { .. } | WindPrimitive::Gust { .. }
+            )
+        };
+        if self.turbulence.is_some()
+            || !self.functions.is_empty()
+            || self.primitives.iter().chain(&self.runtime).any(spatial)
+        {
+            return None;
+        }
+        Some(self.sample_large(Vec3::ZERO, time))
+    }
 }
 
 /// A world-space wind seen from a surface placed in the world: positions are mapped
@@ -233,5 +278,10 @@ impl WindSource for LocalWind<'_> {
         let world = self.to_world.transform_point3(position);
         let w = self.wind.sample(world, self.time);
         Vec3::from(self.to_local * glam::Vec3A::from(w))
+    }
+
+    fn uniform(&self, _time: f32) -> Option<Vec3> {
+        let w = self.wind.uniform(self.time)?;
+        Some(Vec3::from(self.to_local * glam::Vec3A::from(w)))
     }
 }
