@@ -452,10 +452,11 @@ fn sphere_and_box(app: &mut App, cells: u32, x: f32) -> (Entity, Entity) {
     (ea, eb)
 }
 
-fn scripted_run(flame_threads: usize) -> Vec<(FireState, usize)> {
+fn scripted_run(threads: usize) -> Vec<(FireState, usize)> {
     let mut app = app(FireSettings {
         speed: 1.0,
-        flame_threads,
+        flame_threads: threads,
+        front_threads: threads,
         ..quick()
     });
     app.insert_resource(Wind {
@@ -495,7 +496,7 @@ fn the_same_run_twice_gives_the_same_fire() {
     let (first, second) = (scripted_run(2), scripted_run(2));
     assert!(first.last().unwrap().1 > 0, "flames flew");
     assert_eq!(first, second);
-    // The flames' thread count does not change the result either.
+    // The flames' and fronts' thread counts do not change the result either.
     assert_eq!(first, scripted_run(1));
 }
 

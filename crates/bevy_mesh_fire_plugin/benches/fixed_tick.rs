@@ -59,6 +59,14 @@ fn mark<const K: usize>(mut marks: ResMut<Marks>) {
 /// Ticks measured from each restore of the warmed-up save.
 const ROUND: u32 = 24;
 
+/// Threads for flames and fronts (`FIXED_TICK_THREADS`, 2 by default).
+fn threads() -> usize {
+    std::env::var("FIXED_TICK_THREADS")
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(2)
+}
+
 struct Scene {
     app: App,
     sphere: Entity,
@@ -81,10 +89,8 @@ impl Scene {
                     speed: 0.05,
                     flame_density: 6.0,
                     particle_capacity: 110_000,
-                    flame_threads: std::env::var("FIXED_TICK_THREADS")
-                        .ok()
-                        .and_then(|t| t.parse().ok())
-                        .unwrap_or(2),
+                    flame_threads: threads(),
+                    front_threads: threads(),
                     async_build_triangles: usize::MAX,
                     ..default()
                 },

@@ -63,6 +63,11 @@ pub struct FireSettings {
     pub async_build_triangles: usize,
     /// Threads the flame particles move on (the result does not depend on it).
     pub flame_threads: usize,
+    /// *Live.* Threads a large fire's samples move on in
+    /// [`FireSystems::AdvanceFronts`](crate::FireSystems::AdvanceFronts), on top of the
+    /// entities moving in parallel (only fires of thousands of samples use more than one;
+    /// the result does not depend on it). See `mesh_fire::FireSim::set_threads`.
+    pub front_threads: usize,
     /// Seed of the flames' random draws (emission, random walk).
     pub seed: u64,
     /// *Live.* Draw every live front as a gizmo line strip (needs `GizmoPlugin`).
@@ -91,6 +96,9 @@ impl Default for FireSettings {
             grid_resolution: 64,
             async_build_triangles: 20_000,
             flame_threads: std::thread::available_parallelism()
+                .map_or(1, usize::from)
+                .min(8),
+            front_threads: std::thread::available_parallelism()
                 .map_or(1, usize::from)
                 .min(8),
             seed: 0,

@@ -149,6 +149,7 @@ pub(crate) fn sample_wind(
         if sim.dt() != dt {
             let _ = sim.set_dt(dt);
         }
+        sim.set_threads(settings.front_threads);
         if sim.live_samples() > 0 {
             let local = LocalWind::new(&wind.field, to_world(at), wind.time);
             sim.sample_wind_from(&local, wind.time);

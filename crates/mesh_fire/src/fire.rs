@@ -239,8 +239,11 @@ pub struct FireSim {
     wet_until: f32,
     unburnt_reachable: usize,
     max_samples: usize,
+    /// Threads [`FireSim::advance_fronts`] may use (results do not depend on it).
+    threads: usize,
     // Scratch, reused every step.
-    path: TracePath,
+    /// Per chunk of samples advanced together (one per thread).
+    advance_scratch: Vec<AdvanceScratch>,
     span: Vec<f32>,
     pending_time: Vec<f32>,
     pending_front: Vec<FrontId>,
@@ -345,7 +348,8 @@ impl FireSim {
             wet_until: f32::NEG_INFINITY,
             unburnt_reachable: 0,
             max_samples: 0,
-            path: TracePath::faces_only(),
+            threads: 1,
+            advance_scratch: vec![AdvanceScratch::default()],
             span: Vec::new(),
             pending_time: vec![f32::INFINITY; vertices],
             pending_front: vec![NO_FRONT; vertices],
@@ -399,6 +403,29 @@ impl FireSim {
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// Threads [`FireSim::advance_fronts`] spreads the samples over (1 by default: the
+    /// core runs on the caller's thread). Large fires (thousands of live samples) move in
+    /// chunks on scoped threads; the result is bit-identical whatever the count.
+    ///
+    /// ```
+    /// # use std::sync::Arc;
+    /// # use mesh_fire::{FireSim, FireSimSettings, Surface, shapes};
+    /// let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(3)).unwrap());
+    /// let mut fire = FireSim::new(surface, FireSimSettings::default()).unwrap();
+    /// fire.set_threads(4);
+    /// assert_eq!(fire.threads(), 4);
+    /// fire.set_threads(0); // at least one
+    /// assert_eq!(fire.threads(), 1);
+    /// ```
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.clamp(1, MAX_THREADS);
+    }
+
+    /// Threads [`FireSim::advance_fronts`] may use ([`FireSim::set_threads`]).
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// Changes the fixed time step (a host whose clock changed rate). Rejects a step that is
@@ -1342,186 +1369,93 @@ impl FireSim {
     }
 
     /// Moves every live sample, gathers burn candidates, kills samples on dead ground.
+    ///
+    /// Samples move in contiguous chunks (one per thread, see [`FireSim::set_threads`])
+    /// that only read the burn state; what they find (burn proposals, scorch, deaths) is
+    /// applied afterwards in chunk order, which is sample order, so every thread count
+    /// gives the result one thread gives.
     fn advance_samples(&mut self, t0: f32, t1: f32, dt: f32) -> f32 {
-        let surface = Arc::clone(&self.surface);
-        let g = self.settings.gravity;
-        let (k_wind, k_slope, speed) = (
-            self.settings.k_wind,
-            self.settings.k_slope,
-            self.settings.speed,
-        );
-        let self_merge_before = t1 - SELF_MERGE_STEPS * dt;
-        let mut path = std::mem::take(&mut self.path);
-        let mut max_speed = 0.0f32;
-        for fi in 0..self.fronts.len() {
-            let front = self.fronts[fi];
-            let mut live = front.live;
-            for i in front.range() {
-                if !self.samples.alive[i] {
-                    continue;
-                }
-                let (face, bary) = (self.samples.face[i], self.samples.bary[i]);
-                // Uniform fuel and no wet ground (the common case) need no lookups.
-                let fuel = self
-                    .uniform_fuel
-                    .unwrap_or_else(|| self.interpolate(face, bary, &self.burn.fuel));
-                let wet = self.wet_until > t0
-                    && self.corner_weight(SurfacePoint::new(face, bary), |v| {
-                        self.burn.wet_until[v as usize] > t0
-                    }) >= 0.5;
-                if fuel < MIN_FUEL || wet {
-                    self.samples.alive[i] = false;
-                    live -= 1;
-                    continue;
-                }
-                let d = self.samples.direction[i];
-                let w = self.wind_at[i];
-                let v = (1.0 + k_wind * d.dot(w) - k_slope * d.dot(g)).max(0.0) * speed * fuel;
-                max_speed = max_speed.max(v);
-                let mut tangent = SurfaceTangent {
-                    point: SurfacePoint::new(face, bary),
-                    dir: self.samples.dir[i],
-                };
-                // At most MAX_ADVANCE_SPACINGS spacings per step: a step stays bounded whatever the
-                // speed (a fire that fast is under-resolved anyway).
-                let reach = (v * dt).min(MAX_ADVANCE_SPACINGS * self.h_max);
-                let adv = surface.advance_limited(
-                    &mut tangent,
-                    reach,
-                    Some(&mut path),
-                    MAX_STEP_CROSSINGS,
-                );
-                let p1 = self.point_position(tangent.point);
-                let d1 = surface.tangent_direction_3d(&tangent);
-                self.samples.face[i] = tangent.point.face;
-                self.samples.bary[i] = tangent.point.bary;
-                self.samples.dir[i] = tangent.dir;
-                self.samples.position[i] = p1;
-                self.samples.direction[i] = d1;
-                self.samples.speed[i] = v;
-                // Burn candidates: the vertices of every face the sample swept.
-                let line = FrontLine {
-                    p: p1,
-                    d: d1,
-                    v,
-                    span: self.span[i],
-                    t1,
-                    front: front.id,
-                    born: front.ignited_at,
-                };
-                let mut last_face = u32::MAX;
-                for k in 0..path.faces.len() {
-                    let f = path.faces[k];
-                    // A burnt face has nothing left to offer.
-                    if f == last_face || self.burn.face_burnt[f as usize] {
-                        continue;
-                    }
-                    last_face = f;
-                    for x in surface.face(f).unwrap_or([0; 3]) {
-                        self.consider(x, &line, false);
-                    }
-                }
-                let stopped = adv.stop != TraceStop::Length;
-                if stopped && v > 0.0 {
-                    // Dying on a boundary: the front line still sweeps the boundary vertices
-                    // of this face ahead of it; no later sample may pass them.
-                    for x in surface.face(tangent.point.face).unwrap_or([0; 3]) {
-                        if surface.vertex_kind(x) != Some(crate::VertexKind::Interior) {
-                            self.consider(x, &line, true);
-                        }
-                    }
-                }
-                let end_face = tangent.point.face as usize;
-                let merged = self.merges(end_face, p1, d1, v, &front, self_merge_before);
-                if stopped || merged {
-                    // Where a sample dies, a pocket may be left: look there after the commit.
-                    self.death_seeds
-                        .extend(surface.face(tangent.point.face).unwrap_or([0; 3]));
-                    self.samples.alive[i] = false;
-                    live -= 1;
-                }
-            }
-            self.fronts[fi].live = live;
-        }
-        self.path = path;
-        max_speed
-    }
-
-    /// Whether a live sample at `p` heading `d` with speed `v`, of front `front`, in face
-    /// `face`, has run into burnt ground and dies (see the module docs, step 3).
-    fn merges(
-        &self,
-        face: usize,
-        p: Vec3,
-        d: Vec3,
-        v: f32,
-        front: &Front,
-        self_merge_before: f32,
-    ) -> bool {
-        if !self.burn.face_burnt[face] {
-            return false;
-        }
-        // A young front (still within a few spacings of its ignition point) has all its
-        // directions in the same faces: its arms cannot meet yet.
-        let grown = self.time as f32 - front.ignited_at
-            > SELF_MERGE_STEPS * self.dt + 2.0 * self.h_max / self.settings.speed;
-        let verts = self.surface.face(face as u32).unwrap_or([0; 3]);
-        // Ground ahead burnt by another front, or by another arm of our own front coming
-        // the other way: merge at once.
-        let head_on = verts.iter().any(|&x| {
-            let x = x as usize;
-            (self.vertex_pos[x] - p).dot(d) > 1e-6 * self.h_max
-                && (self.burn.front[x] != front.id
-                    || (grown && self.burn.direction[x].dot(d) < 0.0))
-        });
-        // Our own front's ground, burnt well before we could have got here (a slow sample
-        // gets the time it needs to cross a spacing).
-        let own_before = self_merge_before
-            - if v > 0.0 {
-                self.h_max / v
-            } else {
-                f32::INFINITY
-            };
-        head_on
-            || verts
-                .iter()
-                .all(|&x| self.burn.arrival[x as usize] < own_before)
-    }
-
-    /// Offers vertex `x` to a sample's front line: behind the line (and within its lateral
-    /// span) it burnt `(x−p)·d / v` ago; ahead of it, it is only scorched — unless the sample
-    /// is dying on the boundary (`boundary_end`), whose line still sweeps the boundary
-    /// vertices ahead of it: those burn when the line reaches them.
-    #[inline]
-    fn consider(&mut self, x: u32, line: &FrontLine, boundary_end: bool) {
-        let xi = x as usize;
-        if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, line.t1) {
-            return;
-        }
-        let r = self.vertex_pos[xi] - line.p;
-        let ahead = r.dot(line.d);
-        if (r - line.d * ahead).length() > line.span {
-            return;
-        }
-        if ahead > 0.0 {
-            if boundary_end && line.v > 0.0 {
-                self.offer(x, line.t1 + ahead / line.v, line.front, line.d);
-                return;
-            }
-            // Not reached yet: scorch it a little (display only, monotone).
-            let reach = 2.0 * self.h_max;
-            if ahead < reach {
-                let s = SCORCH * (1.0 - ahead / reach).powi(2);
-                self.burn.level[xi] = self.burn.level[xi].max(s);
-            }
-            return;
-        }
-        let tau = if line.v > 0.0 {
-            (line.t1 + ahead / line.v).max(line.born)
-        } else {
-            line.t1
+        let ctx = AdvanceContext {
+            surface: &self.surface,
+            burn: &self.burn,
+            vertex_pos: &self.vertex_pos,
+            wind_at: &self.wind_at,
+            span: &self.span,
+            fronts: &self.fronts,
+            gravity: self.settings.gravity,
+            k_wind: self.settings.k_wind,
+            k_slope: self.settings.k_slope,
+            speed: self.settings.speed,
+            uniform_fuel: self.uniform_fuel,
+            wet: self.wet_until > t0,
+            t0,
+            t1,
+            h_max: self.h_max,
+            self_merge_before: t1 - SELF_MERGE_STEPS * dt,
+            grown_after: SELF_MERGE_STEPS * dt + 2.0 * self.h_max / self.settings.speed,
+            reach_limit: MAX_ADVANCE_SPACINGS * self.h_max,
+            dt,
         };
-        self.offer(x, tau, line.front, line.d);
+        let n = self.samples.len();
+        let live: usize = self.fronts.iter().map(|f| f.live as usize).sum();
+        let chunks = self
+            .threads
+            .min(live / PARALLEL_MIN_SAMPLES)
+            .clamp(1, MAX_THREADS);
+        if self.advance_scratch.len() < chunks {
+            self.advance_scratch
+                .resize_with(chunks, AdvanceScratch::default);
+        }
+        let scratch = &mut self.advance_scratch[..chunks];
+        let mut columns = SampleColumns {
+            base: 0,
+            face: &mut self.samples.face,
+            bary: &mut self.samples.bary,
+            dir: &mut self.samples.dir,
+            position: &mut self.samples.position,
+            direction: &mut self.samples.direction,
+            speed: &mut self.samples.speed,
+            alive: &mut self.samples.alive,
+        };
+        if chunks == 1 {
+            advance_chunk(&ctx, columns, &mut scratch[0]);
+        } else {
+            let ctx = &ctx;
+            std::thread::scope(|scope| {
+                let (first, rest) = scratch.split_at_mut(1);
+                for (k, out) in rest.iter_mut().enumerate().rev() {
+                    // Chunk k + 1, split off the end of what is left.
+                    let (head, tail) = columns.split_at((k + 1) * n / chunks);
+                    columns = head;
+                    scope.spawn(move || advance_chunk(ctx, tail, out));
+                }
+                advance_chunk(ctx, columns, &mut first[0]);
+            });
+        }
+        // Apply in chunk (sample) order.
+        let mut max_speed = 0.0f32;
+        let mut scratch = std::mem::take(&mut self.advance_scratch);
+        for out in &scratch[..chunks] {
+            max_speed = max_speed.max(out.max_speed);
+            for &(x, tau, front, dir) in &out.offers {
+                self.offer(x, tau, front, dir);
+            }
+            for &(x, level) in &out.scorch {
+                let l = &mut self.burn.level[x as usize];
+                *l = l.max(level);
+            }
+            self.death_seeds.extend_from_slice(&out.deaths);
+            for &(fi, died) in &out.died {
+                if let Some(f) = self.fronts.get_mut(fi as usize) {
+                    f.live = f.live.saturating_sub(died);
+                }
+            }
+        }
+        for out in &mut scratch {
+            out.clear();
+        }
+        self.advance_scratch = scratch;
+        max_speed
     }
 
     /// Proposes that vertex `x` burnt at `tau`, by `front` heading `dir`; the earliest
@@ -2183,6 +2117,314 @@ impl FireSim {
         }
         inserted
     }
+}
+
+/// Most threads [`FireSim::set_threads`] takes.
+const MAX_THREADS: usize = 64;
+/// Fewest live samples per thread worth a thread of its own.
+const PARALLEL_MIN_SAMPLES: usize = 1024;
+
+/// What a chunk of samples found while advancing, applied afterwards in chunk order.
+struct AdvanceScratch {
+    /// The trace of the sample being moved (faces only).
+    path: TracePath,
+    /// Burn proposals `(vertex, time, front, direction)`, in sample order.
+    offers: Vec<(u32, f32, FrontId, Vec3)>,
+    /// Scorch levels `(vertex, level)` (applied as a maximum).
+    scorch: Vec<(u32, f32)>,
+    /// Vertices around samples that died (pocket seeds), in sample order.
+    deaths: Vec<u32>,
+    /// `(front index, samples that died)`.
+    died: Vec<(u32, u32)>,
+    max_speed: f32,
+}
+
+impl Default for AdvanceScratch {
+    fn default() -> Self {
+        Self {
+            path: TracePath::faces_only(),
+            offers: Vec::new(),
+            scorch: Vec::new(),
+            deaths: Vec::new(),
+            died: Vec::new(),
+            max_speed: 0.0,
+        }
+    }
+}
+
+impl AdvanceScratch {
+    fn clear(&mut self) {
+        self.offers.clear();
+        self.scorch.clear();
+        self.deaths.clear();
+        self.died.clear();
+        self.max_speed = 0.0;
+    }
+}
+
+/// What advancing samples reads (nothing of it changes while they move).
+struct AdvanceContext<'a> {
+    surface: &'a Surface,
+    burn: &'a BurnState,
+    vertex_pos: &'a [Vec3],
+    wind_at: &'a [Vec3],
+    span: &'a [f32],
+    fronts: &'a [Front],
+    gravity: Vec3,
+    k_wind: f32,
+    k_slope: f32,
+    speed: f32,
+    uniform_fuel: Option<f32>,
+    /// Whether any ground is wet at the start of the step.
+    wet: bool,
+    t0: f32,
+    t1: f32,
+    h_max: f32,
+    /// Own-front ground burnt before this is "long burnt" (see `merges`).
+    self_merge_before: f32,
+    /// Age after which a front's arms may meet.
+    grown_after: f32,
+    /// Longest advance in one step.
+    reach_limit: f32,
+    dt: f32,
+}
+
+/// The columns a chunk of samples moves: samples `base..base + len`.
+struct SampleColumns<'a> {
+    base: usize,
+    face: &'a mut [u32],
+    bary: &'a mut [[f32; 3]],
+    dir: &'a mut [glam::Vec2],
+    position: &'a mut [Vec3],
+    direction: &'a mut [Vec3],
+    speed: &'a mut [f32],
+    alive: &'a mut [bool],
+}
+
+impl<'a> SampleColumns<'a> {
+    /// Samples before index `at` (absolute) and from it on.
+    fn split_at(self, at: usize) -> (Self, Self) {
+        let k = at.saturating_sub(self.base).min(self.face.len());
+        let (face, face2) = self.face.split_at_mut(k);
+        let (bary, bary2) = self.bary.split_at_mut(k);
+        let (dir, dir2) = self.dir.split_at_mut(k);
+        let (position, position2) = self.position.split_at_mut(k);
+        let (direction, direction2) = self.direction.split_at_mut(k);
+        let (speed, speed2) = self.speed.split_at_mut(k);
+        let (alive, alive2) = self.alive.split_at_mut(k);
+        (
+            Self {
+                base: self.base,
+                face,
+                bary,
+                dir,
+                position,
+                direction,
+                speed,
+                alive,
+            },
+            Self {
+                base: self.base + k,
+                face: face2,
+                bary: bary2,
+                dir: dir2,
+                position: position2,
+                direction: direction2,
+                speed: speed2,
+                alive: alive2,
+            },
+        )
+    }
+}
+
+impl AdvanceContext<'_> {
+    #[inline]
+    fn point_position(&self, p: SurfacePoint) -> Vec3 {
+        let v = self.surface.face(p.face).unwrap_or([0; 3]);
+        self.vertex_pos[v[0] as usize] * p.bary[0]
+            + self.vertex_pos[v[1] as usize] * p.bary[1]
+            + self.vertex_pos[v[2] as usize] * p.bary[2]
+    }
+
+    /// Whether a live sample at `p` heading `d` with speed `v`, of front `front`, in face
+    /// `face`, has run into burnt ground and dies (see the module docs, step 3).
+    fn merges(&self, face: usize, p: Vec3, d: Vec3, v: f32, front: &Front) -> bool {
+        if !self.burn.face_burnt[face] {
+            return false;
+        }
+        // A young front (still within a few spacings of its ignition point) has all its
+        // directions in the same faces: its arms cannot meet yet.
+        let grown = self.t1 - front.ignited_at > self.grown_after;
+        let verts = self.surface.face(face as u32).unwrap_or([0; 3]);
+        // Ground ahead burnt by another front, or by another arm of our own front coming
+        // the other way: merge at once.
+        let head_on = verts.iter().any(|&x| {
+            let x = x as usize;
+            (self.vertex_pos[x] - p).dot(d) > 1e-6 * self.h_max
+                && (self.burn.front[x] != front.id
+                    || (grown && self.burn.direction[x].dot(d) < 0.0))
+        });
+        // Our own front's ground, burnt well before we could have got here (a slow sample
+        // gets the time it needs to cross a spacing).
+        let own_before = self.self_merge_before
+            - if v > 0.0 {
+                self.h_max / v
+            } else {
+                f32::INFINITY
+            };
+        head_on
+            || verts
+                .iter()
+                .all(|&x| self.burn.arrival[x as usize] < own_before)
+    }
+
+    /// Offers vertex `x` to a sample's front line: behind the line (and within its lateral
+    /// span) it burnt `(x−p)·d / v` ago; ahead of it, it is only scorched — unless the sample
+    /// is dying on the boundary (`boundary_end`), whose line still sweeps the boundary
+    /// vertices ahead of it: those burn when the line reaches them.
+    #[inline]
+    fn consider(&self, out: &mut AdvanceScratch, x: u32, line: &FrontLine, boundary_end: bool) {
+        let xi = x as usize;
+        if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, line.t1) {
+            return;
+        }
+        let r = self.vertex_pos[xi] - line.p;
+        let ahead = r.dot(line.d);
+        if (r - line.d * ahead).length() > line.span {
+            return;
+        }
+        if ahead > 0.0 {
+            if boundary_end && line.v > 0.0 {
+                out.offers
+                    .push((x, line.t1 + ahead / line.v, line.front, line.d));
+                return;
+            }
+            // Not reached yet: scorch it a little (display only, monotone).
+            let reach = 2.0 * self.h_max;
+            if ahead < reach {
+                let s = SCORCH * (1.0 - ahead / reach).powi(2);
+                if s > self.burn.level[xi] {
+                    out.scorch.push((x, s));
+                }
+            }
+            return;
+        }
+        let tau = if line.v > 0.0 {
+            (line.t1 + ahead / line.v).max(line.born)
+        } else {
+            line.t1
+        };
+        out.offers.push((x, tau, line.front, line.d));
+    }
+}
+
+/// Moves the live samples of one chunk (see `FireSim::advance_samples`).
+fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut AdvanceScratch) {
+    let surface = ctx.surface;
+    let base = cols.base;
+    let end = base + cols.face.len();
+    let mut path = std::mem::take(&mut out.path);
+    let first = ctx
+        .fronts
+        .partition_point(|f| (f.start + f.len) as usize <= base);
+    for (fi, front) in ctx.fronts.iter().enumerate().skip(first) {
+        let r = front.range();
+        if r.start >= end {
+            break;
+        }
+        let mut died = 0;
+        for i in r.start.max(base)..r.end.min(end) {
+            let k = i - base;
+            if !cols.alive[k] {
+                continue;
+            }
+            let (face, bary) = (cols.face[k], cols.bary[k]);
+            let verts = surface.face(face).unwrap_or([0; 3]);
+            // Uniform fuel and no wet ground (the common case) need no lookups.
+            let fuel = ctx.uniform_fuel.unwrap_or_else(|| {
+                (0..3)
+                    .map(|c| bary[c] * ctx.burn.fuel[verts[c] as usize])
+                    .sum()
+            });
+            let wet = ctx.wet
+                && (0..3)
+                    .filter(|&c| ctx.burn.wet_until[verts[c] as usize] > ctx.t0)
+                    .map(|c| bary[c])
+                    .sum::<f32>()
+                    >= 0.5;
+            if fuel < MIN_FUEL || wet {
+                cols.alive[k] = false;
+                died += 1;
+                continue;
+            }
+            let d = cols.direction[k];
+            let w = ctx.wind_at[i];
+            let v = (1.0 + ctx.k_wind * d.dot(w) - ctx.k_slope * d.dot(ctx.gravity)).max(0.0)
+                * ctx.speed
+                * fuel;
+            out.max_speed = out.max_speed.max(v);
+            let mut tangent = SurfaceTangent {
+                point: SurfacePoint::new(face, bary),
+                dir: cols.dir[k],
+            };
+            // At most MAX_ADVANCE_SPACINGS spacings per step: a step stays bounded whatever
+            // the speed (a fire that fast is under-resolved anyway).
+            let reach = (v * ctx.dt).min(ctx.reach_limit);
+            let adv =
+                surface.advance_limited(&mut tangent, reach, Some(&mut path), MAX_STEP_CROSSINGS);
+            let p1 = ctx.point_position(tangent.point);
+            let d1 = surface.tangent_direction_3d(&tangent);
+            cols.face[k] = tangent.point.face;
+            cols.bary[k] = tangent.point.bary;
+            cols.dir[k] = tangent.dir;
+            cols.position[k] = p1;
+            cols.direction[k] = d1;
+            cols.speed[k] = v;
+            // Burn candidates: the vertices of every face the sample swept.
+            let line = FrontLine {
+                p: p1,
+                d: d1,
+                v,
+                span: ctx.span[i],
+                t1: ctx.t1,
+                front: front.id,
+                born: front.ignited_at,
+            };
+            let mut last_face = u32::MAX;
+            for &f in &path.faces {
+                // A burnt face has nothing left to offer.
+                if f == last_face || ctx.burn.face_burnt[f as usize] {
+                    continue;
+                }
+                last_face = f;
+                for x in surface.face(f).unwrap_or([0; 3]) {
+                    ctx.consider(out, x, &line, false);
+                }
+            }
+            let stopped = adv.stop != TraceStop::Length;
+            let end_verts = surface.face(tangent.point.face).unwrap_or([0; 3]);
+            if stopped && v > 0.0 {
+                // Dying on a boundary: the front line still sweeps the boundary vertices
+                // of this face ahead of it; no later sample may pass them.
+                for x in end_verts {
+                    if surface.vertex_kind(x) != Some(crate::VertexKind::Interior) {
+                        ctx.consider(out, x, &line, true);
+                    }
+                }
+            }
+            let merged = ctx.merges(tangent.point.face as usize, p1, d1, v, front);
+            if stopped || merged {
+                // Where a sample dies, a pocket may be left: look there after the commit.
+                out.deaths.extend(end_verts);
+                cols.alive[k] = false;
+                died += 1;
+            }
+        }
+        if died > 0 {
+            out.died.push((fi as u32, died));
+        }
+    }
+    out.path = path;
 }
 
 /// Rejects settings [`FireSim::new`] cannot run with.

@@ -462,6 +462,70 @@ fn same_input_and_seed_give_bit_identical_arrival_times() {
     assert_eq!(run(), run());
 }
 
+/// Moving samples on several threads changes nothing: with varying fuel, a wind that
+/// varies in space, wet ground and fronts dying on burnt ground, every step's samples,
+/// arrival times and burn levels match the single-threaded run bit for bit.
+#[test]
+fn thread_count_does_not_change_the_fronts() {
+    let s = surface(&shapes::icosphere(6));
+    let fuel: Vec<f32> = (0..s.vertex_count() as u32)
+        .map(|v| {
+            let p = s.vertex_position(v).unwrap();
+            if p.y > 0.8 { 0.0 } else { 0.6 + 0.4 * p.x.abs() }
+        })
+        .collect();
+    let run = |threads: usize| {
+        let mut fire = sim(
+            &s,
+            FireSimSettings {
+                k_wind: 0.4,
+                k_slope: 0.2,
+                ..Default::default()
+            },
+        );
+        fire.set_fuel(&fuel).unwrap();
+        fire.set_threads(threads);
+        fire.set_wind(|p: Vec3, t: f32| Vec3::new(p.z, 0.1 * t, -p.x));
+        let mut most = 0;
+        let mut trace = Vec::new();
+        for step in 0..420u32 {
+            if step % 6 == 0 {
+                let k = step as f32 * 0.37;
+                let at = Vec3::new(k.cos(), (k * 0.7).sin() * 0.6, k.sin());
+                let _ = fire.ignite(IgnitionSite::Point(at));
+            }
+            if step == 300 {
+                fire.extinguish(Vec3::new(1.0, 0.0, 0.0), 0.3, 1.0);
+            }
+            fire.step();
+            most = most.max(fire.live_samples());
+            let samples = fire.samples();
+            trace.push((
+                samples
+                    .position
+                    .iter()
+                    .map(|p| p.to_array().map(f32::to_bits))
+                    .collect::<Vec<_>>(),
+                samples.alive.clone(),
+                fire.fronts().map(|f| f.front.live).collect::<Vec<_>>(),
+                fire.burn().level.iter().map(|l| l.to_bits()).collect::<Vec<_>>(),
+                fire.burn().arrival.iter().map(|a| a.to_bits()).collect::<Vec<_>>(),
+            ));
+        }
+        (trace, most)
+    };
+    let (one, most) = run(1);
+    // Enough live samples for two chunks (split inside fronts) of their own.
+    assert!(most >= 2 * 1024, "{most} live samples");
+    for threads in [2, 4] {
+        let (many, _) = run(threads);
+        assert_eq!(one.len(), many.len());
+        for (k, (a, b)) in one.iter().zip(&many).enumerate() {
+            assert!(a == b, "{threads} threads differ at step {k}");
+        }
+    }
+}
+
 #[test]
 fn ignition_rules_fuel_and_extinguish() {
     let plane = surface(&shapes::grid(30, 30, 2.0));
