@@ -822,8 +822,8 @@ fn advance_particle(
         if !*p.free && distance <= s.birth_clearance {
             let (glo, ghi) = grid_box(grid);
             let inside = (local - glo).min(ghi - local).min_element();
-            unborn = unborn
-                .max(((s.birth_clearance - distance) / GRID_LIPSCHITZ).min(inside) * scale);
+            unborn =
+                unborn.max(((s.birth_clearance - distance) / GRID_LIPSCHITZ).min(inside) * scale);
         }
         if distance >= s.contact_distance {
             clearance = clearance.min((distance - s.contact_distance) / GRID_LIPSCHITZ * scale);

@@ -471,7 +471,11 @@ fn thread_count_does_not_change_the_fronts() {
     let fuel: Vec<f32> = (0..s.vertex_count() as u32)
         .map(|v| {
             let p = s.vertex_position(v).unwrap();
-            if p.y > 0.8 { 0.0 } else { 0.6 + 0.4 * p.x.abs() }
+            if p.y > 0.8 {
+                0.0
+            } else {
+                0.6 + 0.4 * p.x.abs()
+            }
         })
         .collect();
     let run = |threads: usize| {
@@ -508,8 +512,16 @@ fn thread_count_does_not_change_the_fronts() {
                     .collect::<Vec<_>>(),
                 samples.alive.clone(),
                 fire.fronts().map(|f| f.front.live).collect::<Vec<_>>(),
-                fire.burn().level.iter().map(|l| l.to_bits()).collect::<Vec<_>>(),
-                fire.burn().arrival.iter().map(|a| a.to_bits()).collect::<Vec<_>>(),
+                fire.burn()
+                    .level
+                    .iter()
+                    .map(|l| l.to_bits())
+                    .collect::<Vec<_>>(),
+                fire.burn()
+                    .arrival
+                    .iter()
+                    .map(|a| a.to_bits())
+                    .collect::<Vec<_>>(),
             ));
         }
         (trace, most)

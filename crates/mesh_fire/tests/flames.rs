@@ -462,7 +462,10 @@ fn skipping_lookups_in_the_birth_region_keeps_every_birth() {
     };
     let (looked, free, unborn) = run(false);
     let (skipped, ..) = run(true);
-    assert!(free > 300 && unborn > 300, "both kinds: {free} free, {unborn} unborn");
+    assert!(
+        free > 300 && unborn > 300,
+        "both kinds: {free} free, {unborn} unborn"
+    );
     assert_eq!(looked.len(), skipped.len());
     for (k, (l, s)) in looked.iter().zip(&skipped).enumerate() {
         assert_eq!(l, s, "step {k}");

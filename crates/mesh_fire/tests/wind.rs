@@ -320,17 +320,16 @@ fn a_front_in_turbulence_stays_valid_and_is_no_longer_a_circle() {
 fn a_uniform_wind_says_so_and_matches_every_sample() {
     use mesh_fire::wind::LocalWind;
     let mut wind = WindField::new();
-    wind
-        .add(WindPrimitive::Uniform {
-            velocity: Vec3::new(0.3, 0.0, 0.1),
-        })
-        .add(WindPrimitive::Gust {
-            direction: Vec3::new(1.0, 0.2, 0.0),
-            speed: 2.0,
-            period: 3.0,
-            duty: 0.4,
-            phase: 0.5,
-        });
+    wind.add(WindPrimitive::Uniform {
+        velocity: Vec3::new(0.3, 0.0, 0.1),
+    })
+    .add(WindPrimitive::Gust {
+        direction: Vec3::new(1.0, 0.2, 0.0),
+        speed: 2.0,
+        period: 3.0,
+        duty: 0.4,
+        phase: 0.5,
+    });
     wind.add_runtime(WindPrimitive::Uniform {
         velocity: Vec3::new(0.0, 0.0, -0.7),
     });
