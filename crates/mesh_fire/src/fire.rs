@@ -619,15 +619,11 @@ impl FireSim {
     }
 
     fn corner_weight(&self, p: SurfacePoint, pred: impl Fn(u32) -> bool) -> f32 {
-        let verts = self.surface.face(p.face).unwrap_or([0; 3]);
-        (0..3).filter(|&c| pred(verts[c])).map(|c| p.bary[c]).sum()
+        corner_weight(&self.surface, p, pred)
     }
 
     fn interpolate(&self, face: u32, bary: [f32; 3], values: &[f32]) -> f32 {
-        let v = self.surface.face(face).unwrap_or([0; 3]);
-        bary[0] * values[v[0] as usize]
-            + bary[1] * values[v[1] as usize]
-            + bary[2] * values[v[2] as usize]
+        interpolate(&self.surface, face, bary, values)
     }
 
     /// Lights a fire. Igniting burnt, fuel-less or wet ground does nothing and says so.
@@ -776,10 +772,7 @@ impl FireSim {
 
     #[inline]
     fn point_position(&self, p: SurfacePoint) -> Vec3 {
-        let v = self.surface.face(p.face).unwrap_or([0; 3]);
-        self.vertex_pos[v[0] as usize] * p.bary[0]
-            + self.vertex_pos[v[1] as usize] * p.bary[1]
-            + self.vertex_pos[v[2] as usize] * p.bary[2]
+        point_position(&self.surface, &self.vertex_pos, p)
     }
 
     /// Flood-fills reachability from newly lit vertices through flammable vertices.
@@ -2119,6 +2112,29 @@ impl FireSim {
     }
 }
 
+/// The weight (sum of barycentrics) of `p`'s corners for which `pred` holds.
+fn corner_weight(surface: &Surface, p: SurfacePoint, pred: impl Fn(u32) -> bool) -> f32 {
+    let verts = surface.face(p.face).unwrap_or([0; 3]);
+    (0..3).filter(|&c| pred(verts[c])).map(|c| p.bary[c]).sum()
+}
+
+/// A per-vertex value interpolated at `bary` in `face`.
+fn interpolate(surface: &Surface, face: u32, bary: [f32; 3], values: &[f32]) -> f32 {
+    let v = surface.face(face).unwrap_or([0; 3]);
+    bary[0] * values[v[0] as usize]
+        + bary[1] * values[v[1] as usize]
+        + bary[2] * values[v[2] as usize]
+}
+
+/// The 3-D position of `p` from the welded vertex positions.
+#[inline]
+fn point_position(surface: &Surface, vertex_pos: &[Vec3], p: SurfacePoint) -> Vec3 {
+    let v = surface.face(p.face).unwrap_or([0; 3]);
+    vertex_pos[v[0] as usize] * p.bary[0]
+        + vertex_pos[v[1] as usize] * p.bary[1]
+        + vertex_pos[v[2] as usize] * p.bary[2]
+}
+
 /// Most threads [`FireSim::set_threads`] takes.
 const MAX_THREADS: usize = 64;
 /// Fewest live samples per thread worth a thread of its own.
@@ -2240,10 +2256,7 @@ impl<'a> SampleColumns<'a> {
 impl AdvanceContext<'_> {
     #[inline]
     fn point_position(&self, p: SurfacePoint) -> Vec3 {
-        let v = self.surface.face(p.face).unwrap_or([0; 3]);
-        self.vertex_pos[v[0] as usize] * p.bary[0]
-            + self.vertex_pos[v[1] as usize] * p.bary[1]
-            + self.vertex_pos[v[2] as usize] * p.bary[2]
+        point_position(self.surface, self.vertex_pos, p)
     }
 
     /// Whether a live sample at `p` heading `d` with speed `v`, of front `front`, in face
@@ -2339,19 +2352,14 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                 continue;
             }
             let (face, bary) = (cols.face[k], cols.bary[k]);
-            let verts = surface.face(face).unwrap_or([0; 3]);
             // Uniform fuel and no wet ground (the common case) need no lookups.
-            let fuel = ctx.uniform_fuel.unwrap_or_else(|| {
-                (0..3)
-                    .map(|c| bary[c] * ctx.burn.fuel[verts[c] as usize])
-                    .sum()
-            });
+            let fuel = ctx
+                .uniform_fuel
+                .unwrap_or_else(|| interpolate(surface, face, bary, &ctx.burn.fuel));
             let wet = ctx.wet
-                && (0..3)
-                    .filter(|&c| ctx.burn.wet_until[verts[c] as usize] > ctx.t0)
-                    .map(|c| bary[c])
-                    .sum::<f32>()
-                    >= 0.5;
+                && corner_weight(surface, SurfacePoint::new(face, bary), |v| {
+                    ctx.burn.wet_until[v as usize] > ctx.t0
+                }) >= 0.5;
             if fuel < MIN_FUEL || wet {
                 cols.alive[k] = false;
                 died += 1;
