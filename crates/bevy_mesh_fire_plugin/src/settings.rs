@@ -95,14 +95,17 @@ impl Default for FireSettings {
             wet_time: 10.0,
             grid_resolution: 64,
             async_build_triangles: 20_000,
-            flame_threads: std::thread::available_parallelism()
-                .map_or(1, usize::from)
-                .min(8),
-            front_threads: std::thread::available_parallelism()
-                .map_or(1, usize::from)
-                .min(8),
+            flame_threads: default_threads(),
+            front_threads: default_threads(),
             seed: 0,
             debug_fronts: false,
         }
     }
+}
+
+/// The machine's cores, at most 8: the default for the flame and front thread counts.
+fn default_threads() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .min(8)
 }
