@@ -267,6 +267,8 @@ pub struct FireSim {
     /// Bumped whenever samples are added, removed or reordered.
     layout_epoch: u64,
     turn: Vec<f32>,
+    /// Per front sample: dead samples before it (swallow-tail scratch).
+    dead_before: Vec<u32>,
     doomed: Vec<usize>,
     /// Bucketed live segments for [`FireSim::untangle`].
     grid: SegmentGrid,
@@ -368,6 +370,7 @@ impl FireSim {
             wind_epoch: u64::MAX,
             layout_epoch: 0,
             turn: Vec::new(),
+            dead_before: Vec::new(),
             doomed: Vec::new(),
             grid: SegmentGrid::default(),
             stack: Vec::new(),
@@ -883,6 +886,7 @@ impl FireSim {
     pub fn prune_swallow_tails(&mut self) -> u32 {
         let mut flagged = std::mem::take(&mut self.flagged);
         let mut turn = std::mem::take(&mut self.turn);
+        let mut dead_before = std::mem::take(&mut self.dead_before);
         let mut doomed = std::mem::take(&mut self.doomed);
         flagged.clear();
         flagged.resize(self.samples.len(), false);
@@ -893,7 +897,7 @@ impl FireSim {
             let flags = &mut flagged[r.clone()];
             if front.live > 3 {
                 doomed.clear();
-                self.flag_swallow_tails(&front, flags, &mut turn, &mut doomed);
+                self.flag_swallow_tails(&front, flags, &mut turn, &mut dead_before, &mut doomed);
                 for &k in &doomed {
                     let i = r.start + k;
                     if self.samples.alive[i] {
@@ -915,6 +919,7 @@ impl FireSim {
         }
         self.flagged = flagged;
         self.turn = turn;
+        self.dead_before = dead_before;
         self.doomed = doomed;
         self.flags_epoch = self.layout_epoch;
         pruned
@@ -1886,6 +1891,7 @@ impl FireSim {
         front: &Front,
         flagged: &mut [bool],
         turn: &mut Vec<f32>,
+        dead_before: &mut Vec<u32>,
         doomed: &mut Vec<usize>,
     ) {
         let r = front.range();
@@ -1907,16 +1913,17 @@ impl FireSim {
         turn.push(0.0);
         let mut total = 0.0;
         // Dead samples split a front into chains; monotonicity says nothing across them.
-        let mut dead_before = Vec::with_capacity(0);
+        dead_before.clear();
         let any_dead = alive.iter().any(|&a| !a);
         if any_dead {
-            dead_before.reserve(len + 1);
             dead_before.push(0u32);
+            let mut dead = 0;
             for &a in alive {
-                let last = *dead_before.last().unwrap_or(&0);
-                dead_before.push(last + u32::from(!a));
+                dead += u32::from(!a);
+                dead_before.push(dead);
             }
         }
+        let dead_before = &dead_before[..];
         let dead_in = |k: usize, m: usize| {
             if !any_dead {
                 return false;
