@@ -31,7 +31,8 @@ use crate::cpt::ClosestPointGrid;
 use crate::fire::{FireSim, Ignition, IgnitionSite};
 use crate::front::FrontId;
 use crate::snapshot::{
-    FlamesSnapshot, RestoreError, SNAPSHOT_FORMAT, check, check_columns, check_finite,
+    FlamesSnapshot, MotionSnapshot, RestoreError, SNAPSHOT_FORMAT, check, check_columns,
+    check_finite,
 };
 use crate::wind::WindSource;
 
@@ -200,6 +201,60 @@ pub struct FlameTarget<'a> {
     pub id: u32,
 }
 
+/// A surface's closest-point grid where it is: all that particle motion reads of a
+/// surface ([`Flames::move_particles`]).
+#[derive(Clone, Copy, Debug)]
+pub struct PlacedGrid<'a> {
+    /// The surface's closest-point grid (in its local frame).
+    pub grid: &'a ClosestPointGrid,
+    /// Local → world; rigid (rotation and translation).
+    pub transform: Affine3A,
+    /// The surface's [`FlameTarget::id`].
+    pub id: u32,
+}
+
+impl FlameTarget<'_> {
+    /// The target's grid and placement.
+    pub fn placed(&self) -> PlacedGrid<'_> {
+        PlacedGrid {
+            grid: self.grid,
+            transform: self.transform,
+            id: self.id,
+        }
+    }
+}
+
+/// What motion reads of a surface: a [`FlameTarget`] or a [`PlacedGrid`].
+trait Placed: Sync {
+    fn grid(&self) -> &ClosestPointGrid;
+    fn transform(&self) -> Affine3A;
+    fn id(&self) -> u32;
+}
+
+impl Placed for FlameTarget<'_> {
+    fn grid(&self) -> &ClosestPointGrid {
+        self.grid
+    }
+    fn transform(&self) -> Affine3A {
+        self.transform
+    }
+    fn id(&self) -> u32 {
+        self.id
+    }
+}
+
+impl Placed for PlacedGrid<'_> {
+    fn grid(&self) -> &ClosestPointGrid {
+        self.grid
+    }
+    fn transform(&self) -> Affine3A {
+        self.transform
+    }
+    fn id(&self) -> u32 {
+        self.id
+    }
+}
+
 /// A front that a flame particle started, in [`Flames::ignited_fronts`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -235,7 +290,15 @@ pub struct Flames {
     boxes: Vec<(Vec3, Vec3, Affine3A, f32)>,
     /// Per chunk: (origin of the particle, target index, touched point).
     contacts: Vec<Vec<(u32, usize, crate::SurfacePoint)>>,
+    /// Lists of `contacts` used by this step's motion passes.
+    contact_lists: usize,
+    /// Per particle moved in this motion step: whether it died.
     dead: Vec<bool>,
+    /// This step's motion constants, between [`Flames::move_particles`] and
+    /// [`Flames::finish_motion`].
+    motion: Option<Motion>,
+    /// Particles (from the first) this motion step has moved.
+    moved: usize,
     steps: u64,
     /// Per particle: how far (world units) it may move before it could touch a surface or
     /// enter another grid — a cache that lets far particles skip the grid lookups (see
@@ -259,7 +322,10 @@ impl Flames {
             ignited: Vec::new(),
             boxes: Vec::new(),
             contacts: Vec::new(),
+            contact_lists: 0,
             dead: Vec::new(),
+            motion: None,
+            moved: 0,
             steps: 0,
             clearance: Vec::new(),
             clearance_keys: Vec::new(),
@@ -315,6 +381,11 @@ impl Flames {
                 .flatten()
                 .map(|&(origin, target, point)| (origin, target as u64, point))
                 .collect(),
+            motion: self.motion.map(|motion| MotionSnapshot {
+                motion,
+                moved: self.moved as u64,
+                dead: self.dead[..self.moved.min(self.dead.len())].to_vec(),
+            }),
         }
     }
 
@@ -345,6 +416,15 @@ impl Flames {
                 .map(|&(origin, target, point)| (origin, target as usize, point))
                 .collect(),
         );
+        // A motion step in progress goes on after the restored contacts' list.
+        self.contact_lists = 1;
+        self.motion = s.motion.as_ref().map(|m| m.motion);
+        self.dead.clear();
+        self.moved = 0;
+        if let Some(m) = &s.motion {
+            self.dead.extend_from_slice(&m.dead);
+            self.moved = m.dead.len();
+        }
         Ok(())
     }
 
@@ -379,7 +459,30 @@ impl Flames {
                 .chain(&p.mass)
                 .chain(&p.size)
                 .chain(&p.age),
-        )
+        )?;
+        if let Some(m) = &s.motion {
+            check(
+                m.moved == m.dead.len() as u64 && m.dead.len() <= p.len(),
+                || {
+                    format!(
+                        "a motion step moved {} of {} particles with {} death flags",
+                        m.moved,
+                        p.len(),
+                        m.dead.len()
+                    )
+                },
+            )?;
+            let c = m.motion;
+            check_finite(
+                "motion constants",
+                [c.relax, c.cool, c.fade, c.jitter, c.dt, c.time].iter(),
+            )?;
+            check(
+                c.up.is_finite() && c.wind.is_none_or(|w| w.is_finite()),
+                || "a motion step has a non-finite direction".into(),
+            )?;
+        }
+        Ok(())
     }
 
     /// Changes the settings from the next step on. The random streams keep going (the seed
@@ -448,6 +551,9 @@ impl Flames {
     /// Stage 2: moves, cools and fades every particle, pushes those that touch a surface
     /// back out and records the hot, free ones that touched unburnt ground (lit by
     /// [`Flames::ignite_touched`]); the dead are dropped, keeping order.
+    ///
+    /// The same as [`Flames::move_particles`] then [`Flames::finish_motion`] (which a host
+    /// may split to overlap the motion of the older particles with other work).
     pub fn simulate(
         &mut self,
         targets: &[FlameTarget<'_>],
@@ -455,39 +561,101 @@ impl Flames {
         time: f32,
         dt: f32,
     ) {
+        if self.begin_motion(targets, wind, time, dt) {
+            self.motion_pass(targets, wind);
+            self.end_motion();
+        }
+    }
+
+    /// Stage 2, first part: starts this step's motion and moves the particles alive now,
+    /// exactly as [`Flames::simulate`] would (same random walk, same touches), but keeps the
+    /// dead until [`Flames::finish_motion`]. Particles emitted or spawned after it are moved
+    /// by `finish_motion`. Motion reads only the grids, their placement and the wind, never
+    /// a fire, so a host can run it while the fronts advance (the plugin does) and emit
+    /// afterwards: the result is bit-identical to emitting first and simulating.
+    ///
+    /// Called again before `finish_motion`, it moves the particles added since.
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use glam::{Affine3A, Vec3};
+    /// use mesh_fire::*;
+    /// let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(3)).unwrap());
+    /// let grid = ClosestPointGrid::build(&surface, CptSettings::default());
+    /// let mut fire = FireSim::new(surface, FireSimSettings::default()).unwrap();
+    /// fire.ignite(IgnitionSite::Vertex(0)).unwrap();
+    /// let mut flames = Flames::new(FlameSettings::default());
+    /// let wind = UniformWind(Vec3::ZERO);
+    /// let placed = [PlacedGrid { grid: &grid, transform: Affine3A::IDENTITY, id: 0 }];
+    /// for _ in 0..30 {
+    ///     let time = fire.time();
+    ///     flames.move_particles(&placed, &wind, time, fire.dt()); // (could overlap the fronts)
+    ///     fire.step();
+    ///     let targets = [FlameTarget { fire: &mut fire, grid: &grid, transform: Affine3A::IDENTITY, id: 0 }];
+    ///     flames.emit(&targets, 1.0 / 60.0);
+    ///     flames.finish_motion(&placed, &wind, time, 1.0 / 60.0);
+    /// }
+    /// assert!(flames.particles().len() > 0);
+    /// ```
+    pub fn move_particles(
+        &mut self,
+        grids: &[PlacedGrid<'_>],
+        wind: &dyn WindSource,
+        time: f32,
+        dt: f32,
+    ) {
+        if self.begin_motion(grids, wind, time, dt) {
+            self.motion_pass(grids, wind);
+        }
+    }
+
+    /// Stage 2, last part: moves the particles added since [`Flames::move_particles`]
+    /// (with that step's time and `dt`; `grids` must be placed as they were there) and drops
+    /// the dead. Without a `move_particles` before it, it is [`Flames::simulate`].
+    pub fn finish_motion(
+        &mut self,
+        grids: &[PlacedGrid<'_>],
+        wind: &dyn WindSource,
+        time: f32,
+        dt: f32,
+    ) {
+        if self.begin_motion(grids, wind, time, dt) {
+            self.motion_pass(grids, wind);
+            self.end_motion();
+        }
+    }
+
+    /// Whether a motion step is between [`Flames::move_particles`] and
+    /// [`Flames::finish_motion`] (its dead are still in the pool).
+    pub fn is_moving(&self) -> bool {
+        self.motion.is_some()
+    }
+
+    /// Starts a motion step unless one is in progress; false when there is nothing to do
+    /// (a bad `dt`).
+    fn begin_motion<P: Placed>(
+        &mut self,
+        targets: &[P],
+        wind: &dyn WindSource,
+        time: f32,
+        dt: f32,
+    ) -> bool {
+        if self.motion.is_some() {
+            return true;
+        }
         for found in &mut self.contacts {
             found.clear();
         }
+        self.contact_lists = 0;
+        self.moved = 0;
+        self.dead.clear();
         if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
-            return;
+            return false;
         }
-        // Broad phase: each grid's box in world space, and the inverse transforms.
-        let mut boxes = std::mem::take(&mut self.boxes);
-        boxes.clear();
-        boxes.extend(targets.iter().map(|t| {
-            let (lo, hi) = (
-                t.grid.origin(),
-                t.grid.origin() + (t.grid.dims().as_vec3() - 1.0) * t.grid.cell_size(),
-            );
-            let corners = (0..8).map(|k| {
-                Vec3::new(
-                    if k & 1 == 0 { lo.x } else { hi.x },
-                    if k & 2 == 0 { lo.y } else { hi.y },
-                    if k & 4 == 0 { lo.z } else { hi.z },
-                )
-            });
-            let (mut wlo, mut whi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-            for c in corners {
-                let w = t.transform.transform_point3(c);
-                wlo = wlo.min(w);
-                whi = whi.max(w);
-            }
-            (wlo, whi, t.transform.inverse(), smallest_scale(t.transform))
-        }));
         // Clearances hold while every target stays where it was.
         let keys = targets.iter().map(|t| {
-            let m = t.transform.to_cols_array().map(f32::to_bits);
-            (t.id, m, std::ptr::from_ref(t.grid) as usize)
+            let m = t.transform().to_cols_array().map(f32::to_bits);
+            (t.id(), m, std::ptr::from_ref(t.grid()) as usize)
         });
         let unmoved = self.skip_lookups && keys.clone().eq(self.clearance_keys.iter().copied());
         if !unmoved {
@@ -495,10 +663,8 @@ impl Flames {
             self.clearance_keys.extend(keys);
             self.clearance.clear();
         }
-        // New particles (emitted or spawned since) have none.
-        self.clearance.resize(self.particles.len(), 0.0);
         let s = self.settings;
-        let consts = Motion {
+        self.motion = Some(Motion {
             up: s.up.normalize_or(Vec3::Y),
             relax: 1.0 - (-s.drag * dt).exp(),
             cool: (-s.cooling * dt).exp(),
@@ -509,35 +675,71 @@ impl Flames {
             wind: wind.uniform(time),
             // A counter-based stream: the same walk whatever the thread count.
             stream: self.settings.seed ^ self.steps.wrapping_mul(0x9E37_79B9_7F4A_7C15),
-        };
+        });
         self.steps += 1;
-        // Phase 1, in parallel chunks: move, decay, touch. Ignitions are only recorded.
-        let n = self.particles.len();
-        let threads = s.threads.clamp(1, 64).min(n.max(1));
-        let chunk = n.div_ceil(threads).max(1);
-        let mut contacts = std::mem::take(&mut self.contacts);
-        contacts.resize_with(threads, Vec::new);
-        contacts.iter_mut().for_each(Vec::clear);
-        let mut dead = std::mem::take(&mut self.dead);
-        dead.clear();
-        dead.resize(n, false);
+        true
+    }
+
+    /// Moves the particles not yet moved in this motion step, in parallel chunks; deaths
+    /// and touches are only recorded.
+    fn motion_pass<P: Placed>(&mut self, targets: &[P], wind: &dyn WindSource) {
+        let Some(consts) = self.motion else {
+            return;
+        };
+        let (from, n) = (self.moved.min(self.particles.len()), self.particles.len());
+        self.moved = n;
+        // New particles (emitted or spawned since) have no clearance; the dead mask grows.
+        self.clearance.resize(n, 0.0);
+        self.dead.resize(n, false);
+        if from == n {
+            return;
+        }
+        // Broad phase: each grid's box in world space, and the inverse transforms.
+        let mut boxes = std::mem::take(&mut self.boxes);
+        boxes.clear();
+        boxes.extend(targets.iter().map(|t| {
+            let (grid, transform) = (t.grid(), t.transform());
+            let (lo, hi) = grid_box(grid);
+            let corners = (0..8).map(|k| {
+                Vec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                )
+            });
+            let (mut wlo, mut whi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            for c in corners {
+                let w = transform.transform_point3(c);
+                wlo = wlo.min(w);
+                whi = whi.max(w);
+            }
+            (wlo, whi, transform.inverse(), smallest_scale(transform))
+        }));
+        let s = self.settings;
+        // In parallel chunks: move, decay, touch. Ignitions are only recorded, each chunk in
+        // its own list, after the lists of earlier passes (so they stay in particle order).
+        let threads = s.threads.clamp(1, 64).min(n - from);
+        let chunk = (n - from).div_ceil(threads).max(1);
+        let first_list = self.contact_lists;
+        self.contact_lists += threads;
+        if self.contacts.len() < self.contact_lists {
+            self.contacts.resize_with(self.contact_lists, Vec::new);
+        }
         {
             let p = &mut self.particles;
-            let columns = p
-                .position
+            let columns = p.position[from..]
                 .chunks_mut(chunk)
-                .zip(p.velocity.chunks_mut(chunk))
-                .zip(p.temperature.chunks_mut(chunk))
-                .zip(p.mass.chunks_mut(chunk))
-                .zip(p.size.chunks_mut(chunk))
-                .zip(p.age.chunks_mut(chunk))
-                .zip(p.free.chunks_mut(chunk))
-                .zip(self.clearance.chunks_mut(chunk))
-                .zip(dead.chunks_mut(chunk))
-                .zip(contacts.iter_mut())
+                .zip(p.velocity[from..].chunks_mut(chunk))
+                .zip(p.temperature[from..].chunks_mut(chunk))
+                .zip(p.mass[from..].chunks_mut(chunk))
+                .zip(p.size[from..].chunks_mut(chunk))
+                .zip(p.age[from..].chunks_mut(chunk))
+                .zip(p.free[from..].chunks_mut(chunk))
+                .zip(self.clearance[from..].chunks_mut(chunk))
+                .zip(self.dead[from..].chunks_mut(chunk))
+                .zip(self.contacts[first_list..].iter_mut())
                 .enumerate();
-            let (boxes, shared, origins): (&[_], &[FlameTarget<'_>], &[u32]) =
-                (&boxes, targets, &p.origin);
+            let (boxes, shared, origins): (&[_], &[P], &[u32]) = (&boxes, targets, &p.origin);
             let consts = &consts;
             std::thread::scope(|scope| {
                 for (
@@ -557,7 +759,7 @@ impl Flames {
                                 free: &mut free[k],
                                 clearance: &mut clear[k],
                             };
-                            let index = c * chunk + k;
+                            let index = from + c * chunk + k;
                             match advance_particle(particle, index, &s, consts, boxes, shared, wind)
                             {
                                 Fate::Dies => dead[k] = true,
@@ -576,13 +778,19 @@ impl Flames {
                 }
             });
         }
-        // Drop the dead, keeping order.
+        self.boxes = boxes;
+    }
+
+    /// Ends the motion step: drops the dead, keeping order.
+    fn end_motion(&mut self) {
+        self.motion = None;
+        self.moved = 0;
+        let dead = std::mem::take(&mut self.dead);
         if dead.contains(&true) {
             self.particles.retain_alive(&dead, &mut self.clearance);
         }
-        self.contacts = contacts;
         self.dead = dead;
-        self.boxes = boxes;
+        self.dead.clear();
     }
 
     /// Stage 3: lights a front where each particle recorded by the latest
@@ -615,18 +823,28 @@ impl Flames {
     /// how many.
     pub fn extinguish(&mut self, center: Vec3, radius: f32) -> usize {
         let r2 = radius * radius;
+        let n = self.particles.len();
+        // Between the motion stages `dead` flags this step's deaths among the particles
+        // moved so far; otherwise it is empty.
         let mut dead = std::mem::take(&mut self.dead);
-        dead.clear();
-        dead.extend(
-            self.particles
-                .position
-                .iter()
-                .map(|p| p.distance_squared(center) <= r2),
-        );
-        let killed = dead.iter().filter(|&&d| d).count();
+        let flagged = dead.len().min(n);
+        dead.resize(n, false);
+        let mut killed = 0;
+        for (d, p) in dead.iter_mut().zip(&self.particles.position) {
+            if !*d && p.distance_squared(center) <= r2 {
+                *d = true;
+                killed += 1;
+            }
+        }
         if killed > 0 {
+            let moved = self.moved.min(n);
+            self.moved = dead[..moved].iter().filter(|&&d| !d).count();
             self.clearance.clear();
             self.particles.retain_alive(&dead, &mut self.clearance);
+            dead.clear();
+            dead.resize(self.moved, false);
+        } else {
+            dead.truncate(flagged);
         }
         self.dead = dead;
         killed
@@ -727,7 +945,9 @@ impl Flames {
 }
 
 /// Per-step constants of particle motion.
-struct Motion {
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(crate) struct Motion {
     up: Vec3,
     relax: f32,
     cool: f32,
@@ -763,13 +983,13 @@ enum Fate {
 /// Moves, cools and tests one particle against the surfaces (`boxes`: each target's world
 /// box and world → local transform).
 #[allow(clippy::too_many_arguments)]
-fn advance_particle(
+fn advance_particle<P: Placed>(
     p: Particle<'_>,
     index: usize,
     s: &FlameSettings,
     m: &Motion,
     boxes: &[(Vec3, Vec3, Affine3A, f32)],
-    targets: &[FlameTarget<'_>],
+    targets: &[P],
     wind: &dyn WindSource,
 ) -> Fate {
     let w = m.wind.unwrap_or_else(|| wind.sample(*p.pos, m.time));
@@ -807,7 +1027,7 @@ fn advance_particle(
     let mut unborn = 0.0f32;
     let mut fate = Fate::Lives;
     for (k, (&(lo, hi, to_local, scale), target)) in boxes.iter().zip(targets).enumerate() {
-        let (grid, to_world) = (target.grid, target.transform);
+        let (grid, to_world) = (target.grid(), target.transform());
         if pos.cmplt(lo).any() || pos.cmpgt(hi).any() {
             clearance = clearance.min(box_distance(pos, lo, hi));
             continue;

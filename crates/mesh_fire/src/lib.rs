@@ -99,7 +99,7 @@ pub use fire::{
 };
 pub use flames::{
     FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, NO_ORIGIN,
-    flame_colour,
+    PlacedGrid, flame_colour,
 };
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{

@@ -49,13 +49,13 @@ use thiserror::Error;
 
 use crate::burn::BurnState;
 use crate::fire::{FireError, FireSimSettings};
-use crate::flames::{FlameIgnition, FlameParticles, FlameSettings, FlameStats};
+use crate::flames::{FlameIgnition, FlameParticles, FlameSettings, FlameStats, Motion};
 use crate::front::{Front, FrontId, FrontSamples};
 use crate::surface::{Surface, SurfacePoint};
 
 /// The snapshot layout this build writes and reads. Bumped whenever the layout changes;
 /// older snapshots are refused with [`RestoreError::Format`] rather than misread.
-pub const SNAPSHOT_FORMAT: u32 = 1;
+pub const SNAPSHOT_FORMAT: u32 = 2;
 
 /// Identifies a surface's geometry: welded vertex and face counts and a 64-bit FNV-1a hash
 /// of the welded positions and faces. Two surfaces built from the same mesh have the same
@@ -221,6 +221,20 @@ pub struct FlamesSnapshot {
     /// Touches recorded by [`Flames::simulate`](crate::Flames::simulate) and not yet lit (between stages):
     /// (origin, target index, point).
     pub(crate) contacts: Vec<(u32, u64, SurfacePoint)>,
+    /// A motion step in progress (taken between
+    /// [`Flames::move_particles`](crate::Flames::move_particles) and
+    /// [`Flames::finish_motion`](crate::Flames::finish_motion)).
+    pub(crate) motion: Option<MotionSnapshot>,
+}
+
+/// A motion step in progress: its constants, the particles it has moved, and which of them
+/// died.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(crate) struct MotionSnapshot {
+    pub(crate) motion: Motion,
+    pub(crate) moved: u64,
+    pub(crate) dead: Vec<bool>,
 }
 
 impl FlamesSnapshot {

@@ -471,3 +471,166 @@ fn skipping_lookups_in_the_birth_region_keeps_every_birth() {
         assert_eq!(l, s, "step {k}");
     }
 }
+
+/// Two cubes 0.3 apart (the second turned), fire on the first: the state a split motion
+/// step is checked on. `split`: move the old particles before the fronts step, emit, then
+/// finish; otherwise emit and simulate. `save_at`: a step at which the flames are saved
+/// between the two motion parts and the run goes on with a system restored from the save.
+fn two_cube_flames(split: bool, threads: usize, save_at: Option<u32>) -> (Flames, [FireSim; 2]) {
+    use glam::{Affine3A, Quat};
+    use mesh_fire::{FlameTarget, PlacedGrid};
+    let cube = shapes::cube(6);
+    let make = || {
+        let surface = Arc::new(Surface::from_mesh(&cube).unwrap());
+        let grid = ClosestPointGrid::build(
+            &surface,
+            CptSettings {
+                resolution: 32,
+                ..Default::default()
+            },
+        );
+        (FireSim::new(surface, FireSimSettings::default()).unwrap(), grid)
+    };
+    let ((mut fire_a, grid_a), (mut fire_b, grid_b)) = (make(), make());
+    let place = [
+        Affine3A::IDENTITY,
+        Affine3A::from_rotation_translation(
+            Quat::from_rotation_y(std::f32::consts::FRAC_PI_2),
+            Vec3::new(1.3, 0.0, 0.0),
+        ),
+    ];
+    fire_a
+        .ignite(IgnitionSite::Point(Vec3::new(0.0, 0.5, 0.0)))
+        .unwrap();
+    let mut flames = Flames::new(FlameSettings {
+        threads,
+        seed: 5,
+        ..Default::default()
+    });
+    let wind = UniformWind(Vec3::new(1.5, 0.3, 0.0));
+    let dt = fire_a.dt();
+    let mut step = 0u32;
+    while fire_a.time() < 2.5 {
+        step += 1;
+        let time = fire_a.time() + dt;
+        let placed = [
+            PlacedGrid {
+                grid: &grid_a,
+                transform: place[0],
+                id: 10,
+            },
+            PlacedGrid {
+                grid: &grid_b,
+                transform: place[1],
+                id: 11,
+            },
+        ];
+        if split {
+            flames.move_particles(&placed, &wind, time, dt);
+            assert!(flames.is_moving() || flames.particles().is_empty());
+            if save_at == Some(step) {
+                let saved = flames.snapshot();
+                flames = Flames::from_snapshot(&saved).unwrap();
+                assert_eq!(flames.snapshot(), saved);
+            }
+        }
+        fire_a.step();
+        fire_b.step();
+        // A gameplay spark now and then, between the motion parts.
+        if step.is_multiple_of(7) {
+            flames.spawn(Vec3::new(0.6, 0.2, 0.1), Vec3::new(1.0, 0.5, 0.0));
+        }
+        let mut targets = [
+            FlameTarget {
+                fire: &mut fire_a,
+                grid: &grid_a,
+                transform: place[0],
+                id: 10,
+            },
+            FlameTarget {
+                fire: &mut fire_b,
+                grid: &grid_b,
+                transform: place[1],
+                id: 11,
+            },
+        ];
+        flames.emit(&targets, dt);
+        if split {
+            let placed = [targets[0].placed(), targets[1].placed()];
+            flames.finish_motion(&placed, &wind, time, dt);
+        } else {
+            flames.simulate(&targets, &wind, time, dt);
+        }
+        assert!(!flames.is_moving());
+        flames.ignite_touched(&mut targets);
+    }
+    (flames, [fire_a, fire_b])
+}
+
+#[test]
+fn moving_old_particles_before_emission_changes_nothing() {
+    let reference = two_cube_flames(false, 1, None);
+    assert!(reference.1[1].front_count() > 0, "the fire must jump");
+    assert!(reference.0.stats().ignitions > 0);
+    for (threads, save_at) in [(1, None), (3, None), (2, Some(40))] {
+        let split = two_cube_flames(true, threads, save_at);
+        let case = format!("{threads} threads, saved at {save_at:?}");
+        // (Compared whole but reported briefly: the pools are large.)
+        assert!(
+            split.0.particles() == reference.0.particles(),
+            "particles differ: {case}"
+        );
+        assert_eq!(split.0.stats(), reference.0.stats(), "{case}");
+        for (a, b) in split.1.iter().zip(&reference.1) {
+            assert!(a.snapshot() == b.snapshot(), "fires differ: {case}");
+        }
+    }
+}
+
+#[test]
+fn extinguishing_between_the_motion_parts_removes_the_particles_there() {
+    use glam::Affine3A;
+    use mesh_fire::PlacedGrid;
+    let mut s = scene(
+        &plates(0.5),
+        FireSimSettings::default(),
+        FlameSettings::default(),
+    );
+    s.fire.ignite(IgnitionSite::Point(Vec3::ZERO)).unwrap();
+    let wind = UniformWind(Vec3::ZERO);
+    run(&mut s, &wind, 1.0);
+    let dt = s.fire.dt();
+    let placed = [PlacedGrid {
+        grid: &s.grid,
+        transform: Affine3A::IDENTITY,
+        id: 0,
+    }];
+    let time = s.fire.time();
+    s.flames.move_particles(&placed, &wind, time, dt);
+    let before = s.flames.particles().len();
+    assert!(before > 100);
+    let (center, radius) = (Vec3::new(0.0, 0.1, 0.0), 0.3);
+    let near = |f: &Flames| {
+        f.particles()
+            .position
+            .iter()
+            .filter(|p| p.distance(center) <= radius)
+            .count()
+    };
+    let inside = near(&s.flames);
+    assert!(inside > 0);
+    assert_eq!(s.flames.extinguish(center, radius), inside);
+    assert_eq!(near(&s.flames), 0);
+    assert!(s.flames.is_moving());
+    // A spark after it, then the motion ends: the pool is consistent and moves on.
+    assert!(s.flames.spawn(Vec3::new(0.2, 0.3, 0.0), Vec3::ZERO));
+    s.flames.finish_motion(&placed, &wind, time, dt);
+    assert!(!s.flames.is_moving());
+    let p = s.flames.particles();
+    assert!(p.len() <= before - inside + 1);
+    assert!(p.position.iter().all(|q| q.is_finite()));
+    let saved = s.flames.snapshot();
+    assert!(Flames::from_snapshot(&saved).is_ok());
+    run(&mut s, &wind, 1.5);
+    assert!(!s.flames.particles().is_empty());
+}
