@@ -2,7 +2,8 @@
 //! sphere (radius 10) burning with ≥ 10,000 live front samples and a full pool of
 //! ≥ 100,000 flame particles. Target: ≤ 4 ms per tick on the 2-core reference machine.
 //! After criterion's figure, the split across the `FireSystems` stages (medians over the
-//! measured ticks) is printed.
+//! measured ticks) is printed; `MoveFlames` runs beside the front stages, so it is listed
+//! apart (whatever of it outlasts them shows as waiting before `EmitFlames`).
 //!
 //! The load is held steady: after warming up to the load, the fire is saved
 //! ([`FireSave`]) and every measured round of ticks starts from that save (restored, plus
@@ -26,9 +27,11 @@ const MIN_PARTICLES: usize = 100_000;
 /// Instants at the stage boundaries of the latest tick.
 #[derive(Resource, Default)]
 struct Marks {
-    at: [Option<Instant>; 9],
-    /// Per stage, every measured tick.
-    stages: Vec<[Duration; 8]>,
+    /// Stage boundaries, then (last) the end of `MoveFlames`.
+    at: [Option<Instant>; 10],
+    /// Per stage, every measured tick; last, `MoveFlames` (from the end of `SampleWind`,
+    /// beside the front stages).
+    stages: Vec<[Duration; 9]>,
     measuring: bool,
 }
 
@@ -46,11 +49,14 @@ const STAGES: [FireSystems; 8] = [
 fn mark<const K: usize>(mut marks: ResMut<Marks>) {
     marks.at[K] = Some(Instant::now());
     if K == 8 && marks.measuring {
-        let mut d = [Duration::ZERO; 8];
-        for (k, slot) in d.iter_mut().enumerate() {
+        let mut d = [Duration::ZERO; 9];
+        for (k, slot) in d.iter_mut().enumerate().take(8) {
             if let (Some(a), Some(b)) = (marks.at[k], marks.at[k + 1]) {
                 *slot = b - a;
             }
+        }
+        if let (Some(a), Some(b)) = (marks.at[1], marks.at[9]) {
+            d[8] = b - a;
         }
         marks.stages.push(d);
     }
@@ -79,8 +85,23 @@ struct Scene {
 impl Scene {
     fn new() -> Self {
         let mut app = App::new();
+        let mut compute = bevy::app::TaskPoolThreadAssignmentPolicy {
+            min_threads: 1,
+            max_threads: usize::MAX,
+            percent: 1.0,
+            on_thread_spawn: None,
+            on_thread_destroy: None,
+        };
+        if let Some(n) = std::env::var("FIXED_TICK_COMPUTE").ok().and_then(|t| t.parse().ok()) {
+            compute.min_threads = n;
+        }
         app.add_plugins((
-            MinimalPlugins,
+            MinimalPlugins.set(bevy::app::TaskPoolPlugin {
+                task_pool_options: bevy::app::TaskPoolOptions {
+                    compute,
+                    ..default()
+                },
+            }),
             AssetPlugin::default(),
             bevy::mesh::MeshPlugin,
             TransformPlugin,
@@ -111,6 +132,7 @@ impl Scene {
         app.add_systems(FixedUpdate, mark::<6>.after(STAGES[5]).before(STAGES[6]));
         app.add_systems(FixedUpdate, mark::<7>.after(STAGES[6]).before(STAGES[7]));
         app.add_systems(FixedUpdate, mark::<8>.after(STAGES[7]));
+        app.add_systems(FixedUpdate, mark::<9>.after(FireSystems::MoveFlames).before(STAGES[5]));
         let mut mesh = shapes::icosphere(7);
         mesh.positions.iter_mut().for_each(|p| *p *= 10.0);
         let mesh = app
@@ -258,6 +280,11 @@ fn fixed_tick(c: &mut Criterion) {
         "  {:<18} {:>8.3} ms",
         "sum of medians",
         total.as_secs_f64() * 1e3
+    );
+    println!(
+        "  {:<18} {:>8.3} ms (beside the front stages, from the end of SampleWind)",
+        "MoveFlames",
+        median(8).as_secs_f64() * 1e3
     );
 }
 

@@ -25,11 +25,12 @@ pub(crate) struct FireBody {
     /// The entity's own copy of it, whose vertex colours show the burn (in `Mesh3d`).
     pub burn_mesh: Handle<Mesh>,
     pub sim: FireSim,
-    pub grid: Arc<ClosestPointGrid>,
     /// Vertex colours of the source mesh (white when it has none), input order.
     pub base_colors: Vec<[f32; 4]>,
-    /// Whether [`crate::FullyBurnt`] was sent.
+    /// Whether the entity is fully burnt ([`crate::FullyBurnt`] sent or about to be).
     pub fully_burnt: bool,
+    /// [`crate::FullyBurnt`] is due at the end of this tick.
+    pub announce_fully_burnt: bool,
     /// Front count at the last full-burn scan (scan again only after new fronts).
     pub scanned_fronts: usize,
     /// Whether the entity counted as burning after the last tick.
@@ -38,6 +39,16 @@ pub(crate) struct FireBody {
     pub shown_steps: u64,
     /// Colours need one more write (the fire just went out, or was relit).
     pub colors_dirty: bool,
+}
+
+/// A body's closest-point grid and id: what flame particles read of it. Kept apart from
+/// [`FireBody`] so that moving the particles ([`crate::FireSystems::MoveFlames`]) can run
+/// while the front stages change the fire.
+#[derive(Component)]
+pub(crate) struct FlameGrid {
+    /// The body's [`FireBody::id`].
+    pub id: u32,
+    pub grid: Arc<ClosestPointGrid>,
 }
 
 /// A surface being prepared: waiting for the mesh asset, or built on a task.
@@ -240,7 +251,7 @@ pub(crate) fn queue_surface_builds(
             *state = FireState::default();
             commands
                 .entity(entity)
-                .remove::<(FireBody, Burning)>()
+                .remove::<(FireBody, FlameGrid, Burning)>()
                 .insert(SurfaceBuild { source, task: None });
         }
     }
@@ -372,9 +383,9 @@ fn install(
         source,
         burn_mesh: burn_mesh.clone(),
         sim: built.sim,
-        grid: built.grid,
         base_colors,
         fully_burnt: false,
+        announce_fully_burnt: false,
         scanned_fronts: 0,
         burning: false,
         shown_steps: 0,
@@ -386,7 +397,14 @@ fn install(
     commands
         .entity(entity)
         .remove::<(SurfaceBuild, PendingIgnitions)>()
-        .insert((body, Mesh3d(burn_mesh)));
+        .insert((
+            body,
+            FlameGrid {
+                id,
+                grid: built.grid,
+            },
+            Mesh3d(burn_mesh),
+        ));
     for at in pending {
         commands.trigger(crate::events::Ignite { entity, at });
     }
@@ -396,7 +414,14 @@ fn install(
 pub(crate) fn on_flammable_removed(remove: On<Remove, Flammable>, mut commands: Commands) {
     commands
         .entity(remove.entity)
-        .try_remove::<(FireBody, SurfaceBuild, PendingIgnitions, Burning, FireState)>();
+        .try_remove::<(
+            FireBody,
+            FlameGrid,
+            SurfaceBuild,
+            PendingIgnitions,
+            Burning,
+            FireState,
+        )>();
 }
 
 /// A body went away: forget its id.

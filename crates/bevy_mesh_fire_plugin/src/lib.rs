@@ -116,15 +116,23 @@ pub enum FireSystems {
     SampleWind,
     /// Move every front sample along its straightest geodesic.
     AdvanceFronts,
-    /// Commit this tick's burn: arrival times, burnt faces, [`FireState`], [`FullyBurnt`].
+    /// Commit this tick's burn: arrival times, burnt faces, [`FireState`] ([`FullyBurnt`]
+    /// follows at the end of the tick).
     MarkBurnt,
     /// Find and remove swallow tails.
     PruneSwallowTails,
     /// Resample fronts (merge, split, reconnect) and untangle crossings.
     Resample,
+    /// Move, cool and fade the flame particles alive at the start of the tick. After
+    /// `SampleWind` and before `EmitFlames`, but not ordered against the front stages in
+    /// between: it reads only the surfaces' closest-point grids and placement, so Bevy runs it
+    /// beside them (the result is the same as moving every particle after emission). A
+    /// system that reads [`FireFlames`] between `SampleWind` and `EmitFlames` should order
+    /// itself against this set.
+    MoveFlames,
     /// Emit flame particles from burning ground.
     EmitFlames,
-    /// Move, cool and fade flame particles.
+    /// Move the particles emitted (or spawned) since `MoveFlames`, and drop the dead.
     SimulateFlames,
     /// Hot particles light the ground they touch; [`Burning`] and [`FireOut`] bookkeeping.
     RemoteIgnition,
@@ -192,6 +200,12 @@ impl Plugin for MeshFirePlugin {
                 )
                     .chain(),
             )
+            .configure_sets(
+                FixedUpdate,
+                FireSystems::MoveFlames
+                    .after(FireSystems::SampleWind)
+                    .before(FireSystems::EmitFlames),
+            )
             .add_systems(
                 PreUpdate,
                 (
@@ -212,6 +226,7 @@ impl Plugin for MeshFirePlugin {
                     systems::mark_burnt.in_set(FireSystems::MarkBurnt),
                     systems::prune_swallow_tails.in_set(FireSystems::PruneSwallowTails),
                     systems::resample.in_set(FireSystems::Resample),
+                    systems::move_flames.in_set(FireSystems::MoveFlames),
                     systems::emit_flames.in_set(FireSystems::EmitFlames),
                     systems::simulate_flames.in_set(FireSystems::SimulateFlames),
                     (systems::remote_ignition, systems::update_burning)

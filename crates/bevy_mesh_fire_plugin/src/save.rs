@@ -14,7 +14,7 @@ use crate::systems::FireFlames;
 use crate::wind::WorldWind;
 
 /// Layout version of [`FireSave`]; saves of another version are refused.
-pub const FIRE_SAVE_FORMAT: u32 = 1;
+pub const FIRE_SAVE_FORMAT: u32 = 2;
 
 /// All fire state of a `World`, for save games.
 ///

@@ -6,10 +6,11 @@
 
 use bevy::prelude::*;
 use mesh_fire::{
-    FlameSettings, FlameTarget, Flames, Ignition, IgnitionSite, LocalWind, NO_ORIGIN, SurfacePoint,
+    FlameSettings, FlameTarget, Flames, Ignition, IgnitionSite, LocalWind, NO_ORIGIN, PlacedGrid,
+    SurfacePoint,
 };
 
-use crate::body::{BodyIndex, FireBody, PendingIgnitions};
+use crate::body::{BodyIndex, FireBody, FlameGrid, PendingIgnitions};
 use crate::components::{Burning, FireState, Flammable, IgniteOnClick};
 use crate::events::{
     Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint,
@@ -164,15 +165,14 @@ pub(crate) fn advance_fronts(mut bodies: Query<&mut FireBody>) {
     });
 }
 
-/// `MarkBurnt`: commits the burn, then updates [`FireState`] and sends [`FullyBurnt`].
-pub(crate) fn mark_burnt(
-    mut commands: Commands,
-    mut bodies: Query<(Entity, &mut FireBody, &mut FireState)>,
-) {
-    bodies.par_iter_mut().for_each(|(_, mut body, _)| {
+/// `MarkBurnt`: commits the burn, then updates [`FireState`]; a fully burnt entity's
+/// [`FullyBurnt`] is sent at the end of the tick ([`update_burning`]). (No commands here: a
+/// sync point after this stage would stall the flame motion running beside the fronts.)
+pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState)>) {
+    bodies.par_iter_mut().for_each(|(mut body, _)| {
         body.sim.mark_burnt();
     });
-    for (entity, mut body, mut state) in &mut bodies {
+    for (mut body, mut state) in &mut bodies {
         let sim = &body.sim;
         state.burnt_fraction = state.burnt_fraction.max(sim.burnt_fraction());
         state.live_samples = sim.live_samples() as u32;
@@ -191,7 +191,7 @@ pub(crate) fn mark_burnt(
             body.scanned_fronts = sim.front_count();
             if !left {
                 body.fully_burnt = true;
-                commands.trigger(FullyBurnt { entity });
+                body.announce_fully_burnt = true;
             }
         }
     }
@@ -212,29 +212,50 @@ pub(crate) fn resample(mut bodies: Query<&mut FireBody>) {
 }
 
 /// Every body as a flame target, in id order (deterministic whatever the query order).
+type Targeted = (
+    &'static mut FireBody,
+    &'static FlameGrid,
+    &'static GlobalTransform,
+);
+
 fn targets<'a>(
-    bodies: impl Iterator<Item = (Mut<'a, FireBody>, &'a GlobalTransform)>,
+    bodies: impl Iterator<Item = (Mut<'a, FireBody>, &'a FlameGrid, &'a GlobalTransform)>,
 ) -> Vec<FlameTarget<'a>> {
     let mut targets: Vec<FlameTarget<'a>> = bodies
-        .map(|(body, at)| {
-            let body = body.into_inner();
-            FlameTarget {
-                fire: &mut body.sim,
-                grid: &body.grid,
-                transform: to_world(at),
-                id: body.id,
-            }
+        .map(|(body, grid, at)| FlameTarget {
+            fire: &mut body.into_inner().sim,
+            grid: &grid.grid,
+            transform: to_world(at),
+            id: grid.id,
         })
         .collect();
     targets.sort_by_key(|t| t.id);
     targets
 }
 
-/// `EmitFlames`.
-pub(crate) fn emit_flames(
+/// Every body's grid where it is, in id order.
+fn placed_grids<'a>(
+    grids: impl Iterator<Item = (&'a FlameGrid, &'a GlobalTransform)>,
+) -> Vec<PlacedGrid<'a>> {
+    let mut placed: Vec<PlacedGrid<'a>> = grids
+        .map(|(grid, at)| PlacedGrid {
+            grid: &grid.grid,
+            transform: to_world(at),
+            id: grid.id,
+        })
+        .collect();
+    placed.sort_by_key(|p| p.id);
+    placed
+}
+
+/// `MoveFlames`: live flame settings, then the particles alive at the start of the tick
+/// move (their dead stay in the pool until `SimulateFlames`). Reads only the bodies' grids
+/// and placement, so it runs beside the front stages.
+pub(crate) fn move_flames(
     settings: Res<FireSettings>,
+    wind: Res<WorldWind>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+    grids: Query<(&FlameGrid, &GlobalTransform)>,
 ) {
     let wanted = flame_settings(&settings);
     let current = *flames.flames.settings();
@@ -246,23 +267,39 @@ pub(crate) fn emit_flames(
     {
         flames.flames.set_settings(wanted);
     }
+    let placed = placed_grids(grids.iter());
+    flames.flames.move_particles(
+        &placed,
+        &wind.field,
+        wind.time,
+        settings.timestep.as_secs_f32(),
+    );
+}
+
+/// `EmitFlames`.
+pub(crate) fn emit_flames(
+    settings: Res<FireSettings>,
+    mut flames: ResMut<FireFlames>,
+    mut bodies: Query<Targeted>,
+) {
     let targets = targets(bodies.iter_mut());
     flames
         .flames
         .emit(&targets, settings.timestep.as_secs_f32());
 }
 
-/// `SimulateFlames`: moves the particles and counts them per emitting entity.
+/// `SimulateFlames`: moves the particles emitted (or spawned) since `MoveFlames`, drops the
+/// dead and counts the living per emitting entity.
 pub(crate) fn simulate_flames(
     settings: Res<FireSettings>,
     wind: Res<WorldWind>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+    grids: Query<(&FlameGrid, &GlobalTransform)>,
 ) {
-    let targets = targets(bodies.iter_mut());
+    let placed = placed_grids(grids.iter());
     let flames = &mut *flames;
-    flames.flames.simulate(
-        &targets,
+    flames.flames.finish_motion(
+        &placed,
         &wind.field,
         wind.time,
         settings.timestep.as_secs_f32(),
@@ -277,7 +314,7 @@ pub(crate) fn remote_ignition(
     settings: Res<FireSettings>,
     index: Res<BodyIndex>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
+    mut bodies: Query<Targeted>,
 ) {
     if !settings.remote_ignition {
         return;
@@ -301,13 +338,17 @@ pub(crate) fn remote_ignition(
     }
 }
 
-/// End of the tick: [`FireState::live_particles`], [`Burning`] on and off, [`FireOut`].
+/// End of the tick: [`FullyBurnt`], [`FireState::live_particles`], [`Burning`] on and off,
+/// [`FireOut`].
 pub(crate) fn update_burning(
     mut commands: Commands,
     flames: Res<FireFlames>,
     mut bodies: Query<(Entity, &mut FireBody, &mut FireState)>,
 ) {
     for (entity, mut body, mut state) in &mut bodies {
+        if std::mem::take(&mut body.announce_fully_burnt) {
+            commands.trigger(FullyBurnt { entity });
+        }
         let particles = flames.live_on(body.id);
         state.live_particles = particles;
         let sim = &body.sim;
