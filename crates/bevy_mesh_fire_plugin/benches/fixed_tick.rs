@@ -92,7 +92,10 @@ impl Scene {
             on_thread_spawn: None,
             on_thread_destroy: None,
         };
-        if let Some(n) = std::env::var("FIXED_TICK_COMPUTE").ok().and_then(|t| t.parse().ok()) {
+        if let Some(n) = std::env::var("FIXED_TICK_COMPUTE")
+            .ok()
+            .and_then(|t| t.parse().ok())
+        {
             compute.min_threads = n;
         }
         app.add_plugins((
@@ -132,7 +135,10 @@ impl Scene {
         app.add_systems(FixedUpdate, mark::<6>.after(STAGES[5]).before(STAGES[6]));
         app.add_systems(FixedUpdate, mark::<7>.after(STAGES[6]).before(STAGES[7]));
         app.add_systems(FixedUpdate, mark::<8>.after(STAGES[7]));
-        app.add_systems(FixedUpdate, mark::<9>.after(FireSystems::MoveFlames).before(STAGES[5]));
+        app.add_systems(
+            FixedUpdate,
+            mark::<9>.after(FireSystems::MoveFlames).before(STAGES[5]),
+        );
         let mut mesh = shapes::icosphere(7);
         mesh.positions.iter_mut().for_each(|p| *p *= 10.0);
         let mesh = app

@@ -412,16 +412,14 @@ fn install(
 
 /// `Flammable` removed (or the entity despawned): drop the fire state with it.
 pub(crate) fn on_flammable_removed(remove: On<Remove, Flammable>, mut commands: Commands) {
-    commands
-        .entity(remove.entity)
-        .try_remove::<(
-            FireBody,
-            FlameGrid,
-            SurfaceBuild,
-            PendingIgnitions,
-            Burning,
-            FireState,
-        )>();
+    commands.entity(remove.entity).try_remove::<(
+        FireBody,
+        FlameGrid,
+        SurfaceBuild,
+        PendingIgnitions,
+        Burning,
+        FireState,
+    )>();
 }
 
 /// A body went away: forget its id.

@@ -141,43 +141,59 @@ impl FlameParticles {
     }
 
     /// Drops the particles flagged in `dead`, keeping the others' order; `extra` is a
-    /// column kept alongside (compacted when it has one entry per particle).
-    fn retain_alive(&mut self, dead: &[bool], extra: &mut Vec<f32>) {
+    /// column kept alongside (compacted when it has one entry per particle). `runs` is
+    /// scratch.
+    fn retain_alive(
+        &mut self,
+        dead: &[bool],
+        extra: &mut Vec<f32>,
+        runs: &mut Vec<(usize, usize)>,
+    ) {
         let n = self.len();
         // (`dead` is built per particle; anything else is not a mask of these.)
-        let Some(first) = dead.iter().position(|&d| d).filter(|_| dead.len() == n) else {
+        if dead.len() != n {
             return;
-        };
-        let with_extra = extra.len() == self.len();
-        // One pass moving every column (a retain per column re-reads `dead` eight times).
-        let mut w = first;
-        for r in first + 1..n {
-            if dead[r] {
-                continue;
-            }
-            self.position[w] = self.position[r];
-            self.velocity[w] = self.velocity[r];
-            self.temperature[w] = self.temperature[r];
-            self.mass[w] = self.mass[r];
-            self.size[w] = self.size[r];
-            self.age[w] = self.age[r];
-            self.free[w] = self.free[r];
-            self.origin[w] = self.origin[r];
-            if with_extra {
-                extra[w] = extra[r];
-            }
-            w += 1;
         }
-        self.position.truncate(w);
-        self.velocity.truncate(w);
-        self.temperature.truncate(w);
-        self.mass.truncate(w);
-        self.size.truncate(w);
-        self.age.truncate(w);
-        self.free.truncate(w);
-        self.origin.truncate(w);
+        // The living come in runs (particles cool in emission order, so the dead are mostly
+        // one block at the front): each run moves with one copy per column.
+        runs.clear();
+        let mut r = 0;
+        while r < n {
+            let Some(start) = dead[r..].iter().position(|&d| !d).map(|k| r + k) else {
+                break;
+            };
+            let end = dead[start..]
+                .iter()
+                .position(|&d| d)
+                .map_or(n, |k| start + k);
+            runs.push((start, end));
+            r = end;
+        }
+        let kept: usize = runs.iter().map(|&(a, b)| b - a).sum();
+        if kept == n {
+            return;
+        }
+        let with_extra = extra.len() == n;
+        fn compact<T: Copy>(column: &mut Vec<T>, runs: &[(usize, usize)], kept: usize) {
+            let mut w = 0;
+            for &(a, b) in runs {
+                if a != w {
+                    column.copy_within(a..b, w);
+                }
+                w += b - a;
+            }
+            column.truncate(kept);
+        }
+        compact(&mut self.position, runs, kept);
+        compact(&mut self.velocity, runs, kept);
+        compact(&mut self.temperature, runs, kept);
+        compact(&mut self.mass, runs, kept);
+        compact(&mut self.size, runs, kept);
+        compact(&mut self.age, runs, kept);
+        compact(&mut self.free, runs, kept);
+        compact(&mut self.origin, runs, kept);
         if with_extra {
-            extra.truncate(w);
+            compact(extra, runs, kept);
         } else {
             extra.clear();
         }
@@ -294,6 +310,8 @@ pub struct Flames {
     contact_lists: usize,
     /// Per particle moved in this motion step: whether it died.
     dead: Vec<bool>,
+    /// Runs of living particles (compaction scratch).
+    runs: Vec<(usize, usize)>,
     /// This step's motion constants, between [`Flames::move_particles`] and
     /// [`Flames::finish_motion`].
     motion: Option<Motion>,
@@ -324,6 +342,7 @@ impl Flames {
             contacts: Vec::new(),
             contact_lists: 0,
             dead: Vec::new(),
+            runs: Vec::new(),
             motion: None,
             moved: 0,
             steps: 0,
@@ -787,7 +806,8 @@ impl Flames {
         self.moved = 0;
         let dead = std::mem::take(&mut self.dead);
         if dead.contains(&true) {
-            self.particles.retain_alive(&dead, &mut self.clearance);
+            self.particles
+                .retain_alive(&dead, &mut self.clearance, &mut self.runs);
         }
         self.dead = dead;
         self.dead.clear();
@@ -840,7 +860,8 @@ impl Flames {
             let moved = self.moved.min(n);
             self.moved = dead[..moved].iter().filter(|&&d| !d).count();
             self.clearance.clear();
-            self.particles.retain_alive(&dead, &mut self.clearance);
+            self.particles
+                .retain_alive(&dead, &mut self.clearance, &mut self.runs);
             dead.clear();
             dead.resize(self.moved, false);
         } else {
@@ -1085,10 +1106,13 @@ fn advance_particle<P: Placed>(
     fate
 }
 
-/// A bound on how fast a closest-point grid's interpolated distance changes with position:
-/// trilinear interpolation of a distance field sampled at the nodes changes by at most 1
-/// per unit along each axis, so by at most √3 per unit of travel (with a margin).
-const GRID_LIPSCHITZ: f32 = 1.75;
+/// A bound on how fast a closest-point grid's interpolated distance changes along a path,
+/// per unit of the path's L1 length (which is how particle travel is measured): each partial
+/// derivative of a trilinear interpolation is a blend of neighbouring nodes' differences
+/// along that axis, at most one cell per cell for a distance field, so the change is at most
+/// |Δx| + |Δy| + |Δz|. The margin covers nodes whose closest point the grid's propagation
+/// found only approximately.
+const GRID_LIPSCHITZ: f32 = 1.25;
 
 /// Distance from `p` to the box `[lo, hi]` (0 inside).
 #[inline]

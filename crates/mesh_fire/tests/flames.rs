@@ -489,7 +489,10 @@ fn two_cube_flames(split: bool, threads: usize, save_at: Option<u32>) -> (Flames
                 ..Default::default()
             },
         );
-        (FireSim::new(surface, FireSimSettings::default()).unwrap(), grid)
+        (
+            FireSim::new(surface, FireSimSettings::default()).unwrap(),
+            grid,
+        )
     };
     let ((mut fire_a, grid_a), (mut fire_b, grid_b)) = (make(), make());
     let place = [
