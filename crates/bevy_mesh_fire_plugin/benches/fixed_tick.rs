@@ -10,6 +10,8 @@
 //! one untimed tick that refills the flames' lookup cache), so every measured tick burns
 //! about the same fire however long criterion runs.
 //!
+//! The app gives Bevy's compute pool two threads (see [`compute_threads`]).
+//!
 //! `cargo bench -p bevy_mesh_fire_plugin --bench fixed_tick`
 
 use std::time::{Duration, Instant};
@@ -73,6 +75,17 @@ fn threads() -> usize {
         .unwrap_or(2)
 }
 
+/// Threads of Bevy's compute pool (`FIXED_TICK_COMPUTE`, 2 by default). On 2 cores Bevy's
+/// default gives it one (the other threads go to the I/O and async pools, and the main
+/// thread only drives the schedule), so no two systems ever run at once; with two,
+/// `MoveFlames` runs beside the front stages. `FIXED_TICK_COMPUTE=1` measures the default.
+fn compute_threads() -> usize {
+    std::env::var("FIXED_TICK_COMPUTE")
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(2)
+}
+
 struct Scene {
     app: App,
     sphere: Entity,
@@ -85,19 +98,13 @@ struct Scene {
 impl Scene {
     fn new() -> Self {
         let mut app = App::new();
-        let mut compute = bevy::app::TaskPoolThreadAssignmentPolicy {
-            min_threads: 1,
+        let compute = bevy::app::TaskPoolThreadAssignmentPolicy {
+            min_threads: compute_threads(),
             max_threads: usize::MAX,
             percent: 1.0,
             on_thread_spawn: None,
             on_thread_destroy: None,
         };
-        if let Some(n) = std::env::var("FIXED_TICK_COMPUTE")
-            .ok()
-            .and_then(|t| t.parse().ok())
-        {
-            compute.min_threads = n;
-        }
         app.add_plugins((
             MinimalPlugins.set(bevy::app::TaskPoolPlugin {
                 task_pool_options: bevy::app::TaskPoolOptions {
