@@ -581,7 +581,7 @@ impl Flames {
         dt: f32,
     ) {
         if self.begin_motion(targets, wind, time, dt) {
-            self.motion_pass(targets, wind);
+            self.motion_pass(targets, wind, usize::MAX);
             self.end_motion();
         }
     }
@@ -623,9 +623,48 @@ impl Flames {
         time: f32,
         dt: f32,
     ) {
+        self.move_first_particles(grids, wind, time, dt, usize::MAX);
+    }
+
+    /// [`Flames::move_particles`] for no more than the first `count` particles (those
+    /// already moved in this step count too); the rest move in a later call or in
+    /// [`Flames::finish_motion`]. The result is the same however the motion is split, so a
+    /// host can balance the part that overlaps other work against the part that does not.
+    ///
+    /// ```
+    /// # use std::sync::Arc;
+    /// # use glam::{Affine3A, Vec3};
+    /// # use mesh_fire::*;
+    /// # let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(2)).unwrap());
+    /// # let grid = ClosestPointGrid::build(&surface, CptSettings::default());
+    /// let mut flames = Flames::new(FlameSettings::default());
+    /// for k in 0..100 {
+    ///     flames.spawn(Vec3::new(0.0, 1.5 + k as f32 * 0.01, 0.0), Vec3::ZERO);
+    /// }
+    /// let mut whole = flames.clone();
+    /// let placed = [PlacedGrid { grid: &grid, transform: Affine3A::IDENTITY, id: 0 }];
+    /// let wind = UniformWind(Vec3::X);
+    /// flames.move_first_particles(&placed, &wind, 0.0, 0.02, 30);
+    /// flames.finish_motion(&placed, &wind, 0.0, 0.02);
+    /// whole.finish_motion(&placed, &wind, 0.0, 0.02);
+    /// assert_eq!(flames.particles(), whole.particles());
+    /// ```
+    pub fn move_first_particles(
+        &mut self,
+        grids: &[PlacedGrid<'_>],
+        wind: &dyn WindSource,
+        time: f32,
+        dt: f32,
+        count: usize,
+    ) {
         if self.begin_motion(grids, wind, time, dt) {
-            self.motion_pass(grids, wind);
+            self.motion_pass(grids, wind, count);
         }
+    }
+
+    /// Particles moved so far in this motion step (0 when none is in progress).
+    pub fn moved_particles(&self) -> usize {
+        if self.motion.is_some() { self.moved } else { 0 }
     }
 
     /// Stage 2, last part: moves the particles added since [`Flames::move_particles`]
@@ -639,7 +678,7 @@ impl Flames {
         dt: f32,
     ) {
         if self.begin_motion(grids, wind, time, dt) {
-            self.motion_pass(grids, wind);
+            self.motion_pass(grids, wind, usize::MAX);
             self.end_motion();
         }
     }
@@ -701,14 +740,16 @@ impl Flames {
 
     /// Moves the particles not yet moved in this motion step, in parallel chunks; deaths
     /// and touches are only recorded.
-    fn motion_pass<P: Placed>(&mut self, targets: &[P], wind: &dyn WindSource) {
+    fn motion_pass<P: Placed>(&mut self, targets: &[P], wind: &dyn WindSource, end: usize) {
         let Some(consts) = self.motion else {
             return;
         };
-        let (from, n) = (self.moved.min(self.particles.len()), self.particles.len());
+        let len = self.particles.len();
+        let n = end.min(len).max(self.moved.min(len));
+        let from = self.moved.min(n);
         self.moved = n;
         // New particles (emitted or spawned since) have no clearance; the dead mask grows.
-        self.clearance.resize(n, 0.0);
+        self.clearance.resize(len, 0.0);
         self.dead.resize(n, false);
         if from == n {
             return;
@@ -746,16 +787,16 @@ impl Flames {
         }
         {
             let p = &mut self.particles;
-            let columns = p.position[from..]
+            let columns = p.position[from..n]
                 .chunks_mut(chunk)
-                .zip(p.velocity[from..].chunks_mut(chunk))
-                .zip(p.temperature[from..].chunks_mut(chunk))
-                .zip(p.mass[from..].chunks_mut(chunk))
-                .zip(p.size[from..].chunks_mut(chunk))
-                .zip(p.age[from..].chunks_mut(chunk))
-                .zip(p.free[from..].chunks_mut(chunk))
-                .zip(self.clearance[from..].chunks_mut(chunk))
-                .zip(self.dead[from..].chunks_mut(chunk))
+                .zip(p.velocity[from..n].chunks_mut(chunk))
+                .zip(p.temperature[from..n].chunks_mut(chunk))
+                .zip(p.mass[from..n].chunks_mut(chunk))
+                .zip(p.size[from..n].chunks_mut(chunk))
+                .zip(p.age[from..n].chunks_mut(chunk))
+                .zip(p.free[from..n].chunks_mut(chunk))
+                .zip(self.clearance[from..n].chunks_mut(chunk))
+                .zip(self.dead[from..n].chunks_mut(chunk))
                 .zip(self.contacts[first_list..].iter_mut())
                 .enumerate();
             let (boxes, shared, origins): (&[_], &[P], &[u32]) = (&boxes, targets, &p.origin);

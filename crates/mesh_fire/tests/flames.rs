@@ -529,8 +529,16 @@ fn two_cube_flames(split: bool, threads: usize, save_at: Option<u32>) -> (Flames
             },
         ];
         if split {
-            flames.move_particles(&placed, &wind, time, dt);
-            assert!(flames.is_moving() || flames.particles().is_empty());
+            if threads == 3 {
+                // In two parts, the rest left to `finish_motion`.
+                let n = flames.particles().len();
+                flames.move_first_particles(&placed, &wind, time, dt, n / 3);
+                assert!(flames.moved_particles() <= n / 3);
+                flames.move_first_particles(&placed, &wind, time, dt, n * 3 / 5);
+            } else {
+                flames.move_particles(&placed, &wind, time, dt);
+            }
+            assert!(flames.is_moving());
             if save_at == Some(step) {
                 let saved = flames.snapshot();
                 flames = Flames::from_snapshot(&saved).unwrap();
@@ -575,7 +583,7 @@ fn moving_old_particles_before_emission_changes_nothing() {
     let reference = two_cube_flames(false, 1, None);
     assert!(reference.1[1].front_count() > 0, "the fire must jump");
     assert!(reference.0.stats().ignitions > 0);
-    for (threads, save_at) in [(1, None), (3, None), (2, Some(40))] {
+    for (threads, save_at) in [(1, None), (3, None), (2, Some(40)), (3, Some(41))] {
         let split = two_cube_flames(true, threads, save_at);
         let case = format!("{threads} threads, saved at {save_at:?}");
         // (Compared whole but reported briefly: the pools are large.)
