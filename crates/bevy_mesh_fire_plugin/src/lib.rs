@@ -169,6 +169,7 @@ impl Plugin for MeshFirePlugin {
             .init_resource::<Wind>()
             .init_resource::<wind::WorldWind>()
             .init_resource::<body::BodyIndex>()
+            .init_resource::<systems::FrontsClock>()
             .insert_resource(systems::FireFlames::new(&settings))
             .register_type::<FireSettings>()
             .register_type::<Wind>()

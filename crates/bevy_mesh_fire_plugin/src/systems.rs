@@ -39,6 +39,59 @@ pub struct FireFlames {
     pub(crate) flames: Flames,
     /// Live particles per body id (index), after the latest simulation stage.
     pub(crate) per_origin: Vec<u32>,
+    /// How much of the motion runs beside the fronts (timing only: results never depend on
+    /// it).
+    pub(crate) balance: MotionBalance,
+}
+
+/// Splits each tick's particle motion between `MoveFlames`, beside the front stages, and
+/// `SimulateFlames` after them, so that `MoveFlames` takes about as long as the fronts
+/// (what it does not move, `SimulateFlames` moves on every flame thread once the fronts are
+/// done). Measured, smoothed timings; the split never changes a result.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct MotionBalance {
+    /// Seconds the front stages took (smoothed).
+    fronts_secs: f64,
+    /// Seconds per particle `MoveFlames` took (smoothed).
+    secs_per_particle: f64,
+    /// Particles `MoveFlames` moves next tick (`None`: all, until measured).
+    next: Option<usize>,
+}
+
+impl MotionBalance {
+    const SMOOTHING: f64 = 0.2;
+
+    fn smooth(old: f64, new: f64) -> f64 {
+        if old > 0.0 {
+            old + (new - old) * Self::SMOOTHING
+        } else {
+            new
+        }
+    }
+
+    /// `MoveFlames` moved `moved` particles in `secs`.
+    fn moved(&mut self, moved: usize, secs: f64) {
+        if moved >= 1000 && secs > 0.0 {
+            self.secs_per_particle = Self::smooth(self.secs_per_particle, secs / moved as f64);
+        }
+    }
+
+    /// The front stages took `secs`; sets the next tick's share.
+    fn fronts_took(&mut self, secs: f64) {
+        if secs > 0.0 {
+            self.fronts_secs = Self::smooth(self.fronts_secs, secs);
+        }
+        if self.secs_per_particle > 0.0 && self.fronts_secs > 0.0 {
+            self.next = Some((self.fronts_secs / self.secs_per_particle) as usize);
+        }
+    }
+}
+
+/// When the front stages of this tick started and ended (for [`MotionBalance`]).
+#[derive(Resource, Default)]
+pub(crate) struct FrontsClock {
+    started: Option<bevy::platform::time::Instant>,
+    ended: Option<bevy::platform::time::Instant>,
 }
 
 impl FireFlames {
@@ -46,6 +99,7 @@ impl FireFlames {
         Self {
             flames: Flames::new(flame_settings(settings)),
             per_origin: Vec::new(),
+            balance: MotionBalance::default(),
         }
     }
 
@@ -130,6 +184,7 @@ fn placement(
 pub(crate) fn sample_wind(
     settings: Res<FireSettings>,
     wind: Res<WorldWind>,
+    mut clock: ResMut<FrontsClock>,
     mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform)>,
 ) {
     let dt = settings.timestep.as_secs_f32();
@@ -156,6 +211,8 @@ pub(crate) fn sample_wind(
             sim.sample_wind_from(&local, wind.time);
         }
     });
+    clock.started = Some(bevy::platform::time::Instant::now());
+    clock.ended = None;
 }
 
 /// `AdvanceFronts`.
@@ -205,10 +262,11 @@ pub(crate) fn prune_swallow_tails(mut bodies: Query<&mut FireBody>) {
 }
 
 /// `Resample`.
-pub(crate) fn resample(mut bodies: Query<&mut FireBody>) {
+pub(crate) fn resample(mut bodies: Query<&mut FireBody>, mut clock: ResMut<FrontsClock>) {
     bodies.par_iter_mut().for_each(|mut body| {
         body.sim.resample();
     });
+    clock.ended = Some(bevy::platform::time::Instant::now());
 }
 
 /// Every body as a flame target, in id order (deterministic whatever the query order).
@@ -268,20 +326,31 @@ pub(crate) fn move_flames(
         flames.flames.set_settings(wanted);
     }
     let placed = placed_grids(grids.iter());
-    flames.flames.move_particles(
+    let flames = &mut *flames;
+    let started = bevy::platform::time::Instant::now();
+    flames.flames.move_first_particles(
         &placed,
         &wind.field,
         wind.time,
         settings.timestep.as_secs_f32(),
+        flames.balance.next.unwrap_or(usize::MAX),
+    );
+    flames.balance.moved(
+        flames.flames.moved_particles(),
+        started.elapsed().as_secs_f64(),
     );
 }
 
 /// `EmitFlames`.
 pub(crate) fn emit_flames(
     settings: Res<FireSettings>,
+    clock: Res<FrontsClock>,
     mut flames: ResMut<FireFlames>,
     mut bodies: Query<Targeted>,
 ) {
+    if let (Some(a), Some(b)) = (clock.started, clock.ended) {
+        flames.balance.fronts_took((b - a).as_secs_f64());
+    }
     let targets = targets(bodies.iter_mut());
     flames
         .flames
