@@ -123,16 +123,20 @@ pub enum FireSystems {
     PruneSwallowTails,
     /// Resample fronts (merge, split, reconnect) and untangle crossings.
     Resample,
-    /// Move, cool and fade the flame particles alive at the start of the tick. After
-    /// `SampleWind` and before `EmitFlames`, but not ordered against the front stages in
-    /// between: it reads only the surfaces' closest-point grids and placement, so Bevy runs it
-    /// beside them (the result is the same as moving every particle after emission). A
+    /// Move, cool and fade the flame particles alive at the start of the tick: as many as it
+    /// can while the front stages run (from measured timings; `SimulateFlames` moves the
+    /// rest). After `SampleWind` and before `EmitFlames`, but not ordered against the front
+    /// stages in between: it reads only the surfaces' closest-point grids and placement, so
+    /// Bevy runs it beside them when its compute pool has two threads or more (Bevy's default
+    /// on 4 cores and up; on 2 cores give the compute pool both, see the README). The result
+    /// is the same as moving every particle after emission, however the work is split. A
     /// system that reads [`FireFlames`] between `SampleWind` and `EmitFlames` should order
     /// itself against this set.
     MoveFlames,
     /// Emit flame particles from burning ground.
     EmitFlames,
-    /// Move the particles emitted (or spawned) since `MoveFlames`, and drop the dead.
+    /// Move the particles `MoveFlames` left and those emitted (or spawned) since; drop the
+    /// dead.
     SimulateFlames,
     /// Hot particles light the ground they touch; [`Burning`] and [`FireOut`] bookkeeping.
     RemoteIgnition,
