@@ -264,6 +264,11 @@ pub struct FireSim {
     /// Wind per sample, from [`FireSim::sample_wind`], valid while `wind_epoch == layout_epoch`.
     wind_at: Vec<Vec3>,
     wind_epoch: u64,
+    /// Face normal per sample, from the latest advance (a cache for the swallow-tail
+    /// test, which would otherwise look faces up all over the mesh), valid while
+    /// `normal_epoch == layout_epoch` for the samples it covers.
+    normal_at: Vec<Vec3>,
+    normal_epoch: u64,
     /// Bumped whenever samples are added, removed or reordered.
     layout_epoch: u64,
     turn: Vec<f32>,
@@ -368,6 +373,8 @@ impl FireSim {
             flags_epoch: u64::MAX,
             wind_at: Vec::new(),
             wind_epoch: u64::MAX,
+            normal_at: Vec::new(),
+            normal_epoch: u64::MAX,
             layout_epoch: 0,
             turn: Vec::new(),
             dead_before: Vec::new(),
@@ -862,6 +869,7 @@ impl FireSim {
         self.fill_enclosed();
         self.compute_spans();
         let max_speed = self.advance_samples(t0, t1, dt);
+        self.normal_epoch = self.layout_epoch;
         // The wind was for the positions before this advance.
         self.wind_epoch = u64::MAX;
         max_speed
@@ -1405,6 +1413,7 @@ impl FireSim {
                 .resize_with(chunks, AdvanceScratch::default);
         }
         let scratch = &mut self.advance_scratch[..chunks];
+        self.normal_at.resize(n, Vec3::Y);
         let mut columns = SampleColumns {
             base: 0,
             face: &mut self.samples.face,
@@ -1414,6 +1423,7 @@ impl FireSim {
             direction: &mut self.samples.direction,
             speed: &mut self.samples.speed,
             alive: &mut self.samples.alive,
+            normal: &mut self.normal_at,
         };
         if chunks == 1 {
             advance_chunk(&ctx, columns, &mut scratch[0]);
@@ -1987,10 +1997,14 @@ impl FireSim {
                     continue;
                 }
                 let (u, w) = *basis.get_or_insert_with(|| {
-                    let n = self
-                        .surface
-                        .face_normal(self.samples.face[r.start + k])
-                        .unwrap_or(Vec3::Y);
+                    let i = r.start + k;
+                    let n = match self.normal_at.get(i) {
+                        Some(&n) if self.normal_epoch == self.layout_epoch => n,
+                        _ => self
+                            .surface
+                            .face_normal(self.samples.face[i])
+                            .unwrap_or(Vec3::Y),
+                    };
                     n.any_orthonormal_pair()
                 });
                 let flat = |q: Vec3| glam::Vec2::new((q - p).dot(u), (q - p).dot(w));
@@ -2222,6 +2236,8 @@ struct SampleColumns<'a> {
     direction: &'a mut [Vec3],
     speed: &'a mut [f32],
     alive: &'a mut [bool],
+    /// The face normal where each moved sample ends (`FireSim::normal_at`).
+    normal: &'a mut [Vec3],
 }
 
 impl<'a> SampleColumns<'a> {
@@ -2235,6 +2251,7 @@ impl<'a> SampleColumns<'a> {
         let (direction, direction2) = self.direction.split_at_mut(k);
         let (speed, speed2) = self.speed.split_at_mut(k);
         let (alive, alive2) = self.alive.split_at_mut(k);
+        let (normal, normal2) = self.normal.split_at_mut(k);
         (
             Self {
                 base: self.base,
@@ -2245,6 +2262,7 @@ impl<'a> SampleColumns<'a> {
                 direction,
                 speed,
                 alive,
+                normal,
             },
             Self {
                 base: self.base + k,
@@ -2255,6 +2273,7 @@ impl<'a> SampleColumns<'a> {
                 direction: direction2,
                 speed: speed2,
                 alive: alive2,
+                normal: normal2,
             },
         )
     }
@@ -2389,6 +2408,10 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                 surface.advance_limited(&mut tangent, reach, Some(&mut path), MAX_STEP_CROSSINGS);
             let p1 = ctx.point_position(tangent.point);
             let d1 = surface.tangent_direction_3d(&tangent);
+            // (The same face axes `d1` just read: in cache.)
+            cols.normal[k] = surface
+                .face_normal(tangent.point.face)
+                .unwrap_or(Vec3::Y);
             cols.face[k] = tangent.point.face;
             cols.bary[k] = tangent.point.bary;
             cols.dir[k] = tangent.dir;
