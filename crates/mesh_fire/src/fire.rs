@@ -272,6 +272,8 @@ pub struct FireSim {
     /// Bumped whenever samples are added, removed or reordered.
     layout_epoch: u64,
     turn: Vec<f32>,
+    /// Prefix sums of the front polyline's bends (swallow-tail scratch).
+    bend: Vec<f32>,
     /// Per front sample: dead samples before it (swallow-tail scratch).
     dead_before: Vec<u32>,
     doomed: Vec<usize>,
@@ -377,6 +379,7 @@ impl FireSim {
             normal_epoch: u64::MAX,
             layout_epoch: 0,
             turn: Vec::new(),
+            bend: Vec::new(),
             dead_before: Vec::new(),
             doomed: Vec::new(),
             grid: SegmentGrid::default(),
@@ -894,6 +897,7 @@ impl FireSim {
     pub fn prune_swallow_tails(&mut self) -> u32 {
         let mut flagged = std::mem::take(&mut self.flagged);
         let mut turn = std::mem::take(&mut self.turn);
+        let mut bend = std::mem::take(&mut self.bend);
         let mut dead_before = std::mem::take(&mut self.dead_before);
         let mut doomed = std::mem::take(&mut self.doomed);
         flagged.clear();
@@ -905,7 +909,13 @@ impl FireSim {
             let flags = &mut flagged[r.clone()];
             if front.live > 3 {
                 doomed.clear();
-                self.flag_swallow_tails(&front, flags, &mut turn, &mut dead_before, &mut doomed);
+                self.flag_swallow_tails(
+                    &front,
+                    flags,
+                    (&mut turn, &mut bend),
+                    &mut dead_before,
+                    &mut doomed,
+                );
                 for &k in &doomed {
                     let i = r.start + k;
                     if self.samples.alive[i] {
@@ -927,6 +937,7 @@ impl FireSim {
         }
         self.flagged = flagged;
         self.turn = turn;
+        self.bend = bend;
         self.dead_before = dead_before;
         self.doomed = doomed;
         self.flags_epoch = self.layout_epoch;
@@ -1900,7 +1911,7 @@ impl FireSim {
         &self,
         front: &Front,
         flagged: &mut [bool],
-        turn: &mut Vec<f32>,
+        (turn, bend): (&mut Vec<f32>, &mut Vec<f32>),
         dead_before: &mut Vec<u32>,
         doomed: &mut Vec<usize>,
     ) {
@@ -1970,14 +1981,59 @@ impl FireSim {
                 total - turn[k]
             }
         };
+        // Prefix sums of the polyline's own bends (an upper bound of the angle between
+        // consecutive live segments, at joint k between segments k and k + 1): a chain
+        // whose tangent turns by less than π in all cannot cross itself (its segments all
+        // advance along one direction), so only sharply bent stretches need the scan below.
+        bend.clear();
+        bend.push(0.0);
+        let mut bent = 0.0;
+        let joints = if front.closed {
+            len
+        } else {
+            len.saturating_sub(2)
+        };
+        for k in 0..joints {
+            let (k1, k2) = (wrap(k + 1), wrap(k + 2));
+            if alive[k] && alive[k1] && alive[k2] {
+                let (a, b) = (pos[k1] - pos[k], pos[k2] - pos[k1]);
+                let ab = (a.length_squared() * b.length_squared()).sqrt();
+                bent += if ab > 0.0 {
+                    // The chord c of the two unit tangents: the angle is 2·asin(c/2), at most
+                    // c·(1 + c²/18) up to a right angle and π/2·c beyond.
+                    let c2 = (2.0 - 2.0 * a.dot(b) / ab).max(0.0);
+                    let c = c2.sqrt();
+                    if c2 <= 2.0 {
+                        c * (1.0 + c2 / 18.0)
+                    } else {
+                        std::f32::consts::FRAC_PI_2 * c
+                    }
+                } else {
+                    std::f32::consts::PI
+                };
+            }
+            bend.push(bent);
+        }
+        let bending = |k: usize, window: usize| {
+            if k + window <= joints {
+                bend[k + window] - bend[k]
+            } else if front.closed {
+                (bent - bend[k]) + bend[(k + window - joints).min(joints)]
+            } else {
+                bent - bend[k]
+            }
+        };
         let reach2 = 4.0 * self.h_max * self.h_max;
+        let window = LOCAL_CROSSING_SPAN.min(len / 3);
         for k in 0..segments {
             let k1 = wrap(k + 1);
-            let window = LOCAL_CROSSING_SPAN.min(len / 3);
+            // (Three quarters of π: a margin for the projection onto k's tangent plane.)
             if !alive[k]
                 || !alive[k1]
                 || flagged[k]
-                || (turning(k) < std::f32::consts::FRAC_PI_2 && !dead_in(k, window))
+                || ((turning(k) < std::f32::consts::FRAC_PI_2
+                    || bending(k, window) < 0.75 * std::f32::consts::PI)
+                    && !dead_in(k, window))
             {
                 continue;
             }
@@ -2409,9 +2465,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
             let p1 = ctx.point_position(tangent.point);
             let d1 = surface.tangent_direction_3d(&tangent);
             // (The same face axes `d1` just read: in cache.)
-            cols.normal[k] = surface
-                .face_normal(tangent.point.face)
-                .unwrap_or(Vec3::Y);
+            cols.normal[k] = surface.face_normal(tangent.point.face).unwrap_or(Vec3::Y);
             cols.face[k] = tangent.point.face;
             cols.bary[k] = tangent.point.bary;
             cols.dir[k] = tangent.dir;
