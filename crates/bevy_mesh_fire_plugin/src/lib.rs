@@ -157,6 +157,34 @@ pub enum FireSystems {
 /// let plugin = MeshFirePlugin { settings: FireSettings { speed: 0.2, ..default() } };
 /// # let _ = plugin;
 /// ```
+///
+/// Bevy runs systems on its compute pool only; on 2 cores it gives that pool one thread, so
+/// [`FireSystems::MoveFlames`] cannot run beside the front stages. A game that targets 2
+/// cores can give the pool both (here with `MinimalPlugins`; `DefaultPlugins.set(pools)`
+/// likewise):
+///
+/// ```
+/// use bevy::app::{TaskPoolOptions, TaskPoolPlugin, TaskPoolThreadAssignmentPolicy};
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::MeshFirePlugin;
+///
+/// let pools = TaskPoolPlugin {
+///     task_pool_options: TaskPoolOptions {
+///         compute: TaskPoolThreadAssignmentPolicy {
+///             min_threads: 2,
+///             ..TaskPoolOptions::default().compute
+///         },
+///         ..default()
+///     },
+/// };
+/// App::new().add_plugins((
+///     MinimalPlugins.set(pools),
+///     AssetPlugin::default(),
+///     bevy::mesh::MeshPlugin,
+///     TransformPlugin,
+///     MeshFirePlugin::default(),
+/// ));
+/// ```
 #[derive(Default, Clone, Debug)]
 pub struct MeshFirePlugin {
     /// The initial settings.
