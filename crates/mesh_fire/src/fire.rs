@@ -1606,7 +1606,13 @@ impl FireSim {
             let mut live = front.live;
             keep.clear();
             for k in 0..len {
-                let i = r.start + (k + rotation) % len;
+                // (k + rotation) mod len, without a division per sample.
+                let i = r.start
+                    + if k + rotation >= len {
+                        k + rotation - len
+                    } else {
+                        k + rotation
+                    };
                 if self.samples.alive[i] && flagged[i] {
                     live -= 1;
                     continue;
