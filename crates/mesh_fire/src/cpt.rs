@@ -270,13 +270,27 @@ impl ClosestPointGrid {
     #[inline]
     pub fn distance(&self, p: Vec3) -> Option<f32> {
         let (i, f) = self.locate(p)?;
-        let d = |x: i32, y: i32, z: i32| self.distance[self.index(i.x + x, i.y + y, i.z + z)];
+        let [d000, d100, d010, d110, d001, d101, d011, d111] = self.corners(i)?;
         let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
-        let c00 = lerp(d(0, 0, 0), d(1, 0, 0), f.x);
-        let c10 = lerp(d(0, 1, 0), d(1, 1, 0), f.x);
-        let c01 = lerp(d(0, 0, 1), d(1, 0, 1), f.x);
-        let c11 = lerp(d(0, 1, 1), d(1, 1, 1), f.x);
+        let c00 = lerp(d000, d100, f.x);
+        let c10 = lerp(d010, d110, f.x);
+        let c01 = lerp(d001, d101, f.x);
+        let c11 = lerp(d011, d111, f.x);
         Some(lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z))
+    }
+
+    /// The distances at the eight corners of cell `i` (located, so in range), in the order
+    /// x fastest: one index computation and four two-node row reads instead of eight lookups.
+    #[inline]
+    fn corners(&self, i: IVec3) -> Option<[f32; 8]> {
+        let (nx, slab) = (self.dims.x as usize, (self.dims.x * self.dims.y) as usize);
+        let base = self.index(i.x, i.y, i.z);
+        let row = |at: usize| self.distance.get(at..at + 2);
+        let (r00, r10) = (row(base)?, row(base + nx)?);
+        let (r01, r11) = (row(base + slab)?, row(base + slab + nx)?);
+        Some([
+            r00[0], r00[1], r10[0], r10[1], r01[0], r01[1], r11[0], r11[1],
+        ])
     }
 
     /// The cell holding `p` and `p`'s position within it; `None` off the grid or for
@@ -337,9 +351,7 @@ impl ClosestPointGrid {
     /// the grid.
     pub fn distance_and_gradient(&self, p: Vec3) -> Option<(f32, Vec3)> {
         let (i, f) = self.locate(p)?;
-        let d = |x: i32, y: i32, z: i32| self.distance[self.index(i.x + x, i.y + y, i.z + z)];
-        let (d000, d100, d010, d110) = (d(0, 0, 0), d(1, 0, 0), d(0, 1, 0), d(1, 1, 0));
-        let (d001, d101, d011, d111) = (d(0, 0, 1), d(1, 0, 1), d(0, 1, 1), d(1, 1, 1));
+        let [d000, d100, d010, d110, d001, d101, d011, d111] = self.corners(i)?;
         let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
         let (c00, c10) = (lerp(d000, d100, f.x), lerp(d010, d110, f.x));
         let (c01, c11) = (lerp(d001, d101, f.x), lerp(d011, d111, f.x));

@@ -1045,6 +1045,7 @@ enum Fate {
 /// Moves, cools and tests one particle against the surfaces (`boxes`: each target's world
 /// box and world → local transform).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn advance_particle<P: Placed>(
     p: Particle<'_>,
     index: usize,
