@@ -159,13 +159,11 @@ impl FlameParticles {
         runs.clear();
         let mut r = 0;
         while r < n {
-            let Some(start) = dead[r..].iter().position(|&d| !d).map(|k| r + k) else {
+            let start = find_flag(dead, r, false);
+            if start == n {
                 break;
-            };
-            let end = dead[start..]
-                .iter()
-                .position(|&d| d)
-                .map_or(n, |k| start + k);
+            }
+            let end = find_flag(dead, start, true);
             runs.push((start, end));
             r = end;
         }
@@ -198,6 +196,21 @@ impl FlameParticles {
             extra.clear();
         }
     }
+}
+
+/// The first index from `from` on where `mask` is `want` (`mask.len()` if none): sixteen
+/// flags at a time (a vectorised compare) through long runs.
+fn find_flag(mask: &[bool], from: usize, want: bool) -> usize {
+    let mut i = from;
+    while let Some(chunk) = mask.get(i..i + 16) {
+        if chunk.iter().fold(false, |any, &b| any | (b == want)) {
+            break;
+        }
+        i += 16;
+    }
+    mask.get(i..)
+        .and_then(|rest| rest.iter().position(|&b| b == want))
+        .map_or(mask.len(), |k| i + k)
 }
 
 // A design budget: a particle fits in 48 bytes.
@@ -1200,7 +1213,8 @@ fn mix(x: u64) -> u64 {
 /// particle per step instead of three.
 #[inline]
 fn unit_cube(bits: u64) -> Vec3 {
-    let unit = |shift: u32| ((bits >> shift) & 0x1F_FFFF) as f32 * (2.0 / 2_097_152.0) - 1.0;
+    // (21 bits fit an i32, whose conversion is one instruction; a u64's is several.)
+    let unit = |shift: u32| ((bits >> shift) & 0x1F_FFFF) as i32 as f32 * (2.0 / 2_097_152.0) - 1.0;
     Vec3::new(unit(0), unit(21), unit(42))
 }
 
