@@ -20,8 +20,9 @@
 //! The step is deterministic for a given seed whatever the thread count: emission draws from
 //! one PCG stream in order, the random walk from a counter-based hash of (seed, step,
 //! particle), particles move in parallel chunks ([`FlameSettings::threads`]) while ignitions
-//! are only recorded and then applied in particle order, and dead particles are compacted
-//! keeping order. Nothing is allocated once the pool has grown.
+//! are only recorded and then applied in particle order, and the slots of dead particles
+//! are filled from the end of the pool (deterministically; only as many particles move as
+//! died). Nothing is allocated once the pool has grown.
 
 use glam::{Affine3A, Vec3};
 use rand::{Rng, SeedableRng};
@@ -140,58 +141,53 @@ impl FlameParticles {
         self.position.is_empty()
     }
 
-    /// Drops the particles flagged in `dead`, keeping the others' order; `extra` is a
-    /// column kept alongside (compacted when it has one entry per particle). `runs` is
-    /// scratch.
-    fn retain_alive(
-        &mut self,
-        dead: &[bool],
-        extra: &mut Vec<f32>,
-        runs: &mut Vec<(usize, usize)>,
-    ) {
+    /// Drops the particles flagged in `dead`, filling each slot from the front with the
+    /// last living particle (so only as many particles move as died, not the whole pool);
+    /// `extra` is a column kept alongside (compacted when it has one entry per particle).
+    fn retain_alive(&mut self, dead: &[bool], extra: &mut Vec<f32>) {
         let n = self.len();
         // (`dead` is built per particle; anything else is not a mask of these.)
         if dead.len() != n {
             return;
         }
-        // The living come in runs (particles cool in emission order, so the dead are mostly
-        // one block at the front): each run moves with one copy per column.
-        runs.clear();
-        let mut r = 0;
-        while r < n {
-            let start = find_flag(dead, r, false);
-            if start == n {
+        let with_extra = extra.len() == n;
+        // Two fingers: `hole` walks up through the dead, `last` down through the living.
+        let mut last = n;
+        let mut hole = find_flag(dead, 0, true);
+        while hole < last {
+            // The last living particle above the hole, if any.
+            while last > hole && dead[last - 1] {
+                last -= 1;
+            }
+            if last <= hole + 1 {
+                last = hole;
                 break;
             }
-            let end = find_flag(dead, start, true);
-            runs.push((start, end));
-            r = end;
-        }
-        let kept: usize = runs.iter().map(|&(a, b)| b - a).sum();
-        if kept == n {
-            return;
-        }
-        let with_extra = extra.len() == n;
-        fn compact<T: Copy>(column: &mut Vec<T>, runs: &[(usize, usize)], kept: usize) {
-            let mut w = 0;
-            for &(a, b) in runs {
-                if a != w {
-                    column.copy_within(a..b, w);
-                }
-                w += b - a;
+            last -= 1;
+            self.position[hole] = self.position[last];
+            self.velocity[hole] = self.velocity[last];
+            self.temperature[hole] = self.temperature[last];
+            self.mass[hole] = self.mass[last];
+            self.size[hole] = self.size[last];
+            self.age[hole] = self.age[last];
+            self.free[hole] = self.free[last];
+            self.origin[hole] = self.origin[last];
+            if with_extra {
+                extra[hole] = extra[last];
             }
-            column.truncate(kept);
+            hole = find_flag(dead, hole + 1, true);
         }
-        compact(&mut self.position, runs, kept);
-        compact(&mut self.velocity, runs, kept);
-        compact(&mut self.temperature, runs, kept);
-        compact(&mut self.mass, runs, kept);
-        compact(&mut self.size, runs, kept);
-        compact(&mut self.age, runs, kept);
-        compact(&mut self.free, runs, kept);
-        compact(&mut self.origin, runs, kept);
+        let kept = last.min(n);
+        self.position.truncate(kept);
+        self.velocity.truncate(kept);
+        self.temperature.truncate(kept);
+        self.mass.truncate(kept);
+        self.size.truncate(kept);
+        self.age.truncate(kept);
+        self.free.truncate(kept);
+        self.origin.truncate(kept);
         if with_extra {
-            compact(extra, runs, kept);
+            extra.truncate(kept);
         } else {
             extra.clear();
         }
@@ -323,8 +319,6 @@ pub struct Flames {
     contact_lists: usize,
     /// Per particle moved in this motion step: whether it died.
     dead: Vec<bool>,
-    /// Runs of living particles (compaction scratch).
-    runs: Vec<(usize, usize)>,
     /// This step's motion constants, between [`Flames::move_particles`] and
     /// [`Flames::finish_motion`].
     motion: Option<Motion>,
@@ -355,7 +349,6 @@ impl Flames {
             contacts: Vec::new(),
             contact_lists: 0,
             dead: Vec::new(),
-            runs: Vec::new(),
             motion: None,
             moved: 0,
             steps: 0,
@@ -582,7 +575,8 @@ impl Flames {
 
     /// Stage 2: moves, cools and fades every particle, pushes those that touch a surface
     /// back out and records the hot, free ones that touched unburnt ground (lit by
-    /// [`Flames::ignite_touched`]); the dead are dropped, keeping order.
+    /// [`Flames::ignite_touched`]); the dead are dropped (their slots filled from the end of
+    /// the pool).
     ///
     /// The same as [`Flames::move_particles`] then [`Flames::finish_motion`] (which a host
     /// may split to overlap the motion of the older particles with other work).
@@ -854,14 +848,13 @@ impl Flames {
         self.boxes = boxes;
     }
 
-    /// Ends the motion step: drops the dead, keeping order.
+    /// Ends the motion step: drops the dead.
     fn end_motion(&mut self) {
         self.motion = None;
         self.moved = 0;
         let dead = std::mem::take(&mut self.dead);
         if dead.contains(&true) {
-            self.particles
-                .retain_alive(&dead, &mut self.clearance, &mut self.runs);
+            self.particles.retain_alive(&dead, &mut self.clearance);
         }
         self.dead = dead;
         self.dead.clear();
@@ -914,8 +907,7 @@ impl Flames {
             let moved = self.moved.min(n);
             self.moved = dead[..moved].iter().filter(|&&d| !d).count();
             self.clearance.clear();
-            self.particles
-                .retain_alive(&dead, &mut self.clearance, &mut self.runs);
+            self.particles.retain_alive(&dead, &mut self.clearance);
             dead.clear();
             dead.resize(self.moved, false);
         } else {
@@ -1248,4 +1240,59 @@ pub fn flame_colour(t: f32) -> [f32; 3] {
         }
     }
     TABLE[4].1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Compaction keeps exactly the living (each once, with all its columns), whatever the
+    /// pattern of deaths: none, all, a prefix, a suffix, scattered, alternating.
+    #[test]
+    fn compaction_keeps_exactly_the_living() {
+        let mut rng = Pcg64::seed_from_u64(7);
+        for n in [0usize, 1, 2, 3, 15, 16, 17, 40, 333] {
+            let patterns: Vec<Vec<bool>> = vec![
+                vec![false; n],
+                vec![true; n],
+                (0..n).map(|i| i < n / 2).collect(),
+                (0..n).map(|i| i >= n / 3).collect(),
+                (0..n).map(|i| i % 2 == 0).collect(),
+                (0..n).map(|_| rng.random_range(0.0..1.0) < 0.2).collect(),
+                (0..n).map(|_| rng.random_range(0.0..1.0) < 0.9).collect(),
+            ];
+            for dead in patterns {
+                let mut pool = FlameParticles::default();
+                for i in 0..n {
+                    let x = i as f32;
+                    pool.position.push(Vec3::splat(x));
+                    pool.velocity.push(Vec3::splat(-x));
+                    pool.temperature.push(x + 0.5);
+                    pool.mass.push(x + 0.25);
+                    pool.size.push(x + 0.125);
+                    pool.age.push(x + 0.0625);
+                    pool.free.push(i % 3 == 0);
+                    pool.origin.push(i as u32);
+                }
+                let mut extra: Vec<f32> = (0..n).map(|i| i as f32 * 10.0).collect();
+                pool.retain_alive(&dead, &mut extra);
+                let mut kept: Vec<u32> = pool.origin.clone();
+                kept.sort_unstable();
+                let expected: Vec<u32> = (0..n as u32).filter(|&i| !dead[i as usize]).collect();
+                assert_eq!(kept, expected, "n {n}, dead {dead:?}");
+                assert_eq!(pool.len(), expected.len());
+                for (k, &i) in pool.origin.iter().enumerate() {
+                    let x = i as f32;
+                    assert_eq!(pool.position[k], Vec3::splat(x));
+                    assert_eq!(pool.velocity[k], Vec3::splat(-x));
+                    assert_eq!(pool.temperature[k], x + 0.5);
+                    assert_eq!(pool.mass[k], x + 0.25);
+                    assert_eq!(pool.size[k], x + 0.125);
+                    assert_eq!(pool.age[k], x + 0.0625);
+                    assert_eq!(pool.free[k], i % 3 == 0);
+                    assert_eq!(extra[k], x * 10.0);
+                }
+            }
+        }
+    }
 }
