@@ -251,32 +251,18 @@ impl FlameTarget<'_> {
 
 /// What motion reads of a surface: a [`FlameTarget`] or a [`PlacedGrid`].
 trait Placed: Sync {
-    fn placed_grid(&self) -> &ClosestPointGrid;
-    fn placed_transform(&self) -> Affine3A;
-    fn placed_id(&self) -> u32;
+    fn as_placed(&self) -> PlacedGrid<'_>;
 }
 
 impl Placed for FlameTarget<'_> {
-    fn placed_grid(&self) -> &ClosestPointGrid {
-        self.grid
-    }
-    fn placed_transform(&self) -> Affine3A {
-        self.transform
-    }
-    fn placed_id(&self) -> u32 {
-        self.id
+    fn as_placed(&self) -> PlacedGrid<'_> {
+        self.placed()
     }
 }
 
 impl Placed for PlacedGrid<'_> {
-    fn placed_grid(&self) -> &ClosestPointGrid {
-        self.grid
-    }
-    fn placed_transform(&self) -> Affine3A {
-        self.transform
-    }
-    fn placed_id(&self) -> u32 {
-        self.id
+    fn as_placed(&self) -> PlacedGrid<'_> {
+        *self
     }
 }
 
@@ -719,12 +705,9 @@ impl Flames {
         }
         // Clearances hold while every target stays where it was.
         let keys = targets.iter().map(|t| {
-            let m = t.placed_transform().to_cols_array().map(f32::to_bits);
-            (
-                t.placed_id(),
-                m,
-                std::ptr::from_ref(t.placed_grid()) as usize,
-            )
+            let t = t.as_placed();
+            let m = t.transform.to_cols_array().map(f32::to_bits);
+            (t.id, m, std::ptr::from_ref(t.grid) as usize)
         });
         let unmoved = self.skip_lookups && keys.clone().eq(self.clearance_keys.iter().copied());
         if !unmoved {
@@ -769,7 +752,9 @@ impl Flames {
         let mut boxes = std::mem::take(&mut self.boxes);
         boxes.clear();
         boxes.extend(targets.iter().map(|t| {
-            let (grid, transform) = (t.placed_grid(), t.placed_transform());
+            let PlacedGrid {
+                grid, transform, ..
+            } = t.as_placed();
             let (lo, hi) = grid_box(grid);
             let corners = (0..8).map(|k| {
                 Vec3::new(
@@ -1099,7 +1084,11 @@ fn advance_particle<P: Placed>(
     let mut unborn = 0.0f32;
     let mut fate = Fate::Lives;
     for (k, (&(lo, hi, to_local, scale), target)) in boxes.iter().zip(targets).enumerate() {
-        let (grid, to_world) = (target.placed_grid(), target.placed_transform());
+        let PlacedGrid {
+            grid,
+            transform: to_world,
+            ..
+        } = target.as_placed();
         if pos.cmplt(lo).any() || pos.cmpgt(hi).any() {
             clearance = clearance.min(box_distance(pos, lo, hi));
             continue;

@@ -199,27 +199,28 @@ fn same_seed_same_flames() {
     assert_eq!(sim(), sim());
 }
 
+/// An unlit unit cube (6 subdivisions) and its closest-point grid.
+fn unit_cube_fire() -> (FireSim, ClosestPointGrid) {
+    let surface = Arc::new(Surface::from_mesh(&shapes::cube(6)).unwrap());
+    let grid = ClosestPointGrid::build(
+        &surface,
+        CptSettings {
+            resolution: 32,
+            ..Default::default()
+        },
+    );
+    (
+        FireSim::new(surface, FireSimSettings::default()).unwrap(),
+        grid,
+    )
+}
+
 #[test]
 fn fire_jumps_between_two_boxes_when_close_and_not_when_far() {
     use glam::Affine3A;
     use mesh_fire::FlameTarget;
-    let cube = shapes::cube(6);
     for (gap, expect) in [(0.3f32, true), (4.0, false)] {
-        let make = || {
-            let surface = Arc::new(Surface::from_mesh(&cube).unwrap());
-            let grid = ClosestPointGrid::build(
-                &surface,
-                CptSettings {
-                    resolution: 32,
-                    ..Default::default()
-                },
-            );
-            (
-                FireSim::new(surface, FireSimSettings::default()).unwrap(),
-                grid,
-            )
-        };
-        let ((mut fire_a, grid_a), (mut fire_b, grid_b)) = (make(), make());
+        let ((mut fire_a, grid_a), (mut fire_b, grid_b)) = (unit_cube_fire(), unit_cube_fire());
         // B sits `gap` beyond A along +x, turned a quarter about y (transforms are rigid).
         let place_a = Affine3A::IDENTITY;
         let place_b = Affine3A::from_rotation_translation(
@@ -479,22 +480,7 @@ fn skipping_lookups_in_the_birth_region_keeps_every_birth() {
 fn two_cube_flames(split: bool, threads: usize, save_at: Option<u32>) -> (Flames, [FireSim; 2]) {
     use glam::{Affine3A, Quat};
     use mesh_fire::{FlameTarget, PlacedGrid};
-    let cube = shapes::cube(6);
-    let make = || {
-        let surface = Arc::new(Surface::from_mesh(&cube).unwrap());
-        let grid = ClosestPointGrid::build(
-            &surface,
-            CptSettings {
-                resolution: 32,
-                ..Default::default()
-            },
-        );
-        (
-            FireSim::new(surface, FireSimSettings::default()).unwrap(),
-            grid,
-        )
-    };
-    let ((mut fire_a, grid_a), (mut fire_b, grid_b)) = (make(), make());
+    let ((mut fire_a, grid_a), (mut fire_b, grid_b)) = (unit_cube_fire(), unit_cube_fire());
     let place = [
         Affine3A::IDENTITY,
         Affine3A::from_rotation_translation(
