@@ -433,6 +433,54 @@ fn systems_after_mark_burnt_see_this_ticks_burn() {
     assert!(grew > 10, "the burn grew in only {grew} ticks");
 }
 
+#[derive(Resource, Default)]
+struct MotionSeen {
+    /// Between `MoveFlames` and `EmitFlames`: (in motion, particles moved, particles).
+    between: Vec<(bool, usize, usize)>,
+    /// After `SimulateFlames`: in motion.
+    after: Vec<bool>,
+}
+
+#[test]
+fn flame_motion_starts_in_move_flames_and_ends_in_simulate_flames() {
+    let mut app = app(quick());
+    app.init_resource::<MotionSeen>().add_systems(
+        FixedUpdate,
+        (
+            (|mut flames: ResMut<FireFlames>, mut seen: ResMut<MotionSeen>| {
+                let f = flames.flames_mut();
+                let entry = (f.is_moving(), f.moved_particles(), f.particles().len());
+                seen.between.push(entry);
+            })
+            .after(FireSystems::MoveFlames)
+            .before(FireSystems::EmitFlames),
+            (|mut flames: ResMut<FireFlames>, mut seen: ResMut<MotionSeen>| {
+                let moving = flames.flames_mut().is_moving();
+                seen.after.push(moving);
+            })
+            .after(FireSystems::SimulateFlames),
+        ),
+    );
+    let mesh = sphere(&mut app, 4);
+    spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(3));
+    for _ in 0..60 {
+        app.update();
+    }
+    let seen = app.world().resource::<MotionSeen>();
+    let with_particles: Vec<_> = seen.between.iter().filter(|s| s.2 > 0).collect();
+    assert!(with_particles.len() > 30, "{:?}", seen.between);
+    // The old particles are in motion between the stages (some or all of them moved)…
+    assert!(
+        with_particles
+            .iter()
+            .all(|&&(moving, moved, n)| moving && moved <= n),
+        "{:?}",
+        seen.between
+    );
+    // …and the step is over after SimulateFlames.
+    assert!(seen.after.iter().all(|&moving| !moving));
+}
+
 /// A flammable unit sphere at the origin and a flammable `cells`-cube box `x` along +x.
 fn sphere_and_box(app: &mut App, cells: u32, x: f32) -> (Entity, Entity) {
     let a = sphere(app, 2);
