@@ -1748,6 +1748,7 @@ impl FireSim {
         let mut grid = std::mem::take(&mut self.grid);
         grid.entries.clear();
         grid.chunks.clear();
+        grid.chunk_fronts.clear();
         let pad = Vec3::splat(0.25 * self.h_max);
         grid.segments.clear();
         for front in &self.fronts {
@@ -1778,6 +1779,8 @@ impl FireSim {
                     }
                     _ => {
                         grid.chunks.push((s, s + 1, lo, hi));
+                        let cyclic = if front.closed { n as u32 } else { 0 };
+                        grid.chunk_fronts.push((r.start as u32, cyclic));
                         open = Some(grid.chunks.len() - 1);
                     }
                 }
@@ -1841,7 +1844,18 @@ impl FireSim {
                 if cell_of(p.2).max(cell_of(q.2)) != cell {
                     continue;
                 }
-                // Every pair of segments this close along the pool is the local scan's.
+                // Every pair of segments this close along the pool is the local scan's; on
+                // one closed front, distances wrap around the loop (so a small loop's last
+                // chunk is next to its first, and a loop of at most twice the span has no
+                // pair far enough apart at all).
+                let (fp, fq) = (
+                    grid.chunk_fronts[ci as usize],
+                    grid.chunk_fronts[cj as usize],
+                );
+                let loop_len = if fp == fq { fp.1 as usize } else { 0 };
+                if loop_len > 0 && loop_len <= 2 * LOCAL_CROSSING_SPAN + 1 {
+                    continue;
+                }
                 let (p0, p1) = (
                     grid.segments[p.0 as usize].0,
                     grid.segments[p.1 as usize - 1].0,
@@ -1853,6 +1867,11 @@ impl FireSim {
                 if p1.abs_diff(q0).max(q1.abs_diff(p0)) as usize <= LOCAL_CROSSING_SPAN {
                     continue;
                 }
+                // Along the loop between samples `a` and `c` of one closed front.
+                let along = |a: usize, c: usize| {
+                    let d = a.abs_diff(c);
+                    if loop_len > 0 { d.min(loop_len - d) } else { d }
+                };
                 for s in p.0..p.1 {
                     let (a, b, alo, ahi) = grid.segments[s as usize];
                     for t in q.0..q.1 {
@@ -1864,7 +1883,7 @@ impl FireSim {
                             || c == b
                             || d == a
                             || d == b
-                            || a.abs_diff(c) <= LOCAL_CROSSING_SPAN
+                            || along(a, c) <= LOCAL_CROSSING_SPAN
                             || !(alo.cmple(chi).all() && clo.cmple(ahi).all())
                             || self.samples.position[c].distance_squared(self.samples.position[a])
                                 > h2
@@ -2574,6 +2593,9 @@ struct SegmentGrid {
     segments: Vec<(u32, u32, Vec3, Vec3)>,
     /// Chunks: their segments (a range of `segments`) and the union of their boxes.
     chunks: Vec<(u32, u32, Vec3, Vec3)>,
+    /// Per chunk: its front's first pool index and, for a closed front, its length (0 for
+    /// an open one): distances along a loop wrap around.
+    chunk_fronts: Vec<(u32, u32)>,
     stamp: u32,
 }
 
