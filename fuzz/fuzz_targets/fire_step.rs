@@ -1,5 +1,6 @@
-//! A short fire on an arbitrary mesh: ignitions, fuel, extinguishing, flames; every step
-//! finishes and nothing turns NaN.
+//! A short fire on an arbitrary mesh: ignitions, fuel, extinguishing, flames (whole steps,
+//! or motion split around emission with sparks, extinguishing and a save in between);
+//! every step finishes and nothing turns NaN.
 #![no_main]
 
 #[path = "common.rs"]
@@ -7,11 +8,11 @@ mod common;
 
 use std::sync::Arc;
 
-use glam::Vec3;
+use glam::{Affine3A, Vec3};
 use libfuzzer_sys::fuzz_target;
 use mesh_fire::{
-    ClosestPointGrid, CptSettings, FireSim, FireSimSettings, FlameSettings, Flames, IgnitionSite,
-    Surface, SurfacePoint, UniformWind,
+    ClosestPointGrid, CptSettings, FireSim, FireSimSettings, FlameSettings, FlameTarget, Flames,
+    IgnitionSite, PlacedGrid, Surface, SurfacePoint, UniformWind,
 };
 
 fuzz_target!(|data: &[u8]| {
@@ -70,9 +71,44 @@ fuzz_target!(|data: &[u8]| {
             }
             _ => {}
         }
-        fire.step();
-        let dt = fire.dt();
-        flames.step(&mut fire, &grid, &UniformWind(Vec3::X), dt);
+        let (time, dt, wind) = (fire.time() + fire.dt(), fire.dt(), UniformWind(Vec3::X));
+        let split = b.u8();
+        if split % 2 == 0 {
+            fire.step();
+            flames.step(&mut fire, &grid, &wind, dt);
+        } else {
+            let placed = [PlacedGrid {
+                grid: &grid,
+                transform: Affine3A::IDENTITY,
+                id: 0,
+            }];
+            let first = (b.u32() % 600) as usize;
+            flames.move_first_particles(&placed, &wind, time, dt, first);
+            fire.step();
+            if split & 2 != 0 {
+                flames.extinguish(b.vec3(), b.f32());
+            }
+            if split & 4 != 0 {
+                flames.spawn(b.vec3(), b.vec3());
+            }
+            if split & 8 != 0 {
+                let saved = flames.snapshot();
+                flames = Flames::from_snapshot(&saved).expect("a system's own snapshot restores");
+            }
+            let mut targets = [FlameTarget {
+                fire: &mut fire,
+                grid: &grid,
+                transform: Affine3A::IDENTITY,
+                id: 0,
+            }];
+            flames.emit(&targets, dt);
+            flames.finish_motion(&placed, &wind, time, dt);
+            assert!(!flames.is_moving());
+            flames.ignite_touched(&mut targets);
+        }
+        for p in &flames.particles().position {
+            assert!(p.is_finite(), "particle position {p}");
+        }
         for p in &fire.samples().position {
             assert!(p.is_finite(), "sample position {p}");
         }

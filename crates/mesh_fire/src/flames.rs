@@ -483,15 +483,11 @@ impl Flames {
                     )
                 },
             )?;
-            let c = m.motion;
-            check_finite(
-                "motion constants",
-                [c.relax, c.cool, c.fade, c.jitter, c.dt, c.time].iter(),
-            )?;
-            check(
-                c.up.is_finite() && c.wind.is_none_or(|w| w.is_finite()),
-                || "a motion step has a non-finite direction".into(),
-            )?;
+            // The step's constants are what the settings and time made of them (any
+            // value moves particles without a panic); only the time step was checked.
+            check(m.motion.dt > 0.0 && m.motion.dt.is_finite(), || {
+                format!("a motion step has time step {}", m.motion.dt)
+            })?;
         }
         Ok(())
     }
@@ -724,7 +720,7 @@ impl Flames {
             jitter: s.diffusion * dt.sqrt(),
             dt,
             time,
-            wind: wind.uniform(time),
+            wind: wind.uniform(time).filter(|w| w.is_finite()),
             // A counter-based stream: the same walk whatever the thread count.
             stream: self.settings.seed ^ self.steps.wrapping_mul(0x9E37_79B9_7F4A_7C15),
         });
@@ -1005,13 +1001,20 @@ impl Flames {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Motion {
     up: Vec3,
+    // (Whatever the settings make of these, NaN included, is what the step uses: saved as is.)
+    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
     relax: f32,
+    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
     cool: f32,
+    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
     fade: f32,
+    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
     jitter: f32,
-    dt: f32,
+    pub(crate) dt: f32,
+    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
     time: f32,
-    /// The wind when it is the same everywhere ([`WindSource::uniform`]).
+    /// The wind when it is the same everywhere ([`WindSource::uniform`]) and finite (a
+    /// non-finite one is sampled per particle, which gives the same values).
     wind: Option<Vec3>,
     stream: u64,
 }

@@ -419,3 +419,54 @@ fn damaged_save_files_never_panic() {
         "only {refused} of 3000 damaged files refused"
     );
 }
+
+/// Fuzzing found it: a motion step at an infinite time (a fire with a huge time step) saved
+/// a state its own restore refused. Any time, and any motion constants the settings make
+/// (NaN drag here), now save and restore and continue alike: in both encodings, but for NaN
+/// settings, which JSON cannot hold (the settings' own fields are plain numbers there).
+#[test]
+fn a_mid_motion_save_restores_whatever_the_time_and_settings() {
+    use glam::Affine3A;
+    use mesh_fire::{PlacedGrid, UniformWind};
+    let surface = Surface::from_mesh(&shapes::icosphere(2)).unwrap();
+    let grid = ClosestPointGrid::build(&surface, CptSettings::default());
+    let placed = [PlacedGrid {
+        grid: &grid,
+        transform: Affine3A::IDENTITY,
+        id: 0,
+    }];
+    let wind = UniformWind(Vec3::X);
+    for (drag, time) in [(3.0, f32::INFINITY), (f32::NAN, 1.0), (3.0, f32::NAN)] {
+        let mut flames = Flames::new(FlameSettings {
+            drag,
+            ..Default::default()
+        });
+        for k in 0..60 {
+            flames.spawn(Vec3::new(0.1, 1.2 + k as f32 * 0.01, 0.0), Vec3::Y);
+        }
+        flames.move_first_particles(&placed, &wind, time, 0.02, 25);
+        assert!(flames.is_moving());
+        let saved = flames.snapshot();
+        let bytes = postcard::to_allocvec(&saved).unwrap();
+        let mut from_bytes =
+            Flames::from_snapshot(&postcard::from_bytes::<FlamesSnapshot>(&bytes).unwrap())
+                .unwrap();
+        let mut from_json = drag.is_finite().then(|| {
+            let json = serde_json::to_string(&saved).unwrap();
+            Flames::from_snapshot(&serde_json::from_str::<FlamesSnapshot>(&json).unwrap())
+                .unwrap()
+        });
+        for f in [Some(&mut flames), Some(&mut from_bytes), from_json.as_mut()]
+            .into_iter()
+            .flatten()
+        {
+            f.finish_motion(&placed, &wind, time, 0.02);
+            assert!(!f.is_moving());
+        }
+        let key = |f: &Flames| postcard::to_allocvec(&f.snapshot()).unwrap();
+        assert_eq!(key(&from_bytes), key(&flames), "drag {drag}, time {time}");
+        if let Some(from_json) = &from_json {
+            assert_eq!(key(from_json), key(&flames), "drag {drag}, time {time}");
+        }
+    }
+}
