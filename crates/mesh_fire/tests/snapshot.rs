@@ -453,8 +453,7 @@ fn a_mid_motion_save_restores_whatever_the_time_and_settings() {
                 .unwrap();
         let mut from_json = drag.is_finite().then(|| {
             let json = serde_json::to_string(&saved).unwrap();
-            Flames::from_snapshot(&serde_json::from_str::<FlamesSnapshot>(&json).unwrap())
-                .unwrap()
+            Flames::from_snapshot(&serde_json::from_str::<FlamesSnapshot>(&json).unwrap()).unwrap()
         });
         for f in [Some(&mut flames), Some(&mut from_bytes), from_json.as_mut()]
             .into_iter()
