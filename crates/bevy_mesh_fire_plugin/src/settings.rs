@@ -61,7 +61,10 @@ pub struct FireSettings {
     /// Meshes with more triangles than this are built on the async compute pool (off the
     /// main thread); smaller ones at once.
     pub async_build_triangles: usize,
-    /// Threads the flame particles move on (the result does not depend on it).
+    /// Threads the flame particles move on, in
+    /// [`FireSystems::MoveFlames`](crate::FireSystems::MoveFlames) (beside the fronts) and
+    /// [`FireSystems::SimulateFlames`](crate::FireSystems::SimulateFlames) (the result does
+    /// not depend on it).
     pub flame_threads: usize,
     /// *Live.* Threads a large fire's samples move on in
     /// [`FireSystems::AdvanceFronts`](crate::FireSystems::AdvanceFronts), on top of the
