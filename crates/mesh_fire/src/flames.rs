@@ -37,7 +37,8 @@ use crate::snapshot::{
 };
 use crate::wind::WindSource;
 
-/// Settings of the flame particles. Lengths in mesh units, times in seconds.
+/// Settings of the flame particles. Lengths in mesh units, times in seconds. Non-finite
+/// numbers fall back to the defaults ([`FlameSettings::or_defaults`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FlameSettings {
@@ -75,6 +76,44 @@ pub struct FlameSettings {
     pub seed: u64,
     /// Threads for the particle step (results do not depend on it).
     pub threads: usize,
+}
+
+impl FlameSettings {
+    /// These settings with every non-finite number replaced by its default (and a zero or
+    /// non-finite `up` by +Y): what [`Flames::new`] and [`Flames::set_settings`] use, so a NaN
+    /// never reaches the particles or a save.
+    ///
+    /// ```
+    /// use mesh_fire::FlameSettings;
+    /// let s = FlameSettings { drag: f32::NAN, buoyancy: f32::INFINITY, ..Default::default() };
+    /// let d = FlameSettings::default();
+    /// assert_eq!((s.or_defaults().drag, s.or_defaults().buoyancy), (d.drag, d.buoyancy));
+    /// ```
+    pub fn or_defaults(self) -> Self {
+        let d = Self::default();
+        let pick = |x: f32, default: f32| if x.is_finite() { x } else { default };
+        Self {
+            emission_rate: pick(self.emission_rate, d.emission_rate),
+            initial_temperature: pick(self.initial_temperature, d.initial_temperature),
+            cooling: pick(self.cooling, d.cooling),
+            fading: pick(self.fading, d.fading),
+            buoyancy: pick(self.buoyancy, d.buoyancy),
+            up: if self.up.is_finite() && self.up != Vec3::ZERO {
+                self.up
+            } else {
+                d.up
+            },
+            drag: pick(self.drag, d.drag),
+            diffusion: pick(self.diffusion, d.diffusion),
+            initial_size: pick(self.initial_size, d.initial_size),
+            growth: pick(self.growth, d.growth),
+            death_temperature: pick(self.death_temperature, d.death_temperature),
+            ignition_temperature: pick(self.ignition_temperature, d.ignition_temperature),
+            contact_distance: pick(self.contact_distance, d.contact_distance),
+            birth_clearance: pick(self.birth_clearance, d.birth_clearance),
+            ..self
+        }
+    }
 }
 
 impl Default for FlameSettings {
@@ -325,6 +364,7 @@ pub struct Flames {
 impl Flames {
     /// An empty system.
     pub fn new(settings: FlameSettings) -> Self {
+        let settings = settings.or_defaults();
         Self {
             rng: Pcg64::seed_from_u64(settings.seed),
             settings,
@@ -445,6 +485,9 @@ impl Flames {
         if s.format != SNAPSHOT_FORMAT {
             return Err(RestoreError::Format { found: s.format });
         }
+        check(s.settings == s.settings.or_defaults(), || {
+            "the flame settings have a non-finite value".into()
+        })?;
         let p = &s.particles;
         check_columns(
             "particles",
@@ -497,7 +540,7 @@ impl Flames {
     /// enough particles die.
     pub fn set_settings(&mut self, settings: FlameSettings) {
         let seed = self.settings.seed;
-        self.settings = FlameSettings { seed, ..settings };
+        self.settings = FlameSettings { seed, ..settings }.or_defaults();
     }
 
     /// The settings in force.

@@ -421,9 +421,9 @@ fn damaged_save_files_never_panic() {
 }
 
 /// Fuzzing found it: a motion step at an infinite time (a fire with a huge time step) saved
-/// a state its own restore refused. Any time, and any motion constants the settings make
-/// (NaN drag here), now save and restore and continue alike: in both encodings, but for NaN
-/// settings, which JSON cannot hold (the settings' own fields are plain numbers there).
+/// a state its own restore refused. Any time now saves and restores and continues alike, in
+/// both encodings; NaN settings fall back to the defaults, so they never reach a save
+/// (JSON could not hold them).
 #[test]
 fn a_mid_motion_save_restores_whatever_the_time_and_settings() {
     use glam::Affine3A;
@@ -451,10 +451,14 @@ fn a_mid_motion_save_restores_whatever_the_time_and_settings() {
         let mut from_bytes =
             Flames::from_snapshot(&postcard::from_bytes::<FlamesSnapshot>(&bytes).unwrap())
                 .unwrap();
-        let mut from_json = drag.is_finite().then(|| {
-            let json = serde_json::to_string(&saved).unwrap();
-            Flames::from_snapshot(&serde_json::from_str::<FlamesSnapshot>(&json).unwrap()).unwrap()
-        });
+        assert_eq!(
+            flames.settings().drag,
+            if drag.is_nan() { 3.0 } else { drag }
+        );
+        let json = serde_json::to_string(&saved).unwrap();
+        let mut from_json = Some(
+            Flames::from_snapshot(&serde_json::from_str::<FlamesSnapshot>(&json).unwrap()).unwrap(),
+        );
         for f in [Some(&mut flames), Some(&mut from_bytes), from_json.as_mut()]
             .into_iter()
             .flatten()
