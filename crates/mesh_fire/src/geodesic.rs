@@ -425,6 +425,9 @@ impl Surface {
             out.stop = TraceStop::Boundary;
             return out;
         };
+        if let Some(done) = self.advance_within_face(tangent, point, length, path.as_deref_mut()) {
+            return done;
+        }
         let d = tangent.dir.as_dvec2();
         if length.is_nan() || length < 0.0 || !d.is_finite() || d.length_squared() == 0.0 {
             return out;
@@ -444,6 +447,62 @@ impl Surface {
         out.stop = stop;
         *tangent = self.export(&s);
         out
+    }
+
+    /// The common short move that ends well inside its face (fronts advance a fraction of
+    /// an edge per step): the same arithmetic as the tracing loop's first, in-face round
+    /// (hence the same result to the bit), without its set-up. `None` when the move comes
+    /// within a margin of an edge, or for anything unusual; the loop then does it.
+    #[inline]
+    fn advance_within_face(
+        &self,
+        tangent: &mut SurfaceTangent,
+        point: SurfacePoint,
+        length: f32,
+        path: Option<&mut TracePath>,
+    ) -> Option<Advance> {
+        /// Barycentric clearance from every edge that the fast path keeps: far above the
+        /// loop's tolerances, so the loop would not have seen an exit either.
+        const MARGIN: f64 = 1e-6;
+        if path.as_ref().is_some_and(|p| p.record_points) || !(length >= 0.0) {
+            return None;
+        }
+        let d = tangent.dir.as_dvec2();
+        if !d.is_finite() || d.length_squared() == 0.0 {
+            return None;
+        }
+        let d = d.normalize();
+        let frame = self.hot.get(point.face as usize)?;
+        let step = f64::from(length);
+        let b = point.bary.map(f64::from);
+        let mut nb = [0.0; 3];
+        let mut exits = false;
+        for j in 0..3 {
+            let rate = frame.grad[j].dot(d);
+            exits |= rate < 0.0;
+            nb[j] = b[j] + rate * step;
+            if !(nb[j] >= MARGIN) {
+                return None;
+            }
+        }
+        if !exits {
+            return None;
+        }
+        let s = State {
+            face: point.face as usize,
+            b: normalized(nb),
+            d,
+        };
+        if let Some(p) = path {
+            p.faces.push(point.face);
+        }
+        *tangent = self.export(&s);
+        Some(Advance {
+            length: step as f32,
+            stop: TraceStop::Length,
+            edge_crossings: 0,
+            vertex_crossings: 0,
+        })
     }
 
     /// The tracing loop proper.
