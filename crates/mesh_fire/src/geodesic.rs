@@ -464,7 +464,7 @@ impl Surface {
         /// Barycentric clearance from every edge that the fast path keeps: far above the
         /// loop's tolerances, so the loop would not have seen an exit either.
         const MARGIN: f64 = 1e-6;
-        if path.as_ref().is_some_and(|p| p.record_points) || !(length >= 0.0) {
+        if path.as_ref().is_some_and(|p| p.record_points) || length.is_nan() || length < 0.0 {
             return None;
         }
         let d = tangent.dir.as_dvec2();
@@ -481,7 +481,7 @@ impl Surface {
             let rate = frame.grad[j].dot(d);
             exits |= rate < 0.0;
             nb[j] = b[j] + rate * step;
-            if !(nb[j] >= MARGIN) {
+            if nb[j].is_nan() || nb[j] < MARGIN {
                 return None;
             }
         }
