@@ -269,13 +269,14 @@ pub(crate) fn resample(mut bodies: Query<&mut FireBody>, mut clock: ResMut<Front
     clock.ended = Some(bevy::platform::time::Instant::now());
 }
 
-/// Every body as a flame target, in id order (deterministic whatever the query order).
+/// A body with what [`targets`] needs.
 type Targeted = (
     &'static mut FireBody,
     &'static FlameGrid,
     &'static GlobalTransform,
 );
 
+/// Every body as a flame target, in id order (deterministic whatever the query order).
 fn targets<'a>(
     bodies: impl Iterator<Item = (Mut<'a, FireBody>, &'a FlameGrid, &'a GlobalTransform)>,
 ) -> Vec<FlameTarget<'a>> {

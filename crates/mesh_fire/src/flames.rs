@@ -198,8 +198,7 @@ impl FlameParticles {
             while last > hole && dead[last - 1] {
                 last -= 1;
             }
-            if last <= hole + 1 {
-                last = hole;
+            if last == hole {
                 break;
             }
             last -= 1;
@@ -216,7 +215,7 @@ impl FlameParticles {
             }
             hole = find_flag(dead, hole + 1, true);
         }
-        let kept = last.min(n);
+        let kept = last;
         self.position.truncate(kept);
         self.velocity.truncate(kept);
         self.temperature.truncate(kept);
@@ -337,7 +336,7 @@ pub struct Flames {
     rng: Pcg64,
     stats: FlameStats,
     ignited: Vec<FlameIgnition>,
-    boxes: Vec<(Vec3, Vec3, Affine3A, f32)>,
+    boxes: Vec<GridBounds>,
     /// Per chunk: (origin of the particle, target index, touched point).
     contacts: Vec<Vec<(u32, usize, crate::SurfacePoint)>>,
     /// Lists of `contacts` used by this step's motion passes.
@@ -808,7 +807,12 @@ impl Flames {
                 wlo = wlo.min(w);
                 whi = whi.max(w);
             }
-            (wlo, whi, transform.inverse(), smallest_scale(transform))
+            GridBounds {
+                world: (wlo, whi),
+                local: (lo, hi),
+                to_local: transform.inverse(),
+                scale: smallest_scale(transform),
+            }
         }));
         let s = self.settings;
         // In parallel chunks: move, decay, touch. Ignitions are only recorded, each chunk in
@@ -934,7 +938,7 @@ impl Flames {
         if killed > 0 {
             let moved = self.moved.min(n);
             self.moved = dead[..moved].iter().filter(|&&d| !d).count();
-            self.clearance.clear();
+            // (The survivors' clearances still hold: they move along.)
             self.particles.retain_alive(&dead, &mut self.clearance);
             dead.clear();
             dead.resize(self.moved, false);
@@ -1082,8 +1086,18 @@ enum Fate {
     Ignites(usize, crate::SurfacePoint),
 }
 
-/// Moves, cools and tests one particle against the surfaces (`boxes`: each target's world
-/// box and world → local transform).
+/// A target's grid box, in world space (the broad phase) and its own, with the world →
+/// local transform and the transform's smallest length scale (see [`smallest_scale`]).
+#[derive(Clone, Copy, Debug)]
+struct GridBounds {
+    world: (Vec3, Vec3),
+    local: (Vec3, Vec3),
+    to_local: Affine3A,
+    scale: f32,
+}
+
+/// Moves, cools and tests one particle against the surfaces (`boxes`: each target's
+/// bounds).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn advance_particle<P: Placed>(
@@ -1091,7 +1105,7 @@ fn advance_particle<P: Placed>(
     index: usize,
     s: &FlameSettings,
     m: &Motion,
-    boxes: &[(Vec3, Vec3, Affine3A, f32)],
+    boxes: &[GridBounds],
     targets: &[P],
     wind: &dyn WindSource,
 ) -> Fate {
@@ -1129,7 +1143,9 @@ fn advance_particle<P: Placed>(
     // surface of one grid, inside that grid.
     let mut unborn = 0.0f32;
     let mut fate = Fate::Lives;
-    for (k, (&(lo, hi, to_local, scale), target)) in boxes.iter().zip(targets).enumerate() {
+    for (k, (bounds, target)) in boxes.iter().zip(targets).enumerate() {
+        let ((lo, hi), (glo, ghi)) = (bounds.world, bounds.local);
+        let (to_local, scale) = (bounds.to_local, bounds.scale);
         let PlacedGrid {
             grid,
             transform: to_world,
@@ -1141,13 +1157,11 @@ fn advance_particle<P: Placed>(
         }
         let local = to_local.transform_point3(pos);
         let Some(distance) = grid.distance(local) else {
-            let (glo, ghi) = grid_box(grid);
             clearance = clearance.min(box_distance(local, glo, ghi) * scale);
             continue;
         };
         nearest = nearest.min(distance);
         if !*p.free && distance <= s.birth_clearance {
-            let (glo, ghi) = grid_box(grid);
             let inside = (local - glo).min(ghi - local).min_element();
             unborn =
                 unborn.max(((s.birth_clearance - distance) / GRID_LIPSCHITZ).min(inside) * scale);

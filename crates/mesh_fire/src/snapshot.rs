@@ -8,8 +8,9 @@
 //! normals) nor the wind source (any closure may be one: give the restored simulation the
 //! same wind with [`FireSim::set_wind`](crate::FireSim::set_wind), or keep passing it to
 //! [`FireSim::sample_wind_from`](crate::FireSim::sample_wind_from) at the same times). A
-//! restored simulation continues **bit-identically** to one that never stopped (same build and platform, see the crate's
-//! determinism notes), also when the snapshot went through a file.
+//! restored simulation continues **bit-identically** to one that never stopped (same build
+//! and platform, see the crate's determinism notes), also when the snapshot went through a
+//! file.
 //!
 //! With the `serde` feature, snapshots serialize with any serde format; the crate tests a
 //! compact binary one ([postcard](https://docs.rs/postcard)) and JSON (`serde_json` with its
