@@ -233,6 +233,9 @@ pub struct FireSim {
     burnt_area: f64,
     reachable: Vec<bool>,
     burning: Vec<u32>,
+    /// No vertex of `burning` burns out before this (a lower bound), so pruning the list
+    /// before then would remove nothing.
+    burning_until: f32,
     /// `Some(f)` while every vertex has fuel `f` (no per-sample interpolation needed).
     uniform_fuel: Option<f32>,
     /// The latest time any vertex stays wet (no wetness lookups before or after).
@@ -353,6 +356,7 @@ impl FireSim {
             burnt_area: 0.0,
             reachable: vec![false; vertices],
             burning: Vec::new(),
+            burning_until: f32::INFINITY,
             uniform_fuel: Some(1.0),
             wet_until: f32::NEG_INFINITY,
             unburnt_reachable: 0,
@@ -752,6 +756,7 @@ impl FireSim {
                 self.burn.wet_until[v] = self.burn.wet_until[v].max(until);
                 self.wet_until = self.wet_until.max(until);
                 self.burn.burn_out[v] = self.burn.burn_out[v].min(time);
+                self.burning_until = self.burning_until.min(time);
             }
         }
         let mut killed = 0;
@@ -884,9 +889,11 @@ impl FireSim {
         let newly_burnt = self.commit();
         // Emitters stop when their ground burns out (or was extinguished); the list is pruned
         // every few steps so its upkeep stays small next to the fronts.
-        if self.steps.is_multiple_of(BURNING_PRUNE_STEPS) {
-            let (burn, now) = (&self.burn, self.time as f32);
-            self.burning.retain(|&v| burn.burn_out[v as usize] > now);
+        let now = self.time as f32;
+        if self.steps.is_multiple_of(BURNING_PRUNE_STEPS) && self.burning_until <= now {
+            let burn_out = &self.burn.burn_out;
+            self.burning.retain(|&v| burn_out[v as usize] > now);
+            self.burning_until = earliest_burn_out(&self.burning, burn_out);
         }
         newly_burnt
     }
@@ -1033,6 +1040,7 @@ impl FireSim {
         self.reachable.clone_from(&s.reachable);
         self.unburnt_reachable = s.unburnt_reachable as usize;
         self.burning.clone_from(&s.burning);
+        self.burning_until = earliest_burn_out(&self.burning, &self.burn.burn_out);
         self.wet_until = s.wet_until;
         self.max_samples = s.max_samples as usize;
         let fuel = &self.burn.fuel;
@@ -1527,6 +1535,7 @@ impl FireSim {
             self.burn.direction[xi] = self.pending_dir[xi];
             self.burn.level[xi] = 1.0;
             self.burn.burn_out[xi] = t + self.settings.burn_time * self.burn.fuel[xi];
+            self.burning_until = self.burning_until.min(self.burn.burn_out[xi]);
             self.burning.push(x);
             if self.reachable[xi] {
                 self.unburnt_reachable = self.unburnt_reachable.saturating_sub(1);
@@ -2215,6 +2224,14 @@ impl FireSim {
 }
 
 /// The weight (sum of barycentrics) of `p`'s corners for which `pred` holds.
+/// The earliest burn-out time of `burning` (infinite when empty).
+fn earliest_burn_out(burning: &[u32], burn_out: &[f32]) -> f32 {
+    burning
+        .iter()
+        .map(|&v| burn_out[v as usize])
+        .fold(f32::INFINITY, f32::min)
+}
+
 fn corner_weight(surface: &Surface, p: SurfacePoint, pred: impl Fn(u32) -> bool) -> f32 {
     let verts = surface.face(p.face).unwrap_or([0; 3]);
     (0..3).filter(|&c| pred(verts[c])).map(|c| p.bary[c]).sum()
@@ -2402,7 +2419,7 @@ impl AdvanceContext<'_> {
     /// span) it burnt `(x−p)·d / v` ago; ahead of it, it is only scorched — unless the sample
     /// is dying on the boundary (`boundary_end`), whose line still sweeps the boundary
     /// vertices ahead of it: those burn when the line reaches them.
-    #[inline]
+    #[inline(always)]
     fn consider(&self, out: &mut AdvanceScratch, x: u32, line: &FrontLine, boundary_end: bool) {
         let xi = x as usize;
         if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, line.t1) {
@@ -2507,16 +2524,22 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                 front: front.id,
                 born: front.ignited_at,
             };
-            let mut last_face = u32::MAX;
+            // Consecutive faces share an edge: its two vertices are considered once (a
+            // second look would offer the same time and scorch the same level).
+            let (mut last_face, mut last_verts) = (u32::MAX, [u32::MAX; 3]);
             for &f in &path.faces {
                 // A burnt face has nothing left to offer.
                 if f == last_face || ctx.burn.face_burnt[f as usize] {
                     continue;
                 }
                 last_face = f;
-                for x in surface.face(f).unwrap_or([0; 3]) {
-                    ctx.consider(out, x, &line, false);
+                let verts = surface.face(f).unwrap_or([0; 3]);
+                for x in verts {
+                    if !last_verts.contains(&x) {
+                        ctx.consider(out, x, &line, false);
+                    }
                 }
+                last_verts = verts;
             }
             let stopped = adv.stop != TraceStop::Length;
             let end_verts = surface.face(tangent.point.face).unwrap_or([0; 3]);

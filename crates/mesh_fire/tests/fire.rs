@@ -538,6 +538,58 @@ fn thread_count_does_not_change_the_fronts() {
     }
 }
 
+/// The burning-vertex list drops what burnt out within a few steps, including ground an
+/// extinguish put out early and the list of a restored save.
+#[test]
+fn the_burning_list_drops_burnt_out_and_extinguished_ground() {
+    let plane = surface(&shapes::grid(20, 20, 1.0));
+    let settings = FireSimSettings {
+        burn_time: 1000.0,
+        ..Default::default()
+    };
+    let mut fire = sim(&plane, settings);
+    fire.ignite(IgnitionSite::Point(Vec3::ZERO)).unwrap();
+    for _ in 0..20 {
+        fire.step();
+    }
+    let lit = fire.burning_vertices().len();
+    assert!(lit > 10, "{lit} burning");
+    assert!(
+        fire.burning_vertices()
+            .iter()
+            .any(|&v| plane.vertex_position(v).unwrap().x < -0.2)
+    );
+    let saved = fire.snapshot();
+    // Put out the left half: its vertices leave the list, the rest stay (burning for ages).
+    fire.extinguish(Vec3::new(-1.0, 0.0, 0.0), 1.0, 1000.0);
+    for _ in 0..16 {
+        fire.step();
+    }
+    let now = fire.time();
+    assert!(!fire.burning_vertices().is_empty());
+    let wet = |v: u32| {
+        plane
+            .vertex_position(v)
+            .unwrap()
+            .distance(Vec3::new(-1.0, 0.0, 0.0))
+            <= 1.0
+    };
+    assert!(!fire.burning_vertices().iter().any(|&v| wet(v)));
+    assert!(
+        fire.burning_vertices()
+            .iter()
+            .all(|&v| fire.burn().is_burning(v, now)),
+        "only burning ground is listed"
+    );
+    // A restored fire burns out on time too: everything burns out after 1000 s.
+    fire.restore(&saved).unwrap();
+    fire.set_dt(400.0).unwrap();
+    for _ in 0..24 {
+        fire.step();
+    }
+    assert!(fire.burning_vertices().is_empty(), "all burnt out");
+}
+
 #[test]
 fn ignition_rules_fuel_and_extinguish() {
     let plane = surface(&shapes::grid(30, 30, 2.0));
