@@ -43,6 +43,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use std::f32::consts::FRAC_PI_2;
 use std::sync::Arc;
 
 use glam::Vec3;
@@ -1344,51 +1345,43 @@ impl FireSim {
         self.stack = cluster;
     }
 
-    /// Neighbouring live sample indices of sample `i` of front `f` (None across dead samples
-    /// or a chain end).
-    fn neighbours(&self, front: &Front, i: usize) -> (Option<usize>, Option<usize>) {
-        let r = front.range();
-        let len = r.len();
-        if len < 2 {
-            return (None, None);
-        }
-        let local = i - r.start;
-        let prev = if local > 0 {
-            Some(i - 1)
-        } else if front.closed {
-            Some(r.end - 1)
-        } else {
-            None
-        };
-        let next = if local + 1 < len {
-            Some(i + 1)
-        } else if front.closed {
-            Some(r.start)
-        } else {
-            None
-        };
-        (prev.filter(|&j| j != i), next.filter(|&j| j != i))
-    }
-
     /// Lateral span of every live sample: how far sideways its front line decides
     /// arrival times (3/4 of the larger gap to its live neighbours, at least h_max / 2).
     fn compute_spans(&mut self) {
         self.span.clear();
         self.span.resize(self.samples.len(), 0.0);
+        let base = 0.5 * self.h_max;
         for front in &self.fronts {
-            for i in front.range() {
-                if !self.samples.alive[i] {
-                    continue;
+            let r = front.range();
+            let len = r.len();
+            let (alive, pos) = (
+                &self.samples.alive[r.clone()],
+                &self.samples.position[r.clone()],
+            );
+            let span = &mut self.span[r];
+            // 3/4 of the gap between samples a and b, or nothing (0) unless both live; each
+            // gap is measured once and serves both of its samples.
+            let gap = |a: usize, b: usize| {
+                if alive[a] && alive[b] {
+                    0.75 * pos[a].distance(pos[b])
+                } else {
+                    0.0
                 }
-                let p = self.samples.position[i];
-                let mut span = 0.5 * self.h_max;
-                let (prev, next) = self.neighbours(front, i);
-                for j in [prev, next].into_iter().flatten() {
-                    if self.samples.alive[j] {
-                        span = span.max(0.75 * p.distance(self.samples.position[j]));
-                    }
+            };
+            let closed = front.closed && len > 1;
+            let mut before = if closed { gap(len - 1, 0) } else { 0.0 };
+            for k in 0..len {
+                let after = if k + 1 < len {
+                    gap(k, k + 1)
+                } else if closed {
+                    gap(k, 0)
+                } else {
+                    0.0
+                };
+                if alive[k] {
+                    span[k] = base.max(before).max(after);
                 }
-                self.span[i] = span;
+                before = after;
             }
         }
     }
@@ -2027,7 +2020,11 @@ impl FireSim {
         } else {
             len.saturating_sub(2)
         };
-        for k in 0..joints {
+        // Only a segment whose directions turn by a right angle or more over the window
+        // asks for the bend (below); a large, gently curved front never does.
+        let needs_bend = (0..segments)
+            .any(|k| alive[k] && alive[wrap(k + 1)] && !flagged[k] && turning(k) >= FRAC_PI_2);
+        for k in (0..joints).take_while(|_| needs_bend) {
             let (k1, k2) = (wrap(k + 1), wrap(k + 2));
             if alive[k] && alive[k1] && alive[k2] {
                 let (a, b) = (pos[k1] - pos[k], pos[k2] - pos[k1]);
@@ -2049,7 +2046,10 @@ impl FireSim {
             bend.push(bent);
         }
         let bending = |k: usize, window: usize| {
-            if k + window <= joints {
+            if !needs_bend {
+                // (Never asked; as if sharply bent, which only costs a scan.)
+                std::f32::consts::PI
+            } else if k + window <= joints {
                 bend[k + window] - bend[k]
             } else if front.closed {
                 (bent - bend[k]) + bend[(k + window - joints).min(joints)]
@@ -2065,8 +2065,7 @@ impl FireSim {
             if !alive[k]
                 || !alive[k1]
                 || flagged[k]
-                || ((turning(k) < std::f32::consts::FRAC_PI_2
-                    || bending(k, window) < 0.75 * std::f32::consts::PI)
+                || ((turning(k) < FRAC_PI_2 || bending(k, window) < 0.75 * std::f32::consts::PI)
                     && !dead_in(k, window))
             {
                 continue;
