@@ -1293,7 +1293,9 @@ impl FireSim {
         let mut unburnt_neighbours = 0;
         for &(f, c) in self.surface.vertex_faces(y) {
             let v = self.surface.face(f).unwrap_or([y; 3]);
-            for n in [v[(c as usize + 1) % 3], v[(c as usize + 2) % 3]] {
+            // (The other two corners, without a division.)
+            let (c1, c2) = OTHER_CORNERS[usize::from(c.min(2))];
+            for n in [v[c1], v[c2]] {
                 if !self.burn.is_burnt(n) {
                     unburnt_neighbours += 1;
                     // Interior edges are counted from both of their faces.
@@ -1406,6 +1408,7 @@ impl FireSim {
             speed: self.settings.speed,
             uniform_fuel: self.uniform_fuel,
             wet: self.wet_until > t0,
+            burnable_everywhere: self.wet_until <= t0 && self.uniform_fuel.is_some_and(|f| f > 0.0),
             t0,
             t1,
             h_max: self.h_max,
@@ -2253,6 +2256,8 @@ fn point_position(surface: &Surface, vertex_pos: &[Vec3], p: SurfacePoint) -> Ve
         + vertex_pos[v[2] as usize] * p.bary[2]
 }
 
+/// The corners after corner `c` of a face, in order.
+const OTHER_CORNERS: [(usize, usize); 3] = [(1, 2), (2, 0), (0, 1)];
 /// Most threads [`FireSim::set_threads`] takes.
 const MAX_THREADS: usize = 64;
 /// Fewest live samples per thread worth a thread of its own.
@@ -2311,6 +2316,9 @@ struct AdvanceContext<'a> {
     uniform_fuel: Option<f32>,
     /// Whether any ground is wet at the start of the step.
     wet: bool,
+    /// Whether every vertex can burn this step (uniform positive fuel, nothing wet): no
+    /// per-vertex fuel or wetness lookups.
+    burnable_everywhere: bool,
     t0: f32,
     t1: f32,
     h_max: f32,
@@ -2421,7 +2429,9 @@ impl AdvanceContext<'_> {
     #[inline(always)]
     fn consider(&self, out: &mut AdvanceScratch, x: u32, line: &FrontLine, boundary_end: bool) {
         let xi = x as usize;
-        if self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, line.t1) {
+        if self.burn.front[xi] != NO_FRONT
+            || !(self.burnable_everywhere || self.burn.can_burn(x, line.t1))
+        {
             return;
         }
         let r = self.vertex_pos[xi] - line.p;
