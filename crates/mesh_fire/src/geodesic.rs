@@ -721,10 +721,7 @@ fn corner_bary(c: usize) -> [f64; 3] {
 fn normalized(b: [f64; 3]) -> [f64; 3] {
     let b = b.map(|x| x.max(0.0));
     let sum = b[0] + b[1] + b[2];
-    if sum == 1.0 {
-        // Dividing by one changes nothing; skipping it shortens the tracer's critical path.
-        b
-    } else if sum > 0.0 {
+    if sum > 0.0 {
         b.map(|x| x / sum)
     } else {
         [1.0 / 3.0; 3]

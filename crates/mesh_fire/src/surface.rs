@@ -674,10 +674,6 @@ impl Surface {
         if b.iter().any(|x| !x.is_finite() || *x < 0.0) || !sum.is_finite() || sum <= 0.0 {
             return Err(QueryError::InvalidBarycentric(b));
         }
-        if sum == 1.0 {
-            // Already normalised (dividing by one would change nothing).
-            return Ok(point);
-        }
         Ok(SurfacePoint::new(point.face, b.map(|x| x / sum)))
     }
 
