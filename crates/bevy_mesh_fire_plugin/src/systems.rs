@@ -153,6 +153,22 @@ pub(crate) fn flame_settings(s: &FireSettings) -> FlameSettings {
     }
 }
 
+/// Threads `(fronts, flames)` while the front stages and [`FireSystems::MoveFlames`] run
+/// side by side: Bevy's compute pool (which runs systems) shares its threads between the
+/// two, so neither oversubscribes the cores the other is using. `None` when the pool has
+/// one thread, so systems run one at a time and each may use every thread it is given.
+///
+/// [`FireSystems::MoveFlames`]: crate::FireSystems::MoveFlames
+fn side_by_side_threads(settings: &FireSettings) -> Option<(usize, usize)> {
+    let pool = bevy::tasks::ComputeTaskPool::try_get()?.thread_num();
+    if pool < 2 {
+        return None;
+    }
+    let flames = settings.flame_threads.clamp(1, pool / 2);
+    let fronts = settings.front_threads.clamp(1, pool - flames);
+    Some((fronts, flames))
+}
+
 /// Rigid local → world of an entity (scale is kept: fronts are in mesh units).
 fn to_world(at: &GlobalTransform) -> bevy::math::Affine3A {
     at.affine()
@@ -188,6 +204,8 @@ pub(crate) fn sample_wind(
     mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform)>,
 ) {
     let dt = settings.timestep.as_secs_f32();
+    let front_threads =
+        side_by_side_threads(&settings).map_or(settings.front_threads, |(fronts, _)| fronts);
     bodies.par_iter_mut().for_each(|(mut body, flammable, at)| {
         let sim = &mut body.sim;
         let (_, rotation, _) = at.to_scale_rotation_translation();
@@ -205,7 +223,7 @@ pub(crate) fn sample_wind(
         if sim.dt() != dt {
             let _ = sim.set_dt(dt);
         }
-        sim.set_threads(settings.front_threads);
+        sim.set_threads(front_threads);
         if sim.live_samples() > 0 {
             let local = LocalWind::new(&wind.field, to_world(at), wind.time);
             sim.sample_wind_from(&local, wind.time);
@@ -316,16 +334,11 @@ pub(crate) fn move_flames(
     mut flames: ResMut<FireFlames>,
     grids: Query<(&FlameGrid, &GlobalTransform)>,
 ) {
-    let wanted = flame_settings(&settings);
-    let current = *flames.flames.settings();
-    if current
-        != (FlameSettings {
-            seed: current.seed,
-            ..wanted
-        })
-    {
-        flames.flames.set_settings(wanted);
+    let mut wanted = flame_settings(&settings);
+    if let Some((_, threads)) = side_by_side_threads(&settings) {
+        wanted.threads = threads;
     }
+    apply_flame_settings(&mut flames.flames, wanted);
     let placed = placed_grids(grids.iter());
     let flames = &mut *flames;
     let started = bevy::platform::time::Instant::now();
@@ -340,6 +353,19 @@ pub(crate) fn move_flames(
         flames.flames.moved_particles(),
         started.elapsed().as_secs_f64(),
     );
+}
+
+/// Puts `wanted` in force unless it already is (the seed stays the flames' own).
+fn apply_flame_settings(flames: &mut Flames, wanted: FlameSettings) {
+    let current = *flames.settings();
+    if current
+        != (FlameSettings {
+            seed: current.seed,
+            ..wanted
+        })
+    {
+        flames.set_settings(wanted);
+    }
 }
 
 /// `EmitFlames`.
@@ -366,6 +392,16 @@ pub(crate) fn simulate_flames(
     mut flames: ResMut<FireFlames>,
     grids: Query<(&FlameGrid, &GlobalTransform)>,
 ) {
+    // After the fronts: every flame thread (the rest of the settings took effect in
+    // `MoveFlames`, for the whole motion step).
+    let threads = settings.flame_threads.max(1);
+    if flames.flames.settings().threads != threads {
+        let all = FlameSettings {
+            threads,
+            ..*flames.flames.settings()
+        };
+        flames.flames.set_settings(all);
+    }
     let placed = placed_grids(grids.iter());
     let flames = &mut *flames;
     flames.flames.finish_motion(

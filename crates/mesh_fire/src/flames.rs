@@ -841,12 +841,14 @@ impl Flames {
             let (boxes, shared, origins): (&[_], &[P], &[u32]) = (&boxes, targets, &p.origin);
             let consts = &consts;
             std::thread::scope(|scope| {
+                // The first chunk runs on this thread, once the others are spawned.
+                let mut here = None;
                 for (
                     c,
                     (((((((((pos, vel), temp), mass), size), age), free), clear), dead), found),
                 ) in columns
                 {
-                    let mut work = move || {
+                    let work = move || {
                         for k in 0..pos.len() {
                             let particle = Particle {
                                 pos: &mut pos[k],
@@ -869,11 +871,14 @@ impl Flames {
                             }
                         }
                     };
-                    if threads == 1 {
-                        work();
+                    if c == 0 {
+                        here = Some(work);
                     } else {
                         scope.spawn(work);
                     }
+                }
+                if let Some(mut work) = here {
+                    work();
                 }
             });
         }
