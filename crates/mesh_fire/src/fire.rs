@@ -2436,7 +2436,7 @@ impl AdvanceContext<'_> {
         }
         let r = self.vertex_pos[xi] - line.p;
         let ahead = r.dot(line.d);
-        if (r - line.d * ahead).length() > line.span {
+        if beyond(r - line.d * ahead, line.span) {
             return;
         }
         if ahead > 0.0 {
@@ -2461,6 +2461,25 @@ impl AdvanceContext<'_> {
             line.t1
         };
         out.offers.push((x, tau, line.front, line.d));
+    }
+}
+
+/// `v.length() > span`, to the bit, with the square root taken only in the thin shell
+/// where squared lengths cannot decide (a square root is a long wait on the critical path).
+#[inline(always)]
+fn beyond(v: Vec3, span: f32) -> bool {
+    /// Far wider than the rounding of `span²` and of the squared length.
+    const SHELL: f32 = 1e-4;
+    let (q, s2) = (v.length_squared(), span * span);
+    if !s2.is_normal() {
+        // (Rounded too coarsely, or overflowed, for the shell test.)
+        v.length() > span
+    } else if q > s2 * (1.0 + SHELL) {
+        true
+    } else if q < s2 * (1.0 - SHELL) {
+        false
+    } else {
+        q.sqrt() > span
     }
 }
 
@@ -2660,3 +2679,49 @@ const _: () = {
     const fn send_sync<T: Send + Sync>() {}
     send_sync::<FireSim>();
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The shell test answers exactly what the square root would, near the boundary, far
+    /// from it, and at extreme scales.
+    #[test]
+    fn beyond_is_length_greater_than_span_to_the_bit() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut near = 0;
+        for _ in 0..200_000 {
+            let scale = 10f32.powi(rng.random_range(-30..30));
+            let v = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ) * scale;
+            // Spans at, just around and away from the length.
+            let len = v.length();
+            let span = match rng.random_range(0..4) {
+                0 => len,
+                1 => f32::from_bits(len.to_bits().wrapping_add(rng.random_range(0..8))),
+                2 => f32::from_bits(len.to_bits().saturating_sub(rng.random_range(0..8))),
+                _ => len * rng.random_range(0.5..2.0),
+            };
+            if !span.is_finite() {
+                continue;
+            }
+            near += usize::from((len - span).abs() <= 1e-6 * span);
+            assert_eq!(beyond(v, span), v.length() > span, "{v:?} vs {span}");
+        }
+        assert!(near > 50_000, "boundary cases tried: {near}");
+        for (v, span) in [
+            (Vec3::ZERO, 0.0),
+            (Vec3::splat(f32::MAX), 1.0),
+            (Vec3::X, f32::MAX),
+            (Vec3::X * 1e-30, 1e-30),
+            (Vec3::splat(f32::NAN), 1.0),
+            (Vec3::X, f32::INFINITY),
+        ] {
+            assert_eq!(beyond(v, span), v.length() > span, "{v:?} vs {span}");
+        }
+    }
+}
