@@ -64,12 +64,15 @@ pub struct FireSettings {
     /// Threads the flame particles move on, in
     /// [`FireSystems::MoveFlames`](crate::FireSystems::MoveFlames) (beside the fronts) and
     /// [`FireSystems::SimulateFlames`](crate::FireSystems::SimulateFlames) (the result does
-    /// not depend on it).
+    /// not depend on it). While `MoveFlames` runs beside the fronts (a compute pool of two
+    /// threads or more), it takes at most half the pool's threads.
     pub flame_threads: usize,
     /// *Live.* Threads a large fire's samples move on in
     /// [`FireSystems::AdvanceFronts`](crate::FireSystems::AdvanceFronts), on top of the
     /// entities moving in parallel (only fires of thousands of samples use more than one;
-    /// the result does not depend on it). See `mesh_fire::FireSim::set_threads`.
+    /// the result does not depend on it). See `mesh_fire::FireSim::set_threads`. With a
+    /// compute pool of two threads or more, at most what the pool has left beside
+    /// `MoveFlames`.
     pub front_threads: usize,
     /// Seed of the flames' random draws (emission, random walk).
     pub seed: u64,
