@@ -110,6 +110,32 @@ impl Default for FireSettings {
 }
 
 /// The machine's cores, at most 8: the default for the flame and front thread counts.
+impl FireSettings {
+    /// Threads `(fronts, flames)` while the front stages and
+    /// [`FireSystems::MoveFlames`](crate::FireSystems::MoveFlames) run side by side on a
+    /// compute pool of `compute_threads` (Bevy's systems run on that pool): the flames take at
+    /// most half of it, the fronts at most the rest, each at least one, so neither
+    /// oversubscribes the cores the other is using. `None` for a pool of one thread: there
+    /// systems run one at a time, and each uses the threads set here.
+    ///
+    /// ```
+    /// use bevy_mesh_fire_plugin::FireSettings;
+    /// let settings = FireSettings { front_threads: 4, flame_threads: 4, ..Default::default() };
+    /// assert_eq!(settings.threads_side_by_side(1), None);
+    /// assert_eq!(settings.threads_side_by_side(2), Some((1, 1)));
+    /// assert_eq!(settings.threads_side_by_side(6), Some((3, 3)));
+    /// assert_eq!(settings.threads_side_by_side(16), Some((4, 4)));
+    /// ```
+    pub fn threads_side_by_side(&self, compute_threads: usize) -> Option<(usize, usize)> {
+        if compute_threads < 2 {
+            return None;
+        }
+        let flames = self.flame_threads.clamp(1, compute_threads / 2);
+        let fronts = self.front_threads.clamp(1, compute_threads - flames);
+        Some((fronts, flames))
+    }
+}
+
 fn default_threads() -> usize {
     std::thread::available_parallelism()
         .map_or(1, usize::from)

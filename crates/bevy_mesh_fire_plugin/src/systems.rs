@@ -153,20 +153,9 @@ pub(crate) fn flame_settings(s: &FireSettings) -> FlameSettings {
     }
 }
 
-/// Threads `(fronts, flames)` while the front stages and [`FireSystems::MoveFlames`] run
-/// side by side: Bevy's compute pool (which runs systems) shares its threads between the
-/// two, so neither oversubscribes the cores the other is using. `None` when the pool has
-/// one thread, so systems run one at a time and each may use every thread it is given.
-///
-/// [`FireSystems::MoveFlames`]: crate::FireSystems::MoveFlames
+/// [`FireSettings::threads_side_by_side`] for Bevy's compute pool (which runs systems).
 fn side_by_side_threads(settings: &FireSettings) -> Option<(usize, usize)> {
-    let pool = bevy::tasks::ComputeTaskPool::try_get()?.thread_num();
-    if pool < 2 {
-        return None;
-    }
-    let flames = settings.flame_threads.clamp(1, pool / 2);
-    let fronts = settings.front_threads.clamp(1, pool - flames);
-    Some((fronts, flames))
+    settings.threads_side_by_side(bevy::tasks::ComputeTaskPool::try_get()?.thread_num())
 }
 
 /// Rigid local → world of an entity (scale is kept: fronts are in mesh units).
