@@ -1278,6 +1278,14 @@ impl FireSim {
         self.enclosed = enclosed;
     }
 
+    /// [`BurnState::can_burn`], without the per-vertex fuel and wetness lookups while every
+    /// vertex has the same positive fuel and none is wet at `time`.
+    #[inline]
+    fn can_burn(&self, v: u32, time: f32) -> bool {
+        (self.wet_until <= time && self.uniform_fuel.is_some_and(|f| f > 0.0))
+            || self.burn.can_burn(v, time)
+    }
+
     /// Collects the unburnt cluster around `y` into `enclosed` when it is small (at most
     /// [`ENCLOSED_CLUSTER`] vertices) and surrounded by burnt (or unflammable) vertices:
     /// ground the front passed around but no sample crossed.
@@ -1324,7 +1332,7 @@ impl FireSim {
                 for n in self.surface.face(f).unwrap_or([v; 3]) {
                     if self.in_flood[n as usize] == flood
                         || self.burn.is_burnt(n)
-                        || !self.burn.can_burn(n, time)
+                        || !self.can_burn(n, time)
                     {
                         continue;
                     }
@@ -1522,7 +1530,7 @@ impl FireSim {
             self.pending_time[xi] = f32::INFINITY;
             self.pending_front[xi] = NO_FRONT;
             // Ground wetted since the candidate was offered does not burn.
-            if f == NO_FRONT || self.burn.front[xi] != NO_FRONT || !self.burn.can_burn(x, now) {
+            if f == NO_FRONT || self.burn.front[xi] != NO_FRONT || !self.can_burn(x, now) {
                 continue;
             }
             count += 1;
@@ -1560,7 +1568,7 @@ impl FireSim {
                     // A vertex some sample is about to burn is no pocket.
                     if !self.burn.is_burnt(y)
                         && self.pending_front[y as usize] == NO_FRONT
-                        && self.burn.can_burn(y, self.time as f32)
+                        && self.can_burn(y, self.time as f32)
                     {
                         self.collect_enclosed(y, ENCLOSED_CLUSTER);
                     }
@@ -1571,7 +1579,7 @@ impl FireSim {
         for &y in &seeds {
             if !self.burn.is_burnt(y)
                 && self.pending_front[y as usize] == NO_FRONT
-                && self.burn.can_burn(y, now)
+                && self.can_burn(y, now)
             {
                 self.collect_enclosed(y, POCKET_CLUSTER);
             }
