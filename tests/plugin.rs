@@ -29,10 +29,26 @@ impl Log {
     }
 }
 
+/// A compute pool of two threads whatever the machine, so that `MoveFlames` runs beside
+/// the fronts (and they split the threads) in every test. (The pools are global: every test
+/// app asks for the same.)
+fn two_compute_threads() -> bevy::app::TaskPoolPlugin {
+    let compute = bevy::app::TaskPoolThreadAssignmentPolicy {
+        min_threads: 2,
+        ..bevy::app::TaskPoolOptions::default().compute
+    };
+    bevy::app::TaskPoolPlugin {
+        task_pool_options: bevy::app::TaskPoolOptions {
+            compute,
+            ..default()
+        },
+    }
+}
+
 fn app(settings: FireSettings) -> App {
     let mut app = App::new();
     app.add_plugins((
-        MinimalPlugins,
+        MinimalPlugins.set(two_compute_threads()),
         AssetPlugin::default(),
         bevy::mesh::MeshPlugin,
         TransformPlugin,
@@ -439,6 +455,10 @@ struct MotionSeen {
     between: Vec<(bool, usize, usize)>,
     /// After `SimulateFlames`: in motion.
     after: Vec<bool>,
+    /// The flames' thread count between `MoveFlames` and `EmitFlames`, and after
+    /// `SimulateFlames`.
+    threads: Vec<usize>,
+    threads_after: Vec<usize>,
 }
 
 #[test]
@@ -451,12 +471,15 @@ fn flame_motion_starts_in_move_flames_and_ends_in_simulate_flames() {
                 let f = flames.flames_mut();
                 let entry = (f.is_moving(), f.moved_particles(), f.particles().len());
                 seen.between.push(entry);
+                seen.threads.push(f.settings().threads);
             })
             .after(FireSystems::MoveFlames)
             .before(FireSystems::EmitFlames),
             (|mut flames: ResMut<FireFlames>, mut seen: ResMut<MotionSeen>| {
                 let moving = flames.flames_mut().is_moving();
                 seen.after.push(moving);
+                seen.threads_after
+                    .push(flames.flames_mut().settings().threads);
             })
             .after(FireSystems::SimulateFlames),
         ),
@@ -479,6 +502,14 @@ fn flame_motion_starts_in_move_flames_and_ends_in_simulate_flames() {
     );
     // …and the step is over after SimulateFlames.
     assert!(seen.after.iter().all(|&moving| !moving));
+    // Beside the fronts, on a pool of two, the flames take one thread (the fronts the
+    // other); after them, both flame threads again.
+    assert!(seen.threads.iter().all(|&t| t == 1), "{:?}", seen.threads);
+    assert!(
+        seen.threads_after.iter().all(|&t| t == 2),
+        "{:?}",
+        seen.threads_after
+    );
 }
 
 /// A flammable unit sphere at the origin and a flammable `cells`-cube box `x` along +x.
