@@ -2035,7 +2035,8 @@ impl FireSim {
         // asks for the bend (below); a large, gently curved front never does.
         let needs_bend = (0..segments)
             .any(|k| alive[k] && alive[wrap(k + 1)] && !flagged[k] && turning(k) >= FRAC_PI_2);
-        for k in (0..joints).take_while(|_| needs_bend) {
+        let bent_joints = if needs_bend { joints } else { 0 };
+        for k in 0..bent_joints {
             let (k1, k2) = (wrap(k + 1), wrap(k + 2));
             if alive[k] && alive[k1] && alive[k2] {
                 let (a, b) = (pos[k1] - pos[k], pos[k2] - pos[k1]);
@@ -2233,7 +2234,6 @@ impl FireSim {
     }
 }
 
-/// The weight (sum of barycentrics) of `p`'s corners for which `pred` holds.
 /// The earliest burn-out time of `burning` (infinite when empty).
 fn earliest_burn_out(burning: &[u32], burn_out: &[f32]) -> f32 {
     burning
@@ -2242,6 +2242,7 @@ fn earliest_burn_out(burning: &[u32], burn_out: &[f32]) -> f32 {
         .fold(f32::INFINITY, f32::min)
 }
 
+/// The weight (sum of barycentrics) of `p`'s corners for which `pred` holds.
 fn corner_weight(surface: &Surface, p: SurfacePoint, pred: impl Fn(u32) -> bool) -> f32 {
     let verts = surface.face(p.face).unwrap_or([0; 3]);
     (0..3).filter(|&c| pred(verts[c])).map(|c| p.bary[c]).sum()
