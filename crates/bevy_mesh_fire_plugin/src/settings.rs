@@ -109,7 +109,6 @@ impl Default for FireSettings {
     }
 }
 
-/// The machine's cores, at most 8: the default for the flame and front thread counts.
 impl FireSettings {
     /// Threads `(fronts, flames)` while the front stages and
     /// [`FireSystems::MoveFlames`](crate::FireSystems::MoveFlames) run side by side on a
@@ -136,6 +135,7 @@ impl FireSettings {
     }
 }
 
+/// The machine's cores, at most 8: the default for the flame and front thread counts.
 fn default_threads() -> usize {
     std::thread::available_parallelism()
         .map_or(1, usize::from)
