@@ -1282,8 +1282,14 @@ impl FireSim {
     /// vertex has the same positive fuel and none is wet at `time`.
     #[inline]
     fn can_burn(&self, v: u32, time: f32) -> bool {
-        (self.wet_until <= time && self.uniform_fuel.is_some_and(|f| f > 0.0))
-            || self.burn.can_burn(v, time)
+        self.burnable_everywhere(time) || self.burn.can_burn(v, time)
+    }
+
+    /// Whether every vertex can burn at `time`: the same positive fuel everywhere, nothing
+    /// wet.
+    #[inline]
+    fn burnable_everywhere(&self, time: f32) -> bool {
+        self.wet_until <= time && self.uniform_fuel.is_some_and(|f| f > 0.0)
     }
 
     /// Collects the unburnt cluster around `y` into `enclosed` when it is small (at most
@@ -1416,7 +1422,7 @@ impl FireSim {
             speed: self.settings.speed,
             uniform_fuel: self.uniform_fuel,
             wet: self.wet_until > t0,
-            burnable_everywhere: self.wet_until <= t0 && self.uniform_fuel.is_some_and(|f| f > 0.0),
+            burnable_everywhere: self.burnable_everywhere(t0),
             t0,
             t1,
             h_max: self.h_max,

@@ -611,10 +611,7 @@ impl Flames {
         time: f32,
         dt: f32,
     ) {
-        if self.begin_motion(targets, wind, time, dt) {
-            self.motion_pass(targets, wind, usize::MAX);
-            self.end_motion();
-        }
+        self.complete_motion(targets, wind, time, dt);
     }
 
     /// Stage 2, first part: starts this step's motion and moves the particles alive now,
@@ -708,8 +705,20 @@ impl Flames {
         time: f32,
         dt: f32,
     ) {
-        if self.begin_motion(grids, wind, time, dt) {
-            self.motion_pass(grids, wind, usize::MAX);
+        self.complete_motion(grids, wind, time, dt);
+    }
+
+    /// Starts the step's motion unless it has started, moves every particle not yet moved
+    /// and drops the dead.
+    fn complete_motion<P: Placed>(
+        &mut self,
+        targets: &[P],
+        wind: &dyn WindSource,
+        time: f32,
+        dt: f32,
+    ) {
+        if self.begin_motion(targets, wind, time, dt) {
+            self.motion_pass(targets, wind, usize::MAX);
             self.end_motion();
         }
     }
