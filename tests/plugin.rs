@@ -570,6 +570,56 @@ fn scripted_run(threads: usize) -> Vec<(FireState, usize)> {
     out
 }
 
+/// Ticks a lit sphere with fronts stepping at most every `max_front_step`; returns the fire
+/// time and burnt fraction after each tick.
+fn stepped_burn(max_front_step: Duration, ticks: usize) -> Vec<(f32, f32)> {
+    let mut app = app(FireSettings {
+        speed: 0.25,
+        max_front_step,
+        flame_density: 0.0,
+        remote_ignition: false,
+        ..quick()
+    });
+    let mesh = sphere(&mut app, 3);
+    let e = spawn_lit(&mut app, mesh, IgnitionPoint::World(Vec3::Y));
+    (0..ticks)
+        .map(|_| {
+            app.update();
+            let s = state(&app, e);
+            (s.time(), s.burnt_fraction())
+        })
+        .collect()
+}
+
+#[test]
+fn slow_fronts_step_every_few_ticks_by_exactly_the_ticks_gathered() {
+    let tick = 1.0 / 64.0;
+    // Speed 0.25 on this sphere allows steps of about 0.2 s: capped at 1/8 s.
+    let eighths = stepped_burn(Duration::from_secs_f64(1.0 / 8.0), 192);
+    let every = stepped_burn(Duration::ZERO, 192);
+    let changes: Vec<usize> = (1..eighths.len())
+        .filter(|&k| eighths[k].0 != eighths[k - 1].0)
+        .collect();
+    assert!(changes.len() >= 18, "{changes:?}");
+    for pair in changes.windows(2) {
+        assert_eq!(
+            pair[1] - pair[0],
+            8,
+            "a front step every 8 ticks: {changes:?}"
+        );
+        let (before, after) = (eighths[pair[1] - 1].0, eighths[pair[1]].0);
+        assert_eq!(after - before, 8.0 * tick, "by exactly 8 ticks");
+    }
+    // Stepping every tick: the clock moves every tick, and both fires keep the same time.
+    assert!((1..every.len()).all(|k| every[k].0 - every[k - 1].0 == tick));
+    let last = changes[changes.len() - 1];
+    assert_eq!(eighths[last].0, every[last].0, "both fires keep in time");
+    // The coarser steps burn the same ground (the core's accuracy rule holds at them).
+    let (coarse, fine) = (eighths[last].1, every[last].1);
+    assert!(fine > 0.05, "it spread: {fine}");
+    assert!((coarse - fine).abs() <= 0.05 * fine, "{coarse} vs {fine}");
+}
+
 #[test]
 fn the_same_run_twice_gives_the_same_fire() {
     let (first, second) = (scripted_run(2), scripted_run(2));

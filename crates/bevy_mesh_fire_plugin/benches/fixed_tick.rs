@@ -1,9 +1,12 @@
 //! One fixed tick of the fire systems in a headless app: a 327,680-triangle flammable
 //! sphere (radius 10) burning with ≥ 10,000 live front samples and a full pool of
 //! ≥ 100,000 flame particles. Target: ≤ 4 ms per tick on the 2-core reference machine.
-//! After criterion's figure, the split across the `FireSystems` stages (medians over the
-//! measured ticks) is printed; `MoveFlames` runs beside the front stages, so it is listed
-//! apart (whatever of it outlasts them shows as waiting before `EmitFlames`).
+//! Criterion's figure is the mean tick (each of its samples times a run of ticks). After
+//! it, the whole ticks' mean, median and extremes are printed, and the split across the
+//! `FireSystems` stages (medians), apart for the ticks whose fronts stepped (every few
+//! ticks: `FireSettings::max_front_step`; `FIXED_TICK_FRONT_STEP=0` steps them every tick)
+//! and the others. `MoveFlames` runs beside the front stages, so it is listed apart
+//! (whatever of it outlasts them shows as waiting before `EmitFlames`).
 //!
 //! The load is held steady: after warming up to the load, the fire is saved
 //! ([`FireSave`]) and every measured round of ticks starts from that save (restored, plus
@@ -34,6 +37,10 @@ struct Marks {
     /// Per stage, every measured tick; last, `MoveFlames` (from the end of `SampleWind`,
     /// beside the front stages).
     stages: Vec<[Duration; 9]>,
+    /// Per measured tick: the whole fire tick, and whether the fronts stepped in it.
+    ticks: Vec<(Duration, bool)>,
+    /// The sphere's fire time after the latest tick (it moves when the fronts step).
+    fire_time: f32,
     measuring: bool,
 }
 
@@ -48,8 +55,16 @@ const STAGES: [FireSystems; 8] = [
     FireSystems::RemoteIgnition,
 ];
 
-fn mark<const K: usize>(mut marks: ResMut<Marks>) {
+fn mark<const K: usize>(mut marks: ResMut<Marks>, states: Query<&FireState>) {
     marks.at[K] = Some(Instant::now());
+    if K == 8 {
+        let time = states.iter().next().map_or(0.0, FireState::time);
+        let stepped = time != marks.fire_time;
+        marks.fire_time = time;
+        if let (true, Some(a), Some(b)) = (marks.measuring, marks.at[0], marks.at[8]) {
+            marks.ticks.push((b - a, stepped));
+        }
+    }
     if K == 8 && marks.measuring {
         let mut d = [Duration::ZERO; 9];
         for (k, slot) in d.iter_mut().enumerate().take(8) {
@@ -73,6 +88,18 @@ fn threads() -> usize {
         .ok()
         .and_then(|t| t.parse().ok())
         .unwrap_or(2)
+}
+
+/// Longest front step (`FIXED_TICK_FRONT_STEP`, seconds; the plugin's default when unset,
+/// `0` for a front step every tick).
+fn max_front_step() -> Duration {
+    std::env::var("FIXED_TICK_FRONT_STEP")
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .map_or(
+            FireSettings::default().max_front_step,
+            Duration::from_secs_f64,
+        )
 }
 
 /// Threads of Bevy's compute pool (`FIXED_TICK_COMPUTE`, 2 by default). On 2 cores Bevy's
@@ -122,6 +149,7 @@ impl Scene {
                     particle_capacity: 110_000,
                     flame_threads: threads(),
                     front_threads: threads(),
+                    max_front_step: max_front_step(),
                     async_build_triangles: usize::MAX,
                     ..default()
                 },
@@ -267,38 +295,64 @@ fn fixed_tick(c: &mut Criterion) {
     });
     group.finish();
     let marks = scene.app.world().resource::<Marks>();
-    let median = |k: usize| {
-        let mut v: Vec<Duration> = marks.stages.iter().map(|s| s[k]).collect();
-        v.sort();
-        v.get(v.len() / 2).copied().unwrap_or_default()
-    };
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
     loads.sort_unstable();
+    let mut whole: Vec<Duration> = marks.ticks.iter().map(|t| t.0).collect();
+    whole.sort();
+    let stepping = marks.ticks.iter().filter(|t| t.1).count();
     println!(
-        "fire systems per fixed tick, medians over {} ticks (lowest load: {} samples, {} particles; median {} samples):",
-        marks.stages.len(),
+        "fire systems per fixed tick over {} measured ticks (lowest load: {} samples, {} particles; median {} samples), max front step {:?}:",
+        whole.len(),
         lowest.0,
         lowest.1,
-        loads.get(loads.len() / 2).copied().unwrap_or(0)
+        loads.get(loads.len() / 2).copied().unwrap_or(0),
+        max_front_step()
     );
-    let mut total = Duration::ZERO;
-    for (k, stage) in STAGES.iter().enumerate() {
+    if let (Some(first), Some(last)) = (whole.first(), whole.last()) {
+        let mean = whole.iter().sum::<Duration>() / whole.len() as u32;
         println!(
-            "  {:<18} {:>8.3} ms",
-            format!("{stage:?}"),
-            median(k).as_secs_f64() * 1e3
+            "  whole tick: mean {:.3} ms, median {:.3} ms, fastest {:.3} ms, slowest {:.3} ms",
+            ms(mean),
+            ms(whole[whole.len() / 2]),
+            ms(*first),
+            ms(*last)
         );
-        total += median(k);
     }
-    println!(
-        "  {:<18} {:>8.3} ms",
-        "sum of medians",
-        total.as_secs_f64() * 1e3
-    );
-    println!(
-        "  {:<18} {:>8.3} ms (beside the front stages, from the end of SampleWind)",
-        "MoveFlames",
-        median(8).as_secs_f64() * 1e3
-    );
+    // Stage medians apart for the ticks whose fronts stepped and the others.
+    for (label, stepped) in [("with a front step", true), ("without", false)] {
+        let rows: Vec<&[Duration; 9]> = marks
+            .stages
+            .iter()
+            .zip(&marks.ticks)
+            .filter(|(_, t)| t.1 == stepped)
+            .map(|(s, _)| s)
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let median = |k: usize| {
+            let mut v: Vec<Duration> = rows.iter().map(|s| s[k]).collect();
+            v.sort();
+            v[v.len() / 2]
+        };
+        let n = if stepped {
+            stepping
+        } else {
+            whole.len() - stepping
+        };
+        println!("  ticks {label} ({n}), stage medians:");
+        let mut total = Duration::ZERO;
+        for (k, stage) in STAGES.iter().enumerate() {
+            println!("    {:<18} {:>8.3} ms", format!("{stage:?}"), ms(median(k)));
+            total += median(k);
+        }
+        println!("    {:<18} {:>8.3} ms", "sum of medians", ms(total));
+        println!(
+            "    {:<18} {:>8.3} ms (beside the front stages, from the end of SampleWind)",
+            "MoveFlames",
+            ms(median(8))
+        );
+    }
 }
 
 criterion_group!(benches, fixed_tick);

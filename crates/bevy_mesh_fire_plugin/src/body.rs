@@ -39,6 +39,10 @@ pub(crate) struct FireBody {
     pub shown_steps: u64,
     /// Colours need one more write (the fire just went out, or was relit).
     pub colors_dirty: bool,
+    /// Fixed ticks since the fronts last stepped (see [`FireSettings::max_front_step`]).
+    pub front_ticks: u32,
+    /// Whether the fronts step this tick (decided in `SampleWind`).
+    pub steps_now: bool,
 }
 
 /// A body's closest-point grid and id: what flame particles read of it. Kept apart from
@@ -390,6 +394,8 @@ fn install(
         burning: false,
         shown_steps: 0,
         colors_dirty: false,
+        front_ticks: 0,
+        steps_now: false,
     };
     let pending = pending
         .map(|mut p| std::mem::take(&mut p.0))

@@ -202,6 +202,7 @@ impl Plugin for MeshFirePlugin {
             .init_resource::<wind::WorldWind>()
             .init_resource::<body::BodyIndex>()
             .init_resource::<systems::FrontsClock>()
+            .init_resource::<systems::FrontsStepping>()
             .insert_resource(systems::FireFlames::new(&settings))
             .register_type::<FireSettings>()
             .register_type::<Wind>()

@@ -14,7 +14,7 @@ use crate::systems::FireFlames;
 use crate::wind::WorldWind;
 
 /// Layout version of [`FireSave`]; saves of another version are refused.
-pub const FIRE_SAVE_FORMAT: u32 = 2;
+pub const FIRE_SAVE_FORMAT: u32 = 3;
 
 /// All fire state of a `World`, for save games.
 ///
@@ -67,6 +67,8 @@ struct SavedBody {
     scanned_fronts: u64,
     burning: bool,
     burnt_fraction: f32,
+    /// Fixed ticks since its fronts last stepped.
+    front_ticks: u32,
     fire: FireSnapshot,
 }
 
@@ -116,6 +118,7 @@ impl FireSave {
                 scanned_fronts: body.scanned_fronts as u64,
                 burning: body.burning,
                 burnt_fraction: state.burnt_fraction,
+                front_ticks: body.front_ticks,
                 fire: body.sim.snapshot(),
             })
             .collect();
@@ -193,6 +196,7 @@ impl FireSave {
             body.fully_burnt = saved.fully_burnt;
             body.scanned_fronts = saved.scanned_fronts as usize;
             body.burning = saved.burning;
+            body.front_ticks = saved.front_ticks;
             // Repaint the burn colours from the restored state.
             body.colors_dirty = true;
             body.shown_steps = u64::MAX;

@@ -20,10 +20,17 @@ use bevy::prelude::*;
 #[derive(Resource, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Resource, Default, Clone, Debug)]
 pub struct FireSettings {
-    /// *Live.* The fixed timestep the fire runs at (sets `Time<Fixed>`): each fixed tick
-    /// advances every fire by exactly this much. A front moves `speed · timestep` per tick;
-    /// keep that below about half the sample spacing (`spacing ·` mean edge length).
+    /// *Live.* The fixed timestep the fire runs at (sets `Time<Fixed>`): flames move every
+    /// tick; fronts advance in steps of whole ticks (see
+    /// [`max_front_step`](Self::max_front_step)), so every fire keeps exactly in time.
     pub timestep: Duration,
+    /// *Live.* Longest front step. Each entity's fronts advance once every few fixed ticks,
+    /// as many as keep a step within both this and the sample spacing (a sample at base
+    /// speed moves at most half a spacing per step, the core's accuracy rule: see
+    /// `mesh_fire::FireSim::spacing_dt`). A slow fire on a fine mesh then costs a fraction
+    /// of a front step per tick instead of a whole one; burn colours change once per step.
+    /// [`Duration::ZERO`] (or the timestep) steps fronts every tick.
+    pub max_front_step: Duration,
     /// *Live.* Default base front speed (world units per second) for [`crate::Flammable`]s
     /// that do not set their own.
     pub speed: f32,
@@ -84,6 +91,7 @@ impl Default for FireSettings {
     fn default() -> Self {
         Self {
             timestep: Duration::from_secs_f64(1.0 / 64.0),
+            max_front_step: Duration::from_secs_f64(1.0 / 8.0),
             speed: 0.5,
             k_wind: 0.5,
             k_slope: 0.0,
@@ -133,7 +141,39 @@ impl FireSettings {
         let fronts = self.front_threads.clamp(1, compute_threads - flames);
         Some((fronts, flames))
     }
+
+    /// Fixed ticks per front step for a fire whose spacing allows steps of `spacing_dt`
+    /// seconds (`mesh_fire::FireSim::spacing_dt`): the most whole ticks within both it and
+    /// [`max_front_step`](Self::max_front_step), at least one.
+    ///
+    /// ```
+    /// use std::time::Duration;
+    /// use bevy_mesh_fire_plugin::FireSettings;
+    /// let settings = FireSettings {
+    ///     timestep: Duration::from_secs_f64(1.0 / 64.0),
+    ///     max_front_step: Duration::from_secs_f64(1.0 / 8.0),
+    ///     ..Default::default()
+    /// };
+    /// assert_eq!(settings.ticks_per_front_step(0.7), 8); // slow: capped at 1/8 s
+    /// assert_eq!(settings.ticks_per_front_step(0.05), 3); // faster: 3/64 s ≤ 0.05 s
+    /// assert_eq!(settings.ticks_per_front_step(0.001), 1); // never less than a tick
+    /// let every_tick = FireSettings { max_front_step: Duration::ZERO, ..settings };
+    /// assert_eq!(every_tick.ticks_per_front_step(0.7), 1);
+    /// ```
+    pub fn ticks_per_front_step(&self, spacing_dt: f32) -> u32 {
+        let tick = self.timestep.as_secs_f64();
+        let longest = self.max_front_step.as_secs_f64().min(f64::from(spacing_dt));
+        if !(tick > 0.0 && longest.is_finite()) {
+            return 1;
+        }
+        // (A hair of slack: 1/8 s is exactly 8 ticks of 1/64 s, whatever the rounding.)
+        ((longest / tick + 1e-9).floor() as u32).clamp(1, MAX_TICKS_PER_FRONT_STEP)
+    }
 }
+
+/// At most this many ticks per front step (a minute of ticks at 1/64 s, far past any
+/// sensible [`FireSettings::max_front_step`]).
+const MAX_TICKS_PER_FRONT_STEP: u32 = 64 * 60;
 
 /// The machine's cores, at most 8: the default for the flame and front thread counts.
 fn default_threads() -> usize {

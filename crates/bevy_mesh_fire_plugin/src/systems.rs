@@ -87,6 +87,12 @@ impl MotionBalance {
     }
 }
 
+/// Whether any entity's fronts step this tick (set in `SampleWind`; apart from
+/// [`FrontsClock`], which `Resample` writes, so that `MoveFlames` can read it beside the
+/// front stages).
+#[derive(Resource, Default)]
+pub(crate) struct FrontsStepping(pub bool);
+
 /// When the front stages of this tick started and ended (for [`MotionBalance`]).
 #[derive(Resource, Default)]
 pub(crate) struct FrontsClock {
@@ -190,12 +196,14 @@ pub(crate) fn sample_wind(
     settings: Res<FireSettings>,
     wind: Res<WorldWind>,
     mut clock: ResMut<FrontsClock>,
+    mut stepping: ResMut<FrontsStepping>,
     mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform)>,
 ) {
-    let dt = settings.timestep.as_secs_f32();
+    let tick = settings.timestep.as_secs_f64();
     let front_threads =
         side_by_side_threads(&settings).map_or(settings.front_threads, |(fronts, _)| fronts);
     bodies.par_iter_mut().for_each(|(mut body, flammable, at)| {
+        let body = &mut *body;
         let sim = &mut body.sim;
         let (_, rotation, _) = at.to_scale_rotation_translation();
         sim.set_gravity(rotation.inverse() * settings.gravity);
@@ -209,6 +217,14 @@ pub(crate) fn sample_wind(
             // Rejected values keep the old ones; the flammable's docs say which are valid.
             let _ = sim.set_spread(speed, k_wind, k_slope);
         }
+        // Fronts step once enough ticks have gathered, by exactly the ticks gathered.
+        body.front_ticks = body.front_ticks.saturating_add(1);
+        body.steps_now = body.front_ticks >= settings.ticks_per_front_step(sim.spacing_dt());
+        if !body.steps_now {
+            return;
+        }
+        let dt = (tick * f64::from(body.front_ticks)) as f32;
+        body.front_ticks = 0;
         if sim.dt() != dt {
             let _ = sim.set_dt(dt);
         }
@@ -218,6 +234,7 @@ pub(crate) fn sample_wind(
             sim.sample_wind_from(&local, wind.time);
         }
     });
+    stepping.0 = bodies.iter().any(|(body, ..)| body.steps_now);
     clock.started = Some(bevy::platform::time::Instant::now());
     clock.ended = None;
 }
@@ -225,7 +242,9 @@ pub(crate) fn sample_wind(
 /// `AdvanceFronts`.
 pub(crate) fn advance_fronts(mut bodies: Query<&mut FireBody>) {
     bodies.par_iter_mut().for_each(|mut body| {
-        body.sim.advance_fronts();
+        if body.steps_now {
+            body.sim.advance_fronts();
+        }
     });
 }
 
@@ -234,7 +253,9 @@ pub(crate) fn advance_fronts(mut bodies: Query<&mut FireBody>) {
 /// sync point after this stage would stall the flame motion running beside the fronts.)
 pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState)>) {
     bodies.par_iter_mut().for_each(|(mut body, _)| {
-        body.sim.mark_burnt();
+        if body.steps_now {
+            body.sim.mark_burnt();
+        }
     });
     for (mut body, mut state) in &mut bodies {
         let sim = &body.sim;
@@ -264,14 +285,18 @@ pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState)>) {
 /// `PruneSwallowTails`.
 pub(crate) fn prune_swallow_tails(mut bodies: Query<&mut FireBody>) {
     bodies.par_iter_mut().for_each(|mut body| {
-        body.sim.prune_swallow_tails();
+        if body.steps_now {
+            body.sim.prune_swallow_tails();
+        }
     });
 }
 
 /// `Resample`.
 pub(crate) fn resample(mut bodies: Query<&mut FireBody>, mut clock: ResMut<FrontsClock>) {
     bodies.par_iter_mut().for_each(|mut body| {
-        body.sim.resample();
+        if body.steps_now {
+            body.sim.resample();
+        }
     });
     clock.ended = Some(bevy::platform::time::Instant::now());
 }
@@ -320,6 +345,7 @@ fn placed_grids<'a>(
 pub(crate) fn move_flames(
     settings: Res<FireSettings>,
     wind: Res<WorldWind>,
+    stepping: Res<FrontsStepping>,
     mut flames: ResMut<FireFlames>,
     grids: Query<(&FlameGrid, &GlobalTransform)>,
 ) {
@@ -336,7 +362,13 @@ pub(crate) fn move_flames(
         &wind.field,
         wind.time,
         settings.timestep.as_secs_f32(),
-        flames.balance.next.unwrap_or(usize::MAX),
+        // Nothing to move beside when no fronts step: `SimulateFlames` moves them all, on
+        // every flame thread.
+        if stepping.0 {
+            flames.balance.next.unwrap_or(usize::MAX)
+        } else {
+            0
+        },
     );
     flames.balance.moved(
         flames.flames.moved_particles(),
@@ -361,10 +393,12 @@ fn apply_flame_settings(flames: &mut Flames, wanted: FlameSettings) {
 pub(crate) fn emit_flames(
     settings: Res<FireSettings>,
     clock: Res<FrontsClock>,
+    stepping: Res<FrontsStepping>,
     mut flames: ResMut<FireFlames>,
     mut bodies: Query<Targeted>,
 ) {
-    if let (Some(a), Some(b)) = (clock.started, clock.ended) {
+    // (Only a tick whose fronts stepped says how long they take.)
+    if let (true, Some(a), Some(b)) = (stepping.0, clock.started, clock.ended) {
         flames.balance.fronts_took((b - a).as_secs_f64());
     }
     let targets = targets(bodies.iter_mut());

@@ -446,6 +446,27 @@ impl FireSim {
         self.threads
     }
 
+    /// The step at which a sample at base speed moves half the largest spacing (less on
+    /// slopes): `0.5 · h_max / (speed · (1 + |k_slope| · |gravity|))`, what
+    /// [`FireSimSettings::dt`]` = None` picks, for the current spread settings. A host on a
+    /// fixed tick of its own can step fronts every `spacing_dt / tick` ticks without losing
+    /// accuracy (the tests' error bounds hold at this step).
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use mesh_fire::{shapes, FireSim, FireSimSettings, Surface};
+    /// let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(3)).unwrap());
+    /// let mut fire = FireSim::new(surface, FireSimSettings::default()).unwrap();
+    /// assert_eq!(fire.spacing_dt(), fire.dt()); // the default step
+    /// let before = fire.spacing_dt();
+    /// fire.set_spread(2.0, 0.5, 0.0).unwrap();
+    /// assert!((fire.spacing_dt() - before / 2.0).abs() < 1e-6 * before);
+    /// ```
+    pub fn spacing_dt(&self) -> f32 {
+        let s = &self.settings;
+        0.5 * self.h_max / (s.speed * (1.0 + s.k_slope.abs() * s.gravity.length()))
+    }
+
     /// Changes the fixed time step (a host whose clock changed rate). Rejects a step that is
     /// not finite and positive.
     pub fn set_dt(&mut self, dt: f32) -> Result<(), FireError> {
