@@ -100,10 +100,35 @@ pub(crate) struct FrontsClock {
     ended: Option<bevy::platform::time::Instant>,
 }
 
+/// Bevy's compute pool as the flames' [`mesh_fire::JobPool`]: the particle chunks run on its
+/// threads rather than on threads spawned per pass (which the scheduler was seen to queue
+/// on the busy core, beside the system's own thread, while the other core idled). Scoped
+/// threads still serve a pool of one thread.
+struct ComputePoolJobs;
+
+impl mesh_fire::JobPool for ComputePoolJobs {
+    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
+        match bevy::tasks::ComputeTaskPool::try_get() {
+            Some(pool) if pool.thread_num() > 1 => {
+                pool.scope(|scope| {
+                    for c in 1..count {
+                        scope.spawn(async move { job(c) });
+                    }
+                    // (The first chunk here, while the pool takes the others.)
+                    job(0);
+                });
+            }
+            _ => mesh_fire::ScopedThreads.run(count, job),
+        }
+    }
+}
+
 impl FireFlames {
     pub(crate) fn new(settings: &FireSettings) -> Self {
+        let mut flames = Flames::new(flame_settings(settings));
+        flames.set_job_pool(Some(std::sync::Arc::new(ComputePoolJobs)));
         Self {
-            flames: Flames::new(flame_settings(settings)),
+            flames,
             per_origin: Vec::new(),
             balance: MotionBalance::default(),
         }

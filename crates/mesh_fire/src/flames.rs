@@ -328,6 +328,75 @@ pub struct FlameStats {
     pub ignitions: u64,
 }
 
+/// A host's thread pool, for the particle motion's parallel chunks
+/// ([`Flames::set_job_pool`]): a game engine hands its own pool, so the chunks run on threads
+/// that are already awake instead of new ones. Without one, [`Flames`] spawns scoped threads.
+///
+/// ```
+/// use mesh_fire::JobPool;
+/// /// Runs the jobs one after another (a pool of one thread).
+/// struct InOrder;
+/// impl JobPool for InOrder {
+///     fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
+///         (0..count).for_each(job);
+///     }
+/// }
+/// let ran = std::sync::atomic::AtomicUsize::new(0);
+/// InOrder.run(3, &|_| {
+///     ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+/// });
+/// assert_eq!(ran.into_inner(), 3);
+/// ```
+pub trait JobPool: Send + Sync {
+    /// Calls `job(0)`, …, `job(count - 1)`, each exactly once, in parallel where it can;
+    /// returns once every call has returned.
+    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync));
+}
+
+/// The default [`JobPool`]: a scoped thread per job but the first, which runs on the
+/// calling thread.
+///
+/// ```
+/// use mesh_fire::{JobPool, ScopedThreads};
+/// let sum = std::sync::atomic::AtomicUsize::new(0);
+/// ScopedThreads.run(4, &|i| {
+///     sum.fetch_add(i, std::sync::atomic::Ordering::Relaxed);
+/// });
+/// assert_eq!(sum.into_inner(), 0 + 1 + 2 + 3);
+/// ```
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ScopedThreads;
+
+impl JobPool for ScopedThreads {
+    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
+        std::thread::scope(|scope| {
+            for i in 1..count {
+                scope.spawn(move || job(i));
+            }
+            if count > 0 {
+                job(0);
+            }
+        });
+    }
+}
+
+/// [`Flames`]' pool, if the host gave one.
+#[derive(Clone, Default)]
+struct HostPool(Option<std::sync::Arc<dyn JobPool>>);
+
+impl std::fmt::Debug for HostPool {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "HostPool(host)"
+        } else {
+            "HostPool(scoped threads)"
+        })
+    }
+}
+
+/// Most chunks a motion pass splits into (the thread count is clamped to it).
+const MAX_CHUNKS: usize = 64;
+
 /// Flame particles over one fire.
 #[derive(Clone, Debug)]
 pub struct Flames {
@@ -358,6 +427,7 @@ pub struct Flames {
     clearance_keys: Vec<(u32, [u32; 12], usize)>,
     /// Whether far particles may skip lookups (always on but in tests).
     skip_lookups: bool,
+    pool: HostPool,
 }
 
 impl Flames {
@@ -380,7 +450,14 @@ impl Flames {
             clearance: Vec::new(),
             clearance_keys: Vec::new(),
             skip_lookups: true,
+            pool: HostPool::default(),
         }
+    }
+
+    /// Runs the particle motion's parallel chunks ([`FlameSettings::threads`]) on `pool`
+    /// from now on (`None`: scoped threads of its own). Results never depend on it.
+    pub fn set_job_pool(&mut self, pool: Option<std::sync::Arc<dyn JobPool>>) {
+        self.pool = HostPool(pool);
     }
 
     /// Turns off the lookup skipping of far particles, for tests that check it never
@@ -826,7 +903,7 @@ impl Flames {
         let s = self.settings;
         // In parallel chunks: move, decay, touch. Ignitions are only recorded, each chunk in
         // its own list, after the lists of earlier passes (so they stay in particle order).
-        let threads = s.threads.clamp(1, 64).min(n - from);
+        let threads = s.threads.clamp(1, MAX_CHUNKS).min(n - from);
         let chunk = (n - from).div_ceil(threads).max(1);
         let first_list = self.contact_lists;
         self.contact_lists += threads;
@@ -849,47 +926,48 @@ impl Flames {
                 .enumerate();
             let (boxes, shared, origins): (&[_], &[P], &[u32]) = (&boxes, targets, &p.origin);
             let consts = &consts;
-            std::thread::scope(|scope| {
-                // The first chunk runs on this thread, once the others are spawned.
-                let mut here = None;
-                for (
-                    c,
-                    (((((((((pos, vel), temp), mass), size), age), free), clear), dead), found),
-                ) in columns
-                {
-                    let work = move || {
-                        for k in 0..pos.len() {
-                            let particle = Particle {
-                                pos: &mut pos[k],
-                                vel: &mut vel[k],
-                                temp: &mut temp[k],
-                                mass: &mut mass[k],
-                                size: &mut size[k],
-                                age: &mut age[k],
-                                free: &mut free[k],
-                                clearance: &mut clear[k],
-                            };
-                            let index = from + c * chunk + k;
-                            match advance_particle(particle, index, &s, consts, boxes, shared, wind)
-                            {
-                                Fate::Dies => dead[k] = true,
-                                Fate::Lives => {}
-                                Fate::Ignites(target, point) => {
-                                    found.push((origins[index], target, point))
-                                }
+            // Each chunk's work in its slot, taken out by the job that runs it.
+            let mut slots = [const { None }; MAX_CHUNKS];
+            for (c, (((((((((pos, vel), temp), mass), size), age), free), clear), dead), found)) in
+                columns
+            {
+                let work = move || {
+                    for k in 0..pos.len() {
+                        let particle = Particle {
+                            pos: &mut pos[k],
+                            vel: &mut vel[k],
+                            temp: &mut temp[k],
+                            mass: &mut mass[k],
+                            size: &mut size[k],
+                            age: &mut age[k],
+                            free: &mut free[k],
+                            clearance: &mut clear[k],
+                        };
+                        let index = from + c * chunk + k;
+                        match advance_particle(particle, index, &s, consts, boxes, shared, wind) {
+                            Fate::Dies => dead[k] = true,
+                            Fate::Lives => {}
+                            Fate::Ignites(target, point) => {
+                                found.push((origins[index], target, point))
                             }
                         }
-                    };
-                    if c == 0 {
-                        here = Some(work);
-                    } else {
-                        scope.spawn(work);
                     }
-                }
-                if let Some(mut work) = here {
+                };
+                slots[c] = Some(std::sync::Mutex::new(Some(work)));
+            }
+            let job = |c: usize| {
+                let work = slots[c]
+                    .as_ref()
+                    .and_then(|slot| slot.lock().ok().and_then(|mut w| w.take()));
+                if let Some(mut work) = work {
                     work();
                 }
-            });
+            };
+            match (&self.pool.0, threads) {
+                (_, 1) => job(0),
+                (Some(pool), _) => pool.run(threads, &job),
+                (None, _) => ScopedThreads.run(threads, &job),
+            }
         }
         self.boxes = boxes;
     }

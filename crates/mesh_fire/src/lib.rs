@@ -98,8 +98,8 @@ pub use fire::{
     FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
 };
 pub use flames::{
-    FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, NO_ORIGIN,
-    PlacedGrid, flame_colour,
+    FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, JobPool,
+    NO_ORIGIN, PlacedGrid, ScopedThreads, flame_colour,
 };
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{

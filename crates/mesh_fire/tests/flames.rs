@@ -277,9 +277,20 @@ fn fire_jumps_between_two_boxes_when_close_and_not_when_far() {
     }
 }
 
+/// A host pool that runs the jobs in reverse order on one thread, and counts them.
+struct Backwards(std::sync::atomic::AtomicUsize);
+
+impl mesh_fire::JobPool for Backwards {
+    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
+        self.0
+            .fetch_add(count, std::sync::atomic::Ordering::Relaxed);
+        (0..count).rev().for_each(job);
+    }
+}
+
 #[test]
 fn thread_count_does_not_change_the_flames() {
-    let sim = |threads: usize| {
+    let sim = |threads: usize, pool: Option<Arc<Backwards>>| {
         let mut s = scene(
             &plates(0.5),
             FireSimSettings::default(),
@@ -289,6 +300,9 @@ fn thread_count_does_not_change_the_flames() {
                 ..Default::default()
             },
         );
+        if let Some(pool) = pool {
+            s.flames.set_job_pool(Some(pool));
+        }
         s.fire.ignite(IgnitionSite::Point(Vec3::ZERO)).unwrap();
         run(&mut s, &UniformWind(Vec3::new(0.3, 1.0, 0.0)), 1.5);
         let p = s.flames.particles();
@@ -299,10 +313,17 @@ fn thread_count_does_not_change_the_flames() {
             s.flames.stats(),
         )
     };
-    let one = sim(1);
+    let one = sim(1, None);
     assert!(!one.0.is_empty());
-    assert_eq!(one, sim(2));
-    assert_eq!(one, sim(3));
+    assert_eq!(one, sim(2, None));
+    assert_eq!(one, sim(3, None));
+    // Nor does a host's pool, whatever order it runs the chunks in.
+    let pool = Arc::new(Backwards(std::sync::atomic::AtomicUsize::new(0)));
+    assert_eq!(one, sim(3, Some(Arc::clone(&pool))));
+    assert!(
+        pool.0.load(std::sync::atomic::Ordering::Relaxed) > 0,
+        "the pool ran them"
+    );
 }
 
 /// Fuzzing found it (fire_step): an emission probability below f64's resolution made the
