@@ -147,16 +147,28 @@ impl FireFlames {
     /// Recounts [`FireFlames::per_origin`] from the particles' origins.
     pub(crate) fn count_origins(&mut self) {
         self.per_origin.iter_mut().for_each(|n| *n = 0);
-        for &origin in &self.flames.particles().origin {
-            if origin == NO_ORIGIN {
-                continue;
+        // Neighbouring particles mostly share an origin (emitted together): count runs, so
+        // that a long run is one add instead of a chain of increments of one counter.
+        let mut add = |origin: u32, n: u32| {
+            if origin == NO_ORIGIN || n == 0 {
+                return;
             }
             let k = origin as usize;
             if k >= self.per_origin.len() {
                 self.per_origin.resize(k + 1, 0);
             }
-            self.per_origin[k] += 1;
+            self.per_origin[k] += n;
+        };
+        let (mut run, mut n) = (NO_ORIGIN, 0u32);
+        for &origin in &self.flames.particles().origin {
+            if origin == run {
+                n += 1;
+            } else {
+                add(run, n);
+                (run, n) = (origin, 1);
+            }
         }
+        add(run, n);
     }
 
     /// Live particles emitted by body `id` (after the latest count).
