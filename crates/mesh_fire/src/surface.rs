@@ -671,7 +671,13 @@ impl Surface {
         self.check_face(point.face)?;
         let b = point.bary;
         let sum: f32 = b.iter().sum();
-        if b.iter().any(|x| !x.is_finite() || *x < 0.0) || !sum.is_finite() || sum <= 0.0 {
+        // Barycentrics finite and non-negative, their sum finite and positive (NaN fails
+        // every comparison; -0.0 passes): four lanes compared at once, since every traced
+        // step checks its start.
+        let lanes = glam::Vec4::new(b[0], b[1], b[2], sum);
+        if !((lanes.cmpge(glam::Vec4::ZERO) & lanes.cmplt(glam::Vec4::INFINITY)).all()
+            & (sum > 0.0))
+        {
             return Err(QueryError::InvalidBarycentric(b));
         }
         Ok(SurfacePoint::new(point.face, b.map(|x| x / sum)))
