@@ -1637,7 +1637,7 @@ impl FireSim {
                 (0..len)
                     .find(|&k| {
                         !self.samples.alive[r.start + k]
-                            && self.samples.alive[r.start + (k + 1) % len]
+                            && self.samples.alive[r.start + if k + 1 == len { 0 } else { k + 1 }]
                     })
                     .map_or(0, |k| (k + 1) % len)
             } else {
@@ -1807,8 +1807,10 @@ impl FireSim {
                     continue;
                 }
                 let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
-                let (lo, hi) = (pa.min(pb) - pad, pa.max(pb) + pad);
-                grid.segments.push((a as u32, b as u32, lo, hi));
+                // (Unpadded here; padded once per chunk below: the same boxes to the bit,
+                // since rounding keeps the order of what it rounds.)
+                let (lo, hi) = (pa.min(pb), pa.max(pb));
+                grid.segments.push((a as u32, b as u32));
                 let s = grid.segments.len() as u32 - 1;
                 match open {
                     Some(c) if grid.chunks[c].1 - grid.chunks[c].0 < UNTANGLE_CHUNK as u32 => {
@@ -1825,6 +1827,10 @@ impl FireSim {
                     }
                 }
             }
+        }
+        for chunk in &mut grid.chunks {
+            chunk.2 -= pad;
+            chunk.3 += pad;
         }
         let slots = (4 * grid.chunks.len()).next_power_of_two().max(64);
         if grid.heads.len() < slots {
@@ -1912,11 +1918,19 @@ impl FireSim {
                     let d = a.abs_diff(c);
                     if loop_len > 0 { d.min(loop_len - d) } else { d }
                 };
+                // A segment's padded box (what its chunk's box is the union of).
+                let boxed = |s: u32| {
+                    let (a, b) = grid.segments[s as usize];
+                    let (pa, pb) = (
+                        self.samples.position[a as usize],
+                        self.samples.position[b as usize],
+                    );
+                    (a as usize, b as usize, pa.min(pb) - pad, pa.max(pb) + pad)
+                };
                 for s in p.0..p.1 {
-                    let (a, b, alo, ahi) = grid.segments[s as usize];
+                    let (a, b, alo, ahi) = boxed(s);
                     for t in q.0..q.1 {
-                        let (c, d, clo, chi) = grid.segments[t as usize];
-                        let (a, b, c, d) = (a as usize, b as usize, c as usize, d as usize);
+                        let (c, d, clo, chi) = boxed(t);
                         // Neighbouring segments share an endpoint, and segments a few samples
                         // apart along one front are the local scan's (swallow tails).
                         if c == a
@@ -2676,8 +2690,8 @@ struct SegmentGrid {
     heads: Vec<(u32, u32)>,
     /// Chunk, its cell, and the next entry of its bucket (`u32::MAX` ends it).
     entries: Vec<(u32, glam::IVec3, u32)>,
-    /// Live segments `(a, b)` with their padded boxes, chunk by chunk.
-    segments: Vec<(u32, u32, Vec3, Vec3)>,
+    /// Live segments `(a, b)`, chunk by chunk.
+    segments: Vec<(u32, u32)>,
     /// Chunks: their segments (a range of `segments`) and the union of their boxes.
     chunks: Vec<(u32, u32, Vec3, Vec3)>,
     /// Per chunk: its front's first pool index and, for a closed front, its length (0 for
