@@ -382,11 +382,13 @@ fn install(
         status: SurfaceStatus::Ready,
         ..FireState::default()
     };
+    let mut sim = built.sim;
+    sim.set_job_pool(Some(Arc::new(crate::systems::ComputePoolJobs)));
     let body = FireBody {
         id,
         source,
         burn_mesh: burn_mesh.clone(),
-        sim: built.sim,
+        sim,
         base_colors,
         fully_burnt: false,
         announce_fully_burnt: false,

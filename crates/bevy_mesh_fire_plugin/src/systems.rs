@@ -100,11 +100,11 @@ pub(crate) struct FrontsClock {
     ended: Option<bevy::platform::time::Instant>,
 }
 
-/// Bevy's compute pool as the flames' [`mesh_fire::JobPool`]: the particle chunks run on its
+/// Bevy's compute pool as the fires' and flames' [`mesh_fire::JobPool`]: their chunks run on its
 /// threads rather than on threads spawned per pass (which the scheduler was seen to queue
 /// on the busy core, beside the system's own thread, while the other core idled). Scoped
 /// threads still serve a pool of one thread.
-struct ComputePoolJobs;
+pub(crate) struct ComputePoolJobs;
 
 impl mesh_fire::JobPool for ComputePoolJobs {
     fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {

@@ -52,6 +52,7 @@ use thiserror::Error;
 use crate::burn::BurnState;
 use crate::front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT, SampleState};
 use crate::geodesic::{SurfaceTangent, TracePath, TraceStop};
+use crate::parallel::{HostPool, JobPool};
 use crate::snapshot::{
     Candidate, FireSnapshot, RestoreError, SNAPSHOT_FORMAT, SurfaceKey, check, check_columns,
     check_finite,
@@ -245,6 +246,8 @@ pub struct FireSim {
     max_samples: usize,
     /// Threads [`FireSim::advance_fronts`] may use (results do not depend on it).
     threads: usize,
+    /// Where the parallel chunks run.
+    pool: HostPool,
     // Scratch, reused every step.
     /// Per chunk of samples advanced together (one per thread).
     advance_scratch: Vec<AdvanceScratch>,
@@ -363,6 +366,7 @@ impl FireSim {
             unburnt_reachable: 0,
             max_samples: 0,
             threads: 1,
+            pool: HostPool::default(),
             advance_scratch: vec![AdvanceScratch::default()],
             span: Vec::new(),
             pending_time: vec![f32::INFINITY; vertices],
@@ -444,6 +448,12 @@ impl FireSim {
     /// Threads [`FireSim::advance_fronts`] may use ([`FireSim::set_threads`]).
     pub fn threads(&self) -> usize {
         self.threads
+    }
+
+    /// Runs the advance's parallel chunks ([`FireSim::set_threads`]) on `pool` from now on
+    /// (`None`: scoped threads of its own). Results never depend on it.
+    pub fn set_job_pool(&mut self, pool: Option<std::sync::Arc<dyn JobPool>>) {
+        self.pool = HostPool(pool);
     }
 
     /// The step at which a sample at base speed moves half the largest spacing (less on
@@ -1478,16 +1488,24 @@ impl FireSim {
         if chunks == 1 {
             advance_chunk(&ctx, columns, &mut scratch[0]);
         } else {
+            // Each chunk's columns and scratch in its slot, taken out by the job that runs it.
+            let mut slots = [const { None }; MAX_THREADS];
+            let (first, rest) = scratch.split_at_mut(1);
+            for (k, out) in rest.iter_mut().enumerate().rev() {
+                // Chunk k + 1, split off the end of what is left.
+                let (head, tail) = columns.split_at((k + 1) * n / chunks);
+                columns = head;
+                slots[k + 1] = Some(std::sync::Mutex::new(Some((tail, out))));
+            }
+            slots[0] = Some(std::sync::Mutex::new(Some((columns, &mut first[0]))));
             let ctx = &ctx;
-            std::thread::scope(|scope| {
-                let (first, rest) = scratch.split_at_mut(1);
-                for (k, out) in rest.iter_mut().enumerate().rev() {
-                    // Chunk k + 1, split off the end of what is left.
-                    let (head, tail) = columns.split_at((k + 1) * n / chunks);
-                    columns = head;
-                    scope.spawn(move || advance_chunk(ctx, tail, out));
+            self.pool.run(chunks, &|k: usize| {
+                let work = slots[k]
+                    .as_ref()
+                    .and_then(|slot| slot.lock().ok().and_then(|mut w| w.take()));
+                if let Some((cols, out)) = work {
+                    advance_chunk(ctx, cols, out);
                 }
-                advance_chunk(ctx, columns, &mut first[0]);
             });
         }
         // Apply in chunk (sample) order.

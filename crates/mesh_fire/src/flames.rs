@@ -31,6 +31,7 @@ use rand_pcg::Pcg64;
 use crate::cpt::ClosestPointGrid;
 use crate::fire::{FireSim, Ignition, IgnitionSite};
 use crate::front::FrontId;
+use crate::parallel::{HostPool, JobPool};
 use crate::snapshot::{
     FlamesSnapshot, MotionSnapshot, RestoreError, SNAPSHOT_FORMAT, check, check_columns,
     check_finite,
@@ -326,72 +327,6 @@ pub struct FlameStats {
     pub dropped: u64,
     /// Fronts started by particles.
     pub ignitions: u64,
-}
-
-/// A host's thread pool, for the particle motion's parallel chunks
-/// ([`Flames::set_job_pool`]): a game engine hands its own pool, so the chunks run on threads
-/// that are already awake instead of new ones. Without one, [`Flames`] spawns scoped threads.
-///
-/// ```
-/// use mesh_fire::JobPool;
-/// /// Runs the jobs one after another (a pool of one thread).
-/// struct InOrder;
-/// impl JobPool for InOrder {
-///     fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
-///         (0..count).for_each(job);
-///     }
-/// }
-/// let ran = std::sync::atomic::AtomicUsize::new(0);
-/// InOrder.run(3, &|_| {
-///     ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-/// });
-/// assert_eq!(ran.into_inner(), 3);
-/// ```
-pub trait JobPool: Send + Sync {
-    /// Calls `job(0)`, …, `job(count - 1)`, each exactly once, in parallel where it can;
-    /// returns once every call has returned.
-    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync));
-}
-
-/// The default [`JobPool`]: a scoped thread per job but the first, which runs on the
-/// calling thread.
-///
-/// ```
-/// use mesh_fire::{JobPool, ScopedThreads};
-/// let sum = std::sync::atomic::AtomicUsize::new(0);
-/// ScopedThreads.run(4, &|i| {
-///     sum.fetch_add(i, std::sync::atomic::Ordering::Relaxed);
-/// });
-/// assert_eq!(sum.into_inner(), 0 + 1 + 2 + 3);
-/// ```
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ScopedThreads;
-
-impl JobPool for ScopedThreads {
-    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
-        std::thread::scope(|scope| {
-            for i in 1..count {
-                scope.spawn(move || job(i));
-            }
-            if count > 0 {
-                job(0);
-            }
-        });
-    }
-}
-
-/// [`Flames`]' pool, if the host gave one.
-#[derive(Clone, Default)]
-struct HostPool(Option<std::sync::Arc<dyn JobPool>>);
-
-impl std::fmt::Debug for HostPool {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(if self.0.is_some() {
-            "HostPool(host)"
-        } else {
-            "HostPool(scoped threads)"
-        })
-    }
 }
 
 /// Most chunks a motion pass splits into (the thread count is clamped to it).
@@ -963,11 +898,7 @@ impl Flames {
                     work();
                 }
             };
-            match (&self.pool.0, threads) {
-                (_, 1) => job(0),
-                (Some(pool), _) => pool.run(threads, &job),
-                (None, _) => ScopedThreads.run(threads, &job),
-            }
+            self.pool.run(threads, &job);
         }
         self.boxes = boxes;
     }

@@ -86,6 +86,7 @@ pub mod flames;
 pub mod front;
 pub mod geodesic;
 pub mod mesh;
+pub mod parallel;
 pub mod shapes;
 pub mod snapshot;
 mod spatial;
@@ -98,14 +99,15 @@ pub use fire::{
     FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
 };
 pub use flames::{
-    FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, JobPool,
-    NO_ORIGIN, PlacedGrid, ScopedThreads, flame_colour,
+    FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, NO_ORIGIN,
+    PlacedGrid, flame_colour,
 };
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{
     Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE,
 };
 pub use mesh::TriangleMesh;
+pub use parallel::{JobPool, ScopedThreads};
 pub use snapshot::{FireSnapshot, FlamesSnapshot, RestoreError, SNAPSHOT_FORMAT, SurfaceKey};
 pub use surface::{
     ClosestPoint, QueryError, Surface, SurfaceDiagnostics, SurfaceError, SurfacePoint, VertexKind,

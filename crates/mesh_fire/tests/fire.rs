@@ -15,7 +15,7 @@ fn surface(mesh: &TriangleMesh) -> Arc<Surface> {
     Arc::new(Surface::from_mesh(mesh).expect("valid mesh"))
 }
 
-use common::check_front_invariants;
+use common::{Backwards, check_front_invariants};
 
 fn sim(surface: &Arc<Surface>, settings: FireSimSettings) -> FireSim {
     FireSim::new(Arc::clone(surface), settings).expect("valid settings")
@@ -478,7 +478,7 @@ fn thread_count_does_not_change_the_fronts() {
             }
         })
         .collect();
-    let run = |threads: usize| {
+    let run = |threads: usize, pool: Option<Arc<Backwards>>| {
         let mut fire = sim(
             &s,
             FireSimSettings {
@@ -489,6 +489,9 @@ fn thread_count_does_not_change_the_fronts() {
         );
         fire.set_fuel(&fuel).unwrap();
         fire.set_threads(threads);
+        if let Some(pool) = pool {
+            fire.set_job_pool(Some(pool));
+        }
         fire.set_wind(|p: Vec3, t: f32| Vec3::new(p.z, 0.1 * t, -p.x));
         let mut most = 0;
         let mut trace = Vec::new();
@@ -526,16 +529,19 @@ fn thread_count_does_not_change_the_fronts() {
         }
         (trace, most)
     };
-    let (one, most) = run(1);
+    let (one, most) = run(1, None);
     // Enough live samples for two chunks (split inside fronts) of their own.
     assert!(most >= 2 * 1024, "{most} live samples");
-    for threads in [2, 4] {
-        let (many, _) = run(threads);
+    let pool = Arc::new(Backwards::default());
+    // Scoped threads, and a host's pool running the chunks in reverse order.
+    for (threads, pool) in [(2, None), (4, None), (3, Some(Arc::clone(&pool)))] {
+        let (many, _) = run(threads, pool);
         assert_eq!(one.len(), many.len());
         for (k, (a, b)) in one.iter().zip(&many).enumerate() {
             assert!(a == b, "{threads} threads differ at step {k}");
         }
     }
+    assert!(pool.jobs() > 0, "the pool ran them");
 }
 
 /// The burning-vertex list drops what burnt out within a few steps, including ground an

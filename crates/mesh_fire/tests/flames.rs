@@ -1,8 +1,11 @@
 //! Flame particles: remote ignition of overhangs, no self-ignition, burn-out, extinguish,
 //! push-out, determinism.
 
+mod common;
+
 use std::sync::Arc;
 
+use common::Backwards;
 use glam::Vec3;
 use mesh_fire::{
     ClosestPointGrid, CptSettings, FireSim, FireSimSettings, FlameSettings, Flames, IgnitionSite,
@@ -277,17 +280,6 @@ fn fire_jumps_between_two_boxes_when_close_and_not_when_far() {
     }
 }
 
-/// A host pool that runs the jobs in reverse order on one thread, and counts them.
-struct Backwards(std::sync::atomic::AtomicUsize);
-
-impl mesh_fire::JobPool for Backwards {
-    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
-        self.0
-            .fetch_add(count, std::sync::atomic::Ordering::Relaxed);
-        (0..count).rev().for_each(job);
-    }
-}
-
 #[test]
 fn thread_count_does_not_change_the_flames() {
     let sim = |threads: usize, pool: Option<Arc<Backwards>>| {
@@ -318,12 +310,9 @@ fn thread_count_does_not_change_the_flames() {
     assert_eq!(one, sim(2, None));
     assert_eq!(one, sim(3, None));
     // Nor does a host's pool, whatever order it runs the chunks in.
-    let pool = Arc::new(Backwards(std::sync::atomic::AtomicUsize::new(0)));
+    let pool = Arc::new(Backwards::default());
     assert_eq!(one, sim(3, Some(Arc::clone(&pool))));
-    assert!(
-        pool.0.load(std::sync::atomic::Ordering::Relaxed) > 0,
-        "the pool ran them"
-    );
+    assert!(pool.jobs() > 0, "the pool ran them");
 }
 
 /// Fuzzing found it (fire_step): an emission probability below f64's resolution made the

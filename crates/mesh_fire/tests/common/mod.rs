@@ -86,3 +86,23 @@ fn segments_cross(a: glam::Vec2, b: glam::Vec2, c: glam::Vec2, d: glam::Vec2) ->
     let (d3, d4) = (side(c, d, a), side(c, d, b));
     d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
+
+/// A host [`mesh_fire::JobPool`] that runs the jobs in reverse order on one thread, and
+/// counts them.
+#[derive(Default)]
+pub struct Backwards(std::sync::atomic::AtomicUsize);
+
+impl Backwards {
+    /// Jobs run so far.
+    pub fn jobs(&self) -> usize {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl mesh_fire::JobPool for Backwards {
+    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
+        self.0
+            .fetch_add(count, std::sync::atomic::Ordering::Relaxed);
+        (0..count).rev().for_each(job);
+    }
+}
