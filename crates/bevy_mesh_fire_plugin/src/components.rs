@@ -214,7 +214,9 @@ impl FireState {
         self.front_count
     }
 
-    /// Simulated seconds since the surface was built.
+    /// Simulated seconds since the surface was built, as of the fronts' latest step: it
+    /// moves once per front step (every few ticks, see `FireSettings::max_front_step`), by
+    /// the ticks gathered.
     pub fn time(&self) -> f32 {
         self.time
     }
