@@ -40,6 +40,10 @@
 //! colours and draws the debug fronts. Front stages run over all entities in parallel on
 //! the compute task pool.
 //!
+//! Flames move every tick; an entity's fronts step once every few ticks, as many as its
+//! sample spacing allows within [`FireSettings::max_front_step`] (on the other ticks the
+//! front stages skip it), and each step advances exactly the ticks it gathered.
+//!
 //! # Frames
 //! Fronts live in each mesh's local frame, so moving, rotating (and scaling) a burning
 //! entity carries its fire. Wind, gravity and flame particles are world space; particles
