@@ -80,8 +80,14 @@ pub struct SurfaceKey {
 }
 
 impl SurfaceKey {
-    /// The key of `surface` (one pass over its vertices and faces).
+    /// The key of `surface`: one pass over its vertices and faces the first time, then
+    /// remembered by the surface (which never changes once built), so saving and restoring
+    /// a fire do not hash the mesh again.
     pub fn of(surface: &Surface) -> Self {
+        *surface.key.get_or_init(|| Self::compute(surface))
+    }
+
+    fn compute(surface: &Surface) -> Self {
         const PRIME: u64 = 0x0000_0100_0000_01b3;
         let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
         let mut mix = |word: u64| {

@@ -323,6 +323,8 @@ pub struct Surface {
     diagnostics: SurfaceDiagnostics,
     bounds: [DVec3; 2],
     mean_edge_length: f64,
+    /// [`crate::SurfaceKey::of`] this surface, once asked.
+    pub(crate) key: std::sync::OnceLock<crate::SurfaceKey>,
 }
 
 impl Surface {
@@ -525,6 +527,7 @@ impl Surface {
             diagnostics: SurfaceDiagnostics::default(),
             bounds: [DVec3::ZERO; 2],
             mean_edge_length: 0.0,
+            key: std::sync::OnceLock::new(),
         };
 
         surface.axes = (0..surface.faces.len())
