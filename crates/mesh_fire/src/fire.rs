@@ -2128,6 +2128,11 @@ impl FireSim {
                 bent - bend[k]
             }
         };
+        // Nothing below would scan: no segment turns by a right angle over the window, and no
+        // dead samples split the front.
+        if !needs_bend && !any_dead {
+            return;
+        }
         let reach2 = 4.0 * self.h_max * self.h_max;
         let window = LOCAL_CROSSING_SPAN.min(len / 3);
         for k in 0..segments {
