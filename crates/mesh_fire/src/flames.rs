@@ -867,26 +867,14 @@ impl Flames {
                 columns
             {
                 let work = move || {
-                    for k in 0..pos.len() {
-                        let particle = Particle {
-                            pos: &mut pos[k],
-                            vel: &mut vel[k],
-                            temp: &mut temp[k],
-                            mass: &mut mass[k],
-                            size: &mut size[k],
-                            age: &mut age[k],
-                            free: &mut free[k],
-                            clearance: &mut clear[k],
-                        };
-                        let index = from + c * chunk + k;
-                        match advance_particle(particle, index, &s, consts, boxes, shared, wind) {
-                            Fate::Dies => dead[k] = true,
-                            Fate::Lives => {}
-                            Fate::Ignites(target, point) => {
-                                found.push((origins[index], target, point))
-                            }
-                        }
-                    }
+                    let start = from + c * chunk;
+                    move_chunk(
+                        (pos, vel, temp, mass, size, age, free, clear),
+                        dead,
+                        found,
+                        start,
+                        (&s, consts, boxes, shared, wind, origins),
+                    );
                 };
                 slots[c] = Some(std::sync::Mutex::new(Some(work)));
             }
@@ -1099,6 +1087,61 @@ struct Particle<'a> {
     age: &'a mut f32,
     free: &'a mut bool,
     clearance: &'a mut f32,
+}
+
+/// A chunk's particle columns: position, velocity, temperature, mass, size, age, free,
+/// clearance.
+type ChunkColumns<'a> = (
+    &'a mut [Vec3],
+    &'a mut [Vec3],
+    &'a mut [f32],
+    &'a mut [f32],
+    &'a mut [f32],
+    &'a mut [f32],
+    &'a mut [bool],
+    &'a mut [f32],
+);
+
+/// What every chunk of a pass reads: settings, motion constants, target bounds, targets,
+/// wind, particle origins.
+type ChunkShared<'a, P> = (
+    &'a FlameSettings,
+    &'a Motion,
+    &'a [GridBounds],
+    &'a [P],
+    &'a dyn WindSource,
+    &'a [u32],
+);
+
+/// Moves the particles of one chunk (pool index `start` on), marking the dead and recording
+/// ignitions in order. A function of its own, not a closure body: its slices are separate
+/// arguments, which lets the compiler keep them apart (it reloads less in the loop).
+#[inline(never)]
+fn move_chunk<P: Placed>(
+    (pos, vel, temp, mass, size, age, free, clear): ChunkColumns<'_>,
+    dead: &mut [bool],
+    found: &mut Vec<(u32, usize, crate::SurfacePoint)>,
+    start: usize,
+    (s, consts, boxes, targets, wind, origins): ChunkShared<'_, P>,
+) {
+    for k in 0..pos.len() {
+        let particle = Particle {
+            pos: &mut pos[k],
+            vel: &mut vel[k],
+            temp: &mut temp[k],
+            mass: &mut mass[k],
+            size: &mut size[k],
+            age: &mut age[k],
+            free: &mut free[k],
+            clearance: &mut clear[k],
+        };
+        let index = start + k;
+        match advance_particle(particle, index, s, consts, boxes, targets, wind) {
+            Fate::Dies => dead[k] = true,
+            Fate::Lives => {}
+            Fate::Ignites(target, point) => found.push((origins[index], target, point)),
+        }
+    }
 }
 
 /// What became of a particle this step.
