@@ -39,8 +39,10 @@ pub(crate) struct FireBody {
     pub shown_steps: u64,
     /// Colours need one more write (the fire just went out, or was relit).
     pub colors_dirty: bool,
-    /// Fixed ticks since the fronts last stepped (see [`FireSettings::max_front_step`]).
+    /// Fixed ticks since the fronts last stepped (see [`FireSettings::max_front_step`]),
+    /// and the seconds they add up to (the timestep may change between them).
     pub front_ticks: u32,
+    pub front_secs: f64,
     /// Whether the fronts step this tick (decided in `SampleWind`).
     pub steps_now: bool,
 }
@@ -397,6 +399,7 @@ fn install(
         shown_steps: 0,
         colors_dirty: false,
         front_ticks: 0,
+        front_secs: 0.0,
         steps_now: false,
     };
     let pending = pending

@@ -67,8 +67,9 @@ struct SavedBody {
     scanned_fronts: u64,
     burning: bool,
     burnt_fraction: f32,
-    /// Fixed ticks since its fronts last stepped.
+    /// Fixed ticks since its fronts last stepped, and their seconds.
     front_ticks: u32,
+    front_secs: f64,
     fire: FireSnapshot,
 }
 
@@ -119,6 +120,7 @@ impl FireSave {
                 burning: body.burning,
                 burnt_fraction: state.burnt_fraction,
                 front_ticks: body.front_ticks,
+                front_secs: body.front_secs,
                 fire: body.sim.snapshot(),
             })
             .collect();
@@ -197,6 +199,7 @@ impl FireSave {
             body.scanned_fronts = saved.scanned_fronts as usize;
             body.burning = saved.burning;
             body.front_ticks = saved.front_ticks;
+            body.front_secs = saved.front_secs;
             // Repaint the burn colours from the restored state.
             body.colors_dirty = true;
             body.shown_steps = u64::MAX;

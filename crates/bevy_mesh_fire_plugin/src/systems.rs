@@ -256,12 +256,13 @@ pub(crate) fn sample_wind(
         }
         // Fronts step once enough ticks have gathered, by exactly the ticks gathered.
         body.front_ticks = body.front_ticks.saturating_add(1);
+        body.front_secs += tick;
         body.steps_now = body.front_ticks >= settings.ticks_per_front_step(sim.spacing_dt());
         if !body.steps_now {
             return;
         }
-        let dt = (tick * f64::from(body.front_ticks)) as f32;
-        body.front_ticks = 0;
+        let dt = body.front_secs as f32;
+        (body.front_ticks, body.front_secs) = (0, 0.0);
         if sim.dt() != dt {
             let _ = sim.set_dt(dt);
         }
