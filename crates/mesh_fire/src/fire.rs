@@ -1488,25 +1488,18 @@ impl FireSim {
         if chunks == 1 {
             advance_chunk(&ctx, columns, &mut scratch[0]);
         } else {
-            // Each chunk's columns and scratch in its slot, taken out by the job that runs it.
-            let mut slots = [const { None }; MAX_THREADS];
+            let ctx = &ctx;
+            let work = |cols, out| move || advance_chunk(ctx, cols, out);
+            let mut works = [const { None }; MAX_THREADS];
             let (first, rest) = scratch.split_at_mut(1);
             for (k, out) in rest.iter_mut().enumerate().rev() {
                 // Chunk k + 1, split off the end of what is left.
                 let (head, tail) = columns.split_at((k + 1) * n / chunks);
                 columns = head;
-                slots[k + 1] = Some(std::sync::Mutex::new(Some((tail, out))));
+                works[k + 1] = Some(work(tail, out));
             }
-            slots[0] = Some(std::sync::Mutex::new(Some((columns, &mut first[0]))));
-            let ctx = &ctx;
-            self.pool.run(chunks, &|k: usize| {
-                let work = slots[k]
-                    .as_ref()
-                    .and_then(|slot| slot.lock().ok().and_then(|mut w| w.take()));
-                if let Some((cols, out)) = work {
-                    advance_chunk(ctx, cols, out);
-                }
-            });
+            works[0] = Some(work(columns, &mut first[0]));
+            self.pool.run_each(works);
         }
         // Apply in chunk (sample) order.
         let mut max_speed = 0.0f32;

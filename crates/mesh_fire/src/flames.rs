@@ -861,8 +861,7 @@ impl Flames {
                 .enumerate();
             let (boxes, shared, origins): (&[_], &[P], &[u32]) = (&boxes, targets, &p.origin);
             let consts = &consts;
-            // Each chunk's work in its slot, taken out by the job that runs it.
-            let mut slots = [const { None }; MAX_CHUNKS];
+            let mut works = [const { None }; MAX_CHUNKS];
             for (c, (((((((((pos, vel), temp), mass), size), age), free), clear), dead), found)) in
                 columns
             {
@@ -876,17 +875,9 @@ impl Flames {
                         (&s, consts, boxes, shared, wind, origins),
                     );
                 };
-                slots[c] = Some(std::sync::Mutex::new(Some(work)));
+                works[c] = Some(work);
             }
-            let job = |c: usize| {
-                let work = slots[c]
-                    .as_ref()
-                    .and_then(|slot| slot.lock().ok().and_then(|mut w| w.take()));
-                if let Some(mut work) = work {
-                    work();
-                }
-            };
-            self.pool.run(threads, &job);
+            self.pool.run_each(works);
         }
         self.boxes = boxes;
     }

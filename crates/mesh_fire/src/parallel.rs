@@ -69,6 +69,20 @@ impl HostPool {
             (None, _) => ScopedThreads.run(count, job),
         }
     }
+
+    /// Runs each work of `works` once (the leading `Some`s; the first here), in parallel
+    /// where it can. Each sits in its own slot, taken out by the job that runs it: what
+    /// lets one-shot works with `&mut` borrows go to a pool that only shares `&job`.
+    pub(crate) fn run_each<W: FnOnce() + Send, const N: usize>(&self, works: [Option<W>; N]) {
+        let count = works.iter().take_while(|w| w.is_some()).count();
+        let slots = works.map(std::sync::Mutex::new);
+        self.run(count, &|c| {
+            let work = slots[c].lock().ok().and_then(|mut w| w.take());
+            if let Some(work) = work {
+                work();
+            }
+        });
+    }
 }
 
 impl std::fmt::Debug for HostPool {
