@@ -57,7 +57,7 @@ use crate::snapshot::{
     Candidate, FireSnapshot, RestoreError, SNAPSHOT_FORMAT, SurfaceKey, check, check_columns,
     check_finite,
 };
-use crate::surface::{QueryError, Surface, SurfacePoint};
+use crate::surface::{QueryError, Surface, SurfacePoint, prefetch};
 use crate::wind::{UniformWind, WindSource};
 
 /// A sample in a face its own front burnt dies when all three vertices burnt at least this
@@ -259,6 +259,10 @@ pub struct FireSim {
     later: Vec<u32>,
     enclosed: Vec<u32>,
     checked: Vec<u64>,
+    /// Per vertex: how many of the other corners of its faces are burnt (saturating). Twice
+    /// its face count minus this is the pocket test's unburnt-neighbour count, without a
+    /// walk around the vertex.
+    burnt_corners: Vec<u32>,
     /// Flood-fill membership stamps for [`FireSim::collect_enclosed`].
     in_flood: Vec<u32>,
     death_seeds: Vec<u32>,
@@ -376,6 +380,7 @@ impl FireSim {
             later: Vec::new(),
             enclosed: Vec::new(),
             checked: vec![u64::MAX; vertices],
+            burnt_corners: vec![0; vertices],
             in_flood: vec![0; vertices],
             death_seeds: Vec::new(),
             flood_id: 0,
@@ -1095,6 +1100,7 @@ impl FireSim {
         self.death_seeds.clone_from(&s.death_seeds);
         // Per-step stamps: reset, so no stale stamp can match a coming step.
         self.checked.fill(u64::MAX);
+        self.count_burnt_corners();
         self.in_flood.fill(0);
         self.flood_id = 0;
         self.layout_epoch = 0;
@@ -1323,32 +1329,51 @@ impl FireSim {
         self.wet_until <= time && self.uniform_fuel.is_some_and(|f| f > 0.0)
     }
 
+    /// Counts vertex `x`, just burnt, as a burnt corner of its faces' other corners.
+    fn add_burnt_corner(&mut self, x: u32) {
+        for &(f, c) in self.surface.vertex_faces(x) {
+            // (Read soon after, if the face has burnt.)
+            prefetch::<_, true>(&self.face_area, f as usize);
+            let v = self.surface.face(f).unwrap_or([x; 3]);
+            // (The other two corners, without a division.)
+            let (c1, c2) = OTHER_CORNERS[usize::from(c.min(2))];
+            for n in [v[c1], v[c2]] {
+                let k = &mut self.burnt_corners[n as usize];
+                *k = k.saturating_add(1);
+            }
+        }
+    }
+
+    /// Whether `y` has at most two unburnt neighbours (each interior edge counted from both
+    /// of its faces, at most four): the pocket flood's cheap first test.
+    #[inline]
+    fn few_unburnt_neighbours(&self, y: u32) -> bool {
+        let corners = 2 * self.surface.vertex_faces(y).len();
+        let burnt = self.burnt_corners[y as usize];
+        // A saturated count says nothing; the flood itself then decides.
+        burnt == u32::MAX || corners.saturating_sub(burnt as usize) <= 4
+    }
+
+    /// Recounts [`FireSim::burnt_corners`] from the burn state (after a restore).
+    fn count_burnt_corners(&mut self) {
+        self.burnt_corners.fill(0);
+        for x in 0..self.burn.front.len() as u32 {
+            if self.burn.is_burnt(x) {
+                self.add_burnt_corner(x);
+            }
+        }
+    }
+
     /// Collects the unburnt cluster around `y` into `enclosed` when it is small (at most
     /// [`ENCLOSED_CLUSTER`] vertices) and surrounded by burnt (or unflammable) vertices:
     /// ground the front passed around but no sample crossed.
     fn collect_enclosed(&mut self, y: u32, limit: usize) {
         let time = self.time as f32;
         // Cheap test first: a vertex on the front line has several unburnt neighbours
-        // ahead; only one with at most two is worth a small flood.
-        let max_unburnt = if limit > ENCLOSED_CLUSTER {
-            usize::MAX
-        } else {
-            4
-        };
-        let mut unburnt_neighbours = 0;
-        for &(f, c) in self.surface.vertex_faces(y) {
-            let v = self.surface.face(f).unwrap_or([y; 3]);
-            // (The other two corners, without a division.)
-            let (c1, c2) = OTHER_CORNERS[usize::from(c.min(2))];
-            for n in [v[c1], v[c2]] {
-                if !self.burn.is_burnt(n) {
-                    unburnt_neighbours += 1;
-                    // Interior edges are counted from both of their faces.
-                    if unburnt_neighbours > max_unburnt {
-                        return;
-                    }
-                }
-            }
+        // ahead; only one with at most two (each interior edge counted from both of its
+        // faces) is worth a small flood.
+        if limit <= ENCLOSED_CLUSTER && !self.few_unburnt_neighbours(y) {
+            return;
         }
         let mut cluster = std::mem::take(&mut self.stack);
         cluster.clear();
@@ -1562,6 +1587,16 @@ impl FireSim {
                 true
             }
         });
+        // The vertices burning now were last read steps ago, if ever: ask for all of their
+        // rows at once, rather than wait on each in turn below.
+        for &x in &touched {
+            let xi = x as usize;
+            prefetch::<_, true>(self.surface.vertex_faces(x), 0);
+            prefetch::<_, true>(&self.burn.direction, xi);
+            prefetch::<_, true>(&self.burn.burn_out, xi);
+            prefetch::<_, true>(&self.burn.arrival, xi);
+            prefetch::<_, true>(&self.reachable, xi);
+        }
         for &x in &touched {
             let xi = x as usize;
             let (t, f) = (self.pending_time[xi], self.pending_front[xi]);
@@ -1576,9 +1611,11 @@ impl FireSim {
             self.burn.front[xi] = f;
             self.burn.direction[xi] = self.pending_dir[xi];
             self.burn.level[xi] = 1.0;
-            self.burn.burn_out[xi] = t + self.settings.burn_time * self.burn.fuel[xi];
+            let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
+            self.burn.burn_out[xi] = t + self.settings.burn_time * fuel;
             self.burning_until = self.burning_until.min(self.burn.burn_out[xi]);
             self.burning.push(x);
+            self.add_burnt_corner(x);
             if self.reachable[xi] {
                 self.unburnt_reachable = self.unburnt_reachable.saturating_sub(1);
             }
@@ -1597,19 +1634,22 @@ impl FireSim {
                     self.burnt_area += self.face_area[fi];
                 }
                 for y in verts {
-                    // Each unburnt neighbour is examined once a step.
+                    // A vertex some sample is about to burn is no pocket. (The tests read
+                    // nothing that changes here, so their order is free: the cheapest first.)
+                    if !self.few_unburnt_neighbours(y)
+                        || self.burn.is_burnt(y)
+                        || self.pending_front[y as usize] != NO_FRONT
+                        || !self.can_burn(y, self.time as f32)
+                    {
+                        continue;
+                    }
+                    // Each candidate is flooded once a step.
                     let stamp = &mut self.checked[y as usize];
                     if *stamp == self.steps {
                         continue;
                     }
                     *stamp = self.steps;
-                    // A vertex some sample is about to burn is no pocket.
-                    if !self.burn.is_burnt(y)
-                        && self.pending_front[y as usize] == NO_FRONT
-                        && self.can_burn(y, self.time as f32)
-                    {
-                        self.collect_enclosed(y, ENCLOSED_CLUSTER);
-                    }
+                    self.collect_enclosed(y, ENCLOSED_CLUSTER);
                 }
             }
         }

@@ -488,6 +488,13 @@ impl Surface {
         if !exits {
             return None;
         }
+        // The sample will leave through one of the edges it heads for, a step or two on:
+        // start fetching the faces beyond them.
+        for j in 0..3 {
+            if frame.grad[j].dot(d) < 0.0 && frame.twin[j] != NO_TWIN {
+                self.prefetch_face_far(frame.twin[j] >> 3);
+            }
+        }
         let s = State {
             face: point.face as usize,
             b: normalized(nb),
@@ -539,6 +546,11 @@ impl Surface {
                 // Ends inside this face. (No exit at all can only mean a direction along
                 // an edge we sit on; staying put is the safe answer.)
                 let step = if j_exit == usize::MAX { 0.0 } else { remaining };
+                for (&rate, &twin) in db.iter().zip(&frame.twin) {
+                    if rate < 0.0 && twin != NO_TWIN {
+                        self.prefetch_face_far(twin >> 3);
+                    }
+                }
                 for (b, db) in s.b.iter_mut().zip(db) {
                     *b += db * step;
                 }

@@ -327,7 +327,40 @@ pub struct Surface {
     pub(crate) key: std::sync::OnceLock<crate::SurfaceKey>,
 }
 
+/// Asks the CPU to bring `items[index]` into its caches ahead of use (into L1 when `NEAR`,
+/// else L2): the hot paths know which faces they will read next, long before the loads that
+/// would otherwise wait on memory. Does nothing out of range or off x86-64.
+#[inline(always)]
+pub(crate) fn prefetch<T, const NEAR: bool>(items: &[T], index: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(item) = items.get(index) {
+        use std::arch::x86_64::{_MM_HINT_T0, _MM_HINT_T1, _mm_prefetch};
+        let at: *const i8 = (item as *const T).cast();
+        // SAFETY: a prefetch is only a hint: it never faults, reads nothing into the
+        // program and writes nothing; `at` points into a live slice besides.
+        unsafe {
+            if NEAR {
+                _mm_prefetch::<_MM_HINT_T0>(at);
+            } else {
+                _mm_prefetch::<_MM_HINT_T1>(at);
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (items, index);
+}
+
 impl Surface {
+    /// Asks for what advancing a sample in `face` reads (tracer data, axes, corners) to be
+    /// brought into L2: for faces a sample will enter a step or two on (see [`prefetch`]).
+    #[inline(always)]
+    pub(crate) fn prefetch_face_far(&self, face: u32) {
+        let f = face as usize;
+        prefetch::<_, false>(&self.hot, f);
+        prefetch::<_, false>(&self.axes, f);
+        prefetch::<_, false>(&self.faces, f);
+    }
+
     /// Builds a surface from positions and a triangle index list (three indices a face).
     ///
     /// ```
