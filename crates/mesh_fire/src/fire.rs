@@ -259,10 +259,10 @@ pub struct FireSim {
     later: Vec<u32>,
     enclosed: Vec<u32>,
     checked: Vec<u64>,
-    /// Per vertex: how many of the other corners of its faces are burnt (saturating). Twice
-    /// its face count minus this is the pocket test's unburnt-neighbour count, without a
-    /// walk around the vertex.
-    burnt_corners: Vec<u32>,
+    /// Per vertex: how many of the other corners of its faces are unburnt (twice its face
+    /// count, less one for each burnt one): the pocket test's unburnt-neighbour count,
+    /// without a walk around the vertex.
+    unburnt_corners: Vec<u32>,
     /// Flood-fill membership stamps for [`FireSim::collect_enclosed`].
     in_flood: Vec<u32>,
     death_seeds: Vec<u32>,
@@ -343,7 +343,7 @@ impl FireSim {
             })
             .collect();
         let total_area: f64 = face_area.iter().sum();
-        Ok(Self {
+        let mut sim = Self {
             h_min: h_max * settings.h_min_fraction,
             h_max,
             dt,
@@ -380,7 +380,7 @@ impl FireSim {
             later: Vec::new(),
             enclosed: Vec::new(),
             checked: vec![u64::MAX; vertices],
-            burnt_corners: vec![0; vertices],
+            unburnt_corners: Vec::new(),
             in_flood: vec![0; vertices],
             death_seeds: Vec::new(),
             flood_id: 0,
@@ -399,7 +399,9 @@ impl FireSim {
             grid: SegmentGrid::default(),
             stack: Vec::new(),
             surface,
-        })
+        };
+        sim.count_unburnt_corners();
+        Ok(sim)
     }
 
     /// The surface burning.
@@ -1100,7 +1102,7 @@ impl FireSim {
         self.death_seeds.clone_from(&s.death_seeds);
         // Per-step stamps: reset, so no stale stamp can match a coming step.
         self.checked.fill(u64::MAX);
-        self.count_burnt_corners();
+        self.count_unburnt_corners();
         self.in_flood.fill(0);
         self.flood_id = 0;
         self.layout_epoch = 0;
@@ -1329,8 +1331,8 @@ impl FireSim {
         self.wet_until <= time && self.uniform_fuel.is_some_and(|f| f > 0.0)
     }
 
-    /// Counts vertex `x`, just burnt, as a burnt corner of its faces' other corners.
-    fn add_burnt_corner(&mut self, x: u32) {
+    /// Vertex `x` has just burnt: one unburnt corner less for its faces' other corners.
+    fn remove_unburnt_corner(&mut self, x: u32) {
         for &(f, c) in self.surface.vertex_faces(x) {
             // (Read soon after, if the face has burnt.)
             prefetch::<_, true>(&self.face_area, f as usize);
@@ -1338,8 +1340,8 @@ impl FireSim {
             // (The other two corners, without a division.)
             let (c1, c2) = OTHER_CORNERS[usize::from(c.min(2))];
             for n in [v[c1], v[c2]] {
-                let k = &mut self.burnt_corners[n as usize];
-                *k = k.saturating_add(1);
+                let k = &mut self.unburnt_corners[n as usize];
+                *k = k.saturating_sub(1);
             }
         }
     }
@@ -1348,18 +1350,20 @@ impl FireSim {
     /// of its faces, at most four): the pocket flood's cheap first test.
     #[inline]
     fn few_unburnt_neighbours(&self, y: u32) -> bool {
-        let corners = 2 * self.surface.vertex_faces(y).len();
-        let burnt = self.burnt_corners[y as usize];
-        // A saturated count says nothing; the flood itself then decides.
-        burnt == u32::MAX || corners.saturating_sub(burnt as usize) <= 4
+        self.unburnt_corners[y as usize] <= 4
     }
 
-    /// Recounts [`FireSim::burnt_corners`] from the burn state (after a restore).
-    fn count_burnt_corners(&mut self) {
-        self.burnt_corners.fill(0);
+    /// Recounts [`FireSim::unburnt_corners`] from the burn state (new, or restored).
+    fn count_unburnt_corners(&mut self) {
+        let surface = Arc::clone(&self.surface);
+        self.unburnt_corners.clear();
+        self.unburnt_corners.extend(
+            (0..surface.vertex_count() as u32)
+                .map(|v| u32::try_from(2 * surface.vertex_faces(v).len()).unwrap_or(u32::MAX)),
+        );
         for x in 0..self.burn.front.len() as u32 {
             if self.burn.is_burnt(x) {
-                self.add_burnt_corner(x);
+                self.remove_unburnt_corner(x);
             }
         }
     }
@@ -1615,7 +1619,7 @@ impl FireSim {
             self.burn.burn_out[xi] = t + self.settings.burn_time * fuel;
             self.burning_until = self.burning_until.min(self.burn.burn_out[xi]);
             self.burning.push(x);
-            self.add_burnt_corner(x);
+            self.remove_unburnt_corner(x);
             if self.reachable[xi] {
                 self.unburnt_reachable = self.unburnt_reachable.saturating_sub(1);
             }
@@ -1636,8 +1640,8 @@ impl FireSim {
                 for y in verts {
                     // A vertex some sample is about to burn is no pocket. (The tests read
                     // nothing that changes here, so their order is free: the cheapest first.)
-                    if !self.few_unburnt_neighbours(y)
-                        || self.burn.is_burnt(y)
+                    if self.burn.is_burnt(y)
+                        || !self.few_unburnt_neighbours(y)
                         || self.pending_front[y as usize] != NO_FRONT
                         || !self.can_burn(y, self.time as f32)
                     {
@@ -2570,6 +2574,12 @@ impl AdvanceContext<'_> {
     }
 }
 
+/// Whether `a` and `b` are the same vector to the bit.
+#[inline(always)]
+fn same_bits(a: glam::Vec2, b: glam::Vec2) -> bool {
+    a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits()
+}
+
 /// `v.length() > span`, to the bit, with the square root taken only in the thin shell
 /// where squared lengths cannot decide (a square root is a long wait on the critical path).
 #[inline(always)]
@@ -2639,7 +2649,15 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
             let adv =
                 surface.advance_limited(&mut tangent, reach, Some(&mut path), MAX_STEP_CROSSINGS);
             let p1 = ctx.point_position(tangent.point);
-            let d1 = surface.tangent_direction_3d(&tangent);
+            // A third of the samples end in the face they started in, heading the same way
+            // to the bit: their 3-D direction is the one they had (every sample's is
+            // `tangent_direction_3d` of its face and direction), without the square root and
+            // division that would hold up everything below.
+            let d1 = if tangent.point.face == face && same_bits(tangent.dir, cols.dir[k]) {
+                d
+            } else {
+                surface.tangent_direction_3d(&tangent)
+            };
             // (The same face axes `d1` just read: in cache.)
             cols.normal[k] = surface.face_normal(tangent.point.face).unwrap_or(Vec3::Y);
             cols.face[k] = tangent.point.face;
