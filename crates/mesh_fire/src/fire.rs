@@ -51,7 +51,7 @@ use thiserror::Error;
 
 use crate::burn::BurnState;
 use crate::front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT, SampleState};
-use crate::geodesic::{SurfaceTangent, TracePath, TraceStop};
+use crate::geodesic::{SurfaceTangent, TraceStop};
 use crate::parallel::{HostPool, JobPool};
 use crate::snapshot::{
     Candidate, FireSnapshot, RestoreError, SNAPSHOT_FORMAT, SurfaceKey, check, check_columns,
@@ -2375,8 +2375,8 @@ const PARALLEL_MIN_SAMPLES: usize = 1024;
 
 /// What a chunk of samples found while advancing, applied afterwards in chunk order.
 struct AdvanceScratch {
-    /// The trace of the sample being moved (faces only).
-    path: TracePath,
+    /// The faces the sample being moved swept.
+    path: Vec<u32>,
     /// Burn proposals `(vertex, time, front, direction)`, in sample order.
     offers: Vec<(u32, f32, FrontId, Vec3)>,
     /// Scorch levels `(vertex, level)` (applied as a maximum).
@@ -2391,7 +2391,7 @@ struct AdvanceScratch {
 impl Default for AdvanceScratch {
     fn default() -> Self {
         Self {
-            path: TracePath::faces_only(),
+            path: Vec::new(),
             offers: Vec::new(),
             scorch: Vec::new(),
             deaths: Vec::new(),
@@ -2646,8 +2646,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
             // At most MAX_ADVANCE_SPACINGS spacings per step: a step stays bounded whatever
             // the speed (a fire that fast is under-resolved anyway).
             let reach = (v * ctx.dt).min(ctx.reach_limit);
-            let adv =
-                surface.advance_limited(&mut tangent, reach, Some(&mut path), MAX_STEP_CROSSINGS);
+            let adv = surface.advance_into(&mut tangent, reach, &mut path, MAX_STEP_CROSSINGS);
             let p1 = ctx.point_position(tangent.point);
             // A third of the samples end in the face they started in, heading the same way
             // to the bit: their 3-D direction is the one they had (every sample's is
@@ -2679,7 +2678,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
             // Consecutive faces share an edge: its two vertices are considered once (a
             // second look would offer the same time and scorch the same level).
             let (mut last_face, mut last_verts) = (u32::MAX, [u32::MAX; 3]);
-            for &f in &path.faces {
+            for &f in &path {
                 // A burnt face has nothing left to offer.
                 if f == last_face || ctx.burn.face_burnt[f as usize] {
                     continue;

@@ -153,6 +153,68 @@ impl TracePath {
     }
 }
 
+/// Where a trace records what it crosses: nothing, faces only, or a whole [`TracePath`].
+/// The tracer is compiled once per kind (see [`Surface::advance_into`]).
+pub(crate) trait PathSink {
+    /// Whether points are recorded (and the end point's repeat test made).
+    const POINTS: bool;
+    /// Forgets an earlier trace.
+    fn clear(&mut self);
+    /// Records the face of the segment just traced.
+    fn push_face(&mut self, face: u32);
+    /// Records a point (only called when `POINTS`).
+    fn push_point(&mut self, point: Vec3);
+    /// Whether `point` is the last point recorded, with a segment before it.
+    fn repeats_last(&self, point: Vec3) -> bool;
+}
+
+/// Records nothing.
+pub(crate) struct NoPath;
+
+impl PathSink for NoPath {
+    const POINTS: bool = false;
+    fn clear(&mut self) {}
+    fn push_face(&mut self, _: u32) {}
+    fn push_point(&mut self, _: Vec3) {}
+    fn repeats_last(&self, _: Vec3) -> bool {
+        false
+    }
+}
+
+/// Records the faces only.
+impl PathSink for Vec<u32> {
+    const POINTS: bool = false;
+    fn clear(&mut self) {
+        Vec::clear(self);
+    }
+    #[inline(always)]
+    fn push_face(&mut self, face: u32) {
+        self.push(face);
+    }
+    fn push_point(&mut self, _: Vec3) {}
+    fn repeats_last(&self, _: Vec3) -> bool {
+        false
+    }
+}
+
+/// Records points and faces.
+impl PathSink for TracePath {
+    const POINTS: bool = true;
+    fn clear(&mut self) {
+        self.points.clear();
+        self.faces.clear();
+    }
+    fn push_face(&mut self, face: u32) {
+        self.faces.push(face);
+    }
+    fn push_point(&mut self, point: Vec3) {
+        self.points.push(point);
+    }
+    fn repeats_last(&self, point: Vec3) -> bool {
+        self.points.last() == Some(&point) && !self.faces.is_empty()
+    }
+}
+
 /// The tracer's working state, in f64.
 #[derive(Clone, Copy, Debug)]
 struct State {
@@ -410,11 +472,27 @@ impl Surface {
         path: Option<&mut TracePath>,
         max_crossings: u32,
     ) -> Advance {
-        let mut path = path;
-        if let Some(p) = path.as_deref_mut() {
-            p.points.clear();
-            p.faces.clear();
+        match path {
+            None => self.advance_into(tangent, length, &mut NoPath, max_crossings),
+            Some(p) if p.record_points => self.advance_into(tangent, length, p, max_crossings),
+            Some(p) => {
+                p.points.clear();
+                self.advance_into(tangent, length, &mut p.faces, max_crossings)
+            }
         }
+    }
+
+    /// [`Surface::advance_limited`] into a path sink of any kind: compiled once per kind, so
+    /// the hot loop has no tests for what is recorded.
+    #[inline]
+    pub(crate) fn advance_into<P: PathSink>(
+        &self,
+        tangent: &mut SurfaceTangent,
+        length: f32,
+        path: &mut P,
+        max_crossings: u32,
+    ) -> Advance {
+        path.clear();
         let mut out = Advance {
             length: 0.0,
             stop: TraceStop::Length,
@@ -425,21 +503,22 @@ impl Surface {
             out.stop = TraceStop::Boundary;
             return out;
         };
-        if let Some(done) = self.advance_within_face(tangent, point, length, path.as_deref_mut()) {
-            return done;
-        }
         let d = tangent.dir.as_dvec2();
         if length.is_nan() || length < 0.0 || !d.is_finite() || d.length_squared() == 0.0 {
             return out;
         }
+        // (Normalised once, for the short move and the loop alike.)
+        let d = d.normalize();
+        if let Some(done) = self.advance_within_face(tangent, point, d, length, path) {
+            return done;
+        }
         let mut s = State {
             face: point.face as usize,
             b: point.bary.map(f64::from),
-            d: d.normalize(),
+            d,
         };
-        if let Some(p) = path.as_deref_mut().filter(|p| p.record_points) {
-            p.points
-                .push(self.bary_position(s.face, DVec3::from(s.b)).as_vec3());
+        if P::POINTS {
+            path.push_point(self.bary_position(s.face, DVec3::from(s.b)).as_vec3());
         }
         let limit = max_crossings.min(MAX_CROSSINGS);
         let (traced, stop) = self.run(&mut s, f64::from(length), limit, &mut out, path);
@@ -451,27 +530,24 @@ impl Surface {
 
     /// The common short move that ends well inside its face (fronts advance a fraction of
     /// an edge per step): the same arithmetic as the tracing loop's first, in-face round
-    /// (hence the same result to the bit), without its set-up. `None` when the move comes
-    /// within a margin of an edge, or for anything unusual; the loop then does it.
+    /// (hence the same result to the bit), without its set-up; `d` is the unit direction.
+    /// `None` when the move comes within a margin of an edge, or for anything unusual; the
+    /// loop then does it.
     #[inline]
-    fn advance_within_face(
+    fn advance_within_face<P: PathSink>(
         &self,
         tangent: &mut SurfaceTangent,
         point: SurfacePoint,
+        d: DVec2,
         length: f32,
-        path: Option<&mut TracePath>,
+        path: &mut P,
     ) -> Option<Advance> {
         /// Barycentric clearance from every edge that the fast path keeps: far above the
         /// loop's tolerances, so the loop would not have seen an exit either.
         const MARGIN: f64 = 1e-6;
-        if path.as_ref().is_some_and(|p| p.record_points) || length.is_nan() || length < 0.0 {
+        if P::POINTS {
             return None;
         }
-        let d = tangent.dir.as_dvec2();
-        if !d.is_finite() || d.length_squared() == 0.0 {
-            return None;
-        }
-        let d = d.normalize();
         let frame = self.hot.get(point.face as usize)?;
         let step = f64::from(length);
         let b = point.bary.map(f64::from);
@@ -500,9 +576,7 @@ impl Surface {
             b: normalized(nb),
             d,
         };
-        if let Some(p) = path {
-            p.faces.push(point.face);
-        }
+        path.push_face(point.face);
         *tangent = self.export(&s);
         Some(Advance {
             length: step as f32,
@@ -513,13 +587,13 @@ impl Surface {
     }
 
     /// The tracing loop proper.
-    fn run(
+    fn run<P: PathSink>(
         &self,
         s: &mut State,
         length: f64,
         limit: u32,
         out: &mut Advance,
-        mut path: Option<&mut TracePath>,
+        path: &mut P,
     ) -> (f64, TraceStop) {
         let mut remaining = length;
         let mut traced = 0.0;
@@ -556,7 +630,7 @@ impl Surface {
                 }
                 s.b = normalized(s.b);
                 traced += step;
-                self.push(&mut path, s, None);
+                self.push(path, s, None);
                 return (traced, TraceStop::Length);
             }
             let mut b = [0.0; 3];
@@ -570,14 +644,14 @@ impl Surface {
             let (a, c) = ((j_exit + 1) % 3, (j_exit + 2) % 3);
             if out.edge_crossings + out.vertex_crossings >= limit {
                 s.b = b;
-                self.push(&mut path, s, None);
+                self.push(path, s, None);
                 return (traced, TraceStop::CrossingLimit);
             }
             if b[a] <= VERTEX_TOLERANCE || b[c] <= VERTEX_TOLERANCE {
                 let corner = if b[a] > b[c] { a } else { c };
                 let from_face = s.face;
                 s.b = corner_bary(corner);
-                self.push(&mut path, s, Some(from_face));
+                self.push(path, s, Some(from_face));
                 let v = self.faces[s.face][corner] as usize;
                 if self.vertex_kinds[v] != VertexKind::Interior {
                     return (traced, TraceStop::Boundary);
@@ -591,7 +665,7 @@ impl Surface {
             }
             let from_face = s.face;
             s.b = b;
-            self.push(&mut path, s, Some(from_face));
+            self.push(path, s, Some(from_face));
             if self.hot[s.face].twin[j_exit] == NO_TWIN {
                 return (traced, TraceStop::Boundary);
             }
@@ -601,22 +675,20 @@ impl Surface {
     }
 
     /// Records a point reached from `segment_face` (None: the end point, in the current face).
-    #[inline]
-    fn push(&self, path: &mut Option<&mut TracePath>, s: &State, segment_face: Option<usize>) {
-        if let Some(p) = path.as_deref_mut() {
-            let face = segment_face.unwrap_or(s.face);
-            if !p.record_points {
-                p.faces.push(face as u32);
-                return;
-            }
-            let point = self.bary_position(s.face, DVec3::from(s.b)).as_vec3();
-            // The end point repeats the last crossing when the trace stopped on it.
-            if segment_face.is_none() && p.points.last() == Some(&point) && !p.faces.is_empty() {
-                return;
-            }
-            p.points.push(point);
-            p.faces.push(face as u32);
+    #[inline(always)]
+    fn push<P: PathSink>(&self, path: &mut P, s: &State, segment_face: Option<usize>) {
+        let face = segment_face.unwrap_or(s.face) as u32;
+        if !P::POINTS {
+            path.push_face(face);
+            return;
         }
+        let point = self.bary_position(s.face, DVec3::from(s.b)).as_vec3();
+        // The end point repeats the last crossing when the trace stopped on it.
+        if segment_face.is_none() && path.repeats_last(point) {
+            return;
+        }
+        path.push_point(point);
+        path.push_face(face);
     }
 
     /// Moves a state sitting on edge `j` (barycentrics `b`, `b[j] == 0`) into the neighbour.
