@@ -267,7 +267,9 @@ pub struct FireSim {
     in_flood: Vec<u32>,
     death_seeds: Vec<u32>,
     flood_id: u32,
-    keep: Vec<u32>,
+    /// Samples a front keeps while resampling, each with its distance to the one before
+    /// (NaN where not measured).
+    keep: Vec<(u32, f32)>,
     /// Swallow-tail flags per sample, from [`FireSim::prune_swallow_tails`], valid while
     /// `flags_epoch == layout_epoch`.
     flagged: Vec<bool>,
@@ -1712,8 +1714,8 @@ impl FireSim {
                     live -= 1;
                     continue;
                 }
-                let Some(&last) = keep.last() else {
-                    keep.push(i as u32);
+                let Some(&(last, _)) = keep.last() else {
+                    keep.push((i as u32, f32::NAN));
                     continue;
                 };
                 let last = last as usize;
@@ -1724,7 +1726,7 @@ impl FireSim {
                     if self.samples.alive[last]
                         || self.samples.position[last].distance(p) >= self.h_min
                     {
-                        keep.push(i as u32);
+                        keep.push((i as u32, f32::NAN));
                     }
                     continue;
                 }
@@ -1732,33 +1734,38 @@ impl FireSim {
                 if !self.samples.alive[last] {
                     // A live sample after a dead run: reconnect to the previous chain end when
                     // they are close and the ground between them has not burnt.
-                    let end = keep.iter().rposition(|&j| self.samples.alive[j as usize]);
+                    let end = keep
+                        .iter()
+                        .rposition(|&(j, _)| self.samples.alive[j as usize]);
                     match end {
-                        Some(pos) if self.reconnects(keep[pos] as usize, i) => {
+                        Some(pos) if self.reconnects(keep[pos].0 as usize, i) => {
                             keep.truncate(pos + 1);
-                            last = keep[pos] as usize;
+                            last = keep[pos].0 as usize;
                         }
                         _ => {
-                            keep.push(i as u32);
+                            keep.push((i as u32, f32::NAN));
                             continue;
                         }
                     }
                 }
-                if p.distance(self.samples.position[last]) < self.h_min && live > min_live {
+                let gap = p.distance(self.samples.position[last]);
+                if gap < self.h_min && live > min_live {
                     live -= 1;
                     continue;
                 }
-                keep.push(i as u32);
+                // (The gap to the sample before, for the write-out's insertion test.)
+                keep.push((i as u32, gap));
             }
             // Wrap-around: the closing pair of a loop (and a trailing dead run).
             let mut wrap = false;
             if front.closed && keep.len() > 1 {
-                let first = keep[0] as usize;
+                let first = keep[0].0 as usize;
                 if let (true, Some(pos)) = (
                     self.samples.alive[first],
-                    keep.iter().rposition(|&j| self.samples.alive[j as usize]),
+                    keep.iter()
+                        .rposition(|&(j, _)| self.samples.alive[j as usize]),
                 ) {
-                    let a = keep[pos] as usize;
+                    let a = keep[pos].0 as usize;
                     let trailing_dead = pos + 1 < keep.len();
                     if !trailing_dead || self.reconnects(a, first) {
                         keep.truncate(pos + 1);
@@ -1781,24 +1788,32 @@ impl FireSim {
             // where samples are inserted.
             let mut run = 0..0;
             for k in 0..keep.len() {
-                let a = keep[k] as usize;
+                let a = keep[k].0 as usize;
                 if run.end == a {
                     run.end += 1;
                 } else {
                     next.extend_from_range(&self.samples, run);
                     run = a..a + 1;
                 }
-                let b = if k + 1 < keep.len() {
-                    keep[k + 1] as usize
+                let (b, gap) = if k + 1 < keep.len() {
+                    (keep[k + 1].0 as usize, keep[k + 1].1)
                 } else if wrap && keep.len() > 2 {
-                    keep[0] as usize
+                    (keep[0].0 as usize, f32::NAN)
                 } else {
                     continue;
                 };
-                let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
+                // The gap was measured above, unless the pair was not consecutive there.
+                let wide = || {
+                    let gap = if gap.is_nan() {
+                        self.samples.position[a].distance(self.samples.position[b])
+                    } else {
+                        gap
+                    };
+                    gap > self.h_max
+                };
                 match (self.samples.alive[a], self.samples.alive[b]) {
                     // (Closer than h_max: nothing to insert, the run goes on.)
-                    (true, true) if pa.distance(pb) > self.h_max => {
+                    (true, true) if wide() => {
                         next.extend_from_range(&self.samples, std::mem::replace(&mut run, 0..0));
                         live += self.insert_between(a, b, &mut next);
                     }
