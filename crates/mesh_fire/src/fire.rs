@@ -2823,6 +2823,28 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// The unburnt-corner counts kept as vertices burn equal a recount from the burn
+    /// state, step after step, through merging fronts and pockets.
+    #[test]
+    fn unburnt_corner_counts_stay_exact() {
+        let surface = Arc::new(Surface::from_mesh(&crate::shapes::icosphere(3)).unwrap());
+        let mut fire = FireSim::new(Arc::clone(&surface), FireSimSettings::default()).unwrap();
+        for v in [0, 40, 300] {
+            fire.ignite(IgnitionSite::Vertex(v)).unwrap();
+        }
+        let mut checked = 0;
+        while !fire.is_finished() {
+            fire.step();
+            let kept = fire.unburnt_corners.clone();
+            fire.count_unburnt_corners();
+            assert_eq!(kept, fire.unburnt_corners, "after step {}", fire.steps());
+            checked += 1;
+        }
+        assert!(checked > 10);
+        // Burnt out: no vertex has an unburnt neighbour left.
+        assert!(fire.unburnt_corners.iter().all(|&c| c == 0));
+    }
+
     /// The shell test answers exactly what the square root would, near the boundary, far
     /// from it, and at extreme scales.
     #[test]

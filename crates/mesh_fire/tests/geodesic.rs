@@ -406,3 +406,64 @@ fn an_absurd_length_stops_at_the_crossing_limit_with_a_bounded_path() {
     assert!(path.points.len() <= mesh_fire::MAX_CROSSINGS as usize + 2);
     assert!(s.position(trace.end).is_ok_and(|p| p.is_finite()));
 }
+
+/// However a trace records its path (not at all, faces only, points and faces), it ends in
+/// the same place heading the same way, to the bit, and crosses the same faces: the
+/// in-face short move that only the first two take agrees with the tracing loop.
+#[test]
+fn every_kind_of_path_gives_the_same_trace() {
+    let sphere = surface(&shapes::icosphere(4));
+    let mut rng = Pcg64::seed_from_u64(11);
+    let mut full = TracePath::default();
+    let mut faces = TracePath::faces_only();
+    let (mut short, mut crossing) = (0, 0);
+    for _ in 0..2000 {
+        let face = rng.random_range(0..sphere.face_count() as u32);
+        let (u, v) = (
+            rng.random_range(0.01..0.98f32),
+            rng.random_range(0.01..0.98f32),
+        );
+        let (u, v) = if u + v < 0.99 {
+            (u, v)
+        } else {
+            (1.0 - u, 1.0 - v)
+        };
+        let point = SurfacePoint::new(face, [1.0 - u - v, u, v]);
+        let normal = sphere.face_normal(face).unwrap();
+        let dir = random_unit(&mut rng).reject_from(normal);
+        let Ok(start) = sphere.tangent_at(point, dir) else {
+            continue;
+        };
+        // Mostly short moves, within a face or across an edge or two.
+        let length = rng.random_range(0.0..0.1f32);
+        let (mut a, mut b, mut c) = (start, start, start);
+        let none = sphere.advance(&mut a, length, None);
+        let with_faces = sphere.advance(&mut b, length, Some(&mut faces));
+        let with_points = sphere.advance(&mut c, length, Some(&mut full));
+        assert_eq!(none, with_faces);
+        assert_eq!(none, with_points);
+        for t in [b, c] {
+            assert_eq!(t.point.face, a.point.face);
+            assert_eq!(
+                t.point.bary.map(f32::to_bits),
+                a.point.bary.map(f32::to_bits)
+            );
+            assert_eq!(
+                t.dir.to_array().map(f32::to_bits),
+                a.dir.to_array().map(f32::to_bits)
+            );
+        }
+        assert_eq!(faces.faces, full.faces);
+        assert!(faces.points.is_empty());
+        assert_eq!(full.points.len(), full.faces.len() + 1);
+        if none.crossings() == 0 {
+            short += 1;
+        } else {
+            crossing += 1;
+        }
+    }
+    assert!(
+        short > 200 && crossing > 200,
+        "{short} in-face, {crossing} crossing"
+    );
+}
