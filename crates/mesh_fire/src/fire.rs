@@ -1073,6 +1073,16 @@ impl FireSim {
         self.steps = s.steps;
         self.fronts.clone_from(&s.fronts);
         self.samples.clone_from(&s.samples);
+        // Every sample's 3-D direction is the one its face and face-frame direction give
+        // (the advance keeps it for a sample that stays in its face): so too for a
+        // snapshot's.
+        for i in 0..self.samples.len() {
+            let t = SurfaceTangent {
+                point: SurfacePoint::new(self.samples.face[i], self.samples.bary[i]),
+                dir: self.samples.dir[i],
+            };
+            self.samples.direction[i] = self.surface.tangent_direction_3d(&t);
+        }
         self.next.clear();
         self.next_front_id = s.next_front_id;
         self.next_sample_id = s.next_sample_id;

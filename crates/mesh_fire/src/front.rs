@@ -60,7 +60,8 @@ pub struct FrontSamples {
     pub dir: Vec<Vec2>,
     /// 3-D position (surface-local frame), cached for resampling and rendering.
     pub position: Vec<Vec3>,
-    /// 3-D unit direction, in the face plane, pointing away from burnt ground.
+    /// 3-D unit direction, in the face plane, pointing away from burnt ground: always
+    /// [`crate::Surface::tangent_direction_3d`] of the sample's face and `dir`.
     pub direction: Vec<Vec3>,
     /// Front speed at the last step (mesh units per second).
     pub speed: Vec<f32>,
