@@ -2682,7 +2682,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
             } else {
                 surface.tangent_direction_3d(&tangent)
             };
-            // (The same face axes `d1` just read: in cache.)
+            // (The face's axes are in cache: `d1` just read them, or this sample last step.)
             cols.normal[k] = surface.face_normal(tangent.point.face).unwrap_or(Vec3::Y);
             cols.face[k] = tangent.point.face;
             cols.bary[k] = tangent.point.bary;
