@@ -163,9 +163,12 @@ pub(crate) trait PathSink {
     /// Records the face of the segment just traced.
     fn push_face(&mut self, face: u32);
     /// Records a point (only called when `POINTS`).
-    fn push_point(&mut self, point: Vec3);
-    /// Whether `point` is the last point recorded, with a segment before it.
-    fn repeats_last(&self, point: Vec3) -> bool;
+    fn push_point(&mut self, _point: Vec3) {}
+    /// Whether `point` is the last point recorded, with a segment before it (only asked
+    /// when `POINTS`).
+    fn repeats_last(&self, _point: Vec3) -> bool {
+        false
+    }
 }
 
 /// Records nothing.
@@ -175,10 +178,6 @@ impl PathSink for NoPath {
     const POINTS: bool = false;
     fn clear(&mut self) {}
     fn push_face(&mut self, _: u32) {}
-    fn push_point(&mut self, _: Vec3) {}
-    fn repeats_last(&self, _: Vec3) -> bool {
-        false
-    }
 }
 
 /// Records the faces only.
@@ -190,10 +189,6 @@ impl PathSink for Vec<u32> {
     #[inline(always)]
     fn push_face(&mut self, face: u32) {
         self.push(face);
-    }
-    fn push_point(&mut self, _: Vec3) {}
-    fn repeats_last(&self, _: Vec3) -> bool {
-        false
     }
 }
 
