@@ -50,6 +50,8 @@ use glam::Vec3;
 use thiserror::Error;
 
 use crate::burn::BurnState;
+use crate::burn::relax::{ArrivalRelaxation, GRACE_SPACINGS, LATE_SPACINGS, RelaxContext};
+use crate::front::speed::SpeedLaw;
 use crate::front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT, SampleState};
 use crate::geodesic::{SurfaceTangent, TraceStop};
 use crate::parallel::{HostPool, JobPool};
@@ -255,6 +257,11 @@ pub struct FireSim {
     pending_time: Vec<f32>,
     pending_front: Vec<FrontId>,
     pending_dir: Vec<Vec3>,
+    pending_wind: Vec<Vec3>,
+    /// Arrival times from burnt neighbours (see [`crate::burn::relax`]).
+    relax: ArrivalRelaxation,
+    /// Vertices burnt in the commit under way, to offer their neighbours estimates.
+    newly: Vec<u32>,
     touched: Vec<u32>,
     later: Vec<u32>,
     enclosed: Vec<u32>,
@@ -378,6 +385,9 @@ impl FireSim {
             pending_time: vec![f32::INFINITY; vertices],
             pending_front: vec![NO_FRONT; vertices],
             pending_dir: vec![Vec3::ZERO; vertices],
+            pending_wind: vec![Vec3::ZERO; vertices],
+            relax: ArrivalRelaxation::new(vertices),
+            newly: Vec::new(),
             touched: Vec::new(),
             later: Vec::new(),
             enclosed: Vec::new(),
@@ -604,7 +614,10 @@ impl FireSim {
     /// True when no front has a live sample and no vertex is waiting to burn: nothing will
     /// change any more.
     pub fn is_finished(&self) -> bool {
-        self.live_samples() == 0 && self.touched.is_empty() && self.enclosed.is_empty()
+        self.live_samples() == 0
+            && self.touched.is_empty()
+            && self.enclosed.is_empty()
+            && !self.relax.has_pending()
     }
 
     /// Vertices that a front could still reach from the ignitions so far (connected through
@@ -664,6 +677,14 @@ impl FireSim {
             .input_vertex_map()
             .iter()
             .map(|&v| self.front_of(v))
+    }
+
+    /// How the burn state was completed since this simulation was made or restored:
+    /// vertices no sample burnt that the arrival relaxation burnt from their neighbours, and
+    /// sample times replaced by an earlier estimate (see [`crate::burn::relax`]). Both stay
+    /// near zero where the fronts alone are right.
+    pub fn relaxed_vertices(&self) -> (usize, usize) {
+        (self.relax.filled, self.relax.corrected)
     }
 
     /// Whether a surface point is burnt: its face is burnt, or the corners that are burnt
@@ -1038,6 +1059,7 @@ impl FireSim {
                     time: self.pending_time[v as usize],
                     front: self.pending_front[v as usize],
                     direction: self.pending_dir[v as usize],
+                    wind: self.pending_wind[v as usize],
                 })
                 .collect(),
             enclosed: self.enclosed.clone(),
@@ -1102,12 +1124,14 @@ impl FireSim {
         self.pending_time.fill(f32::INFINITY);
         self.pending_front.fill(NO_FRONT);
         self.pending_dir.fill(Vec3::ZERO);
+        self.pending_wind.fill(Vec3::ZERO);
         self.touched.clear();
         for c in &s.candidates {
             let v = c.vertex as usize;
             self.pending_time[v] = c.time;
             self.pending_front[v] = c.front;
             self.pending_dir[v] = c.direction;
+            self.pending_wind[v] = c.wind;
             self.touched.push(c.vertex);
         }
         self.enclosed.clone_from(&s.enclosed);
@@ -1115,6 +1139,9 @@ impl FireSim {
         // Per-step stamps: reset, so no stale stamp can match a coming step.
         self.checked.fill(u64::MAX);
         self.count_unburnt_corners();
+        let mut relax = std::mem::take(&mut self.relax);
+        relax.rebuild(&self.relax_context());
+        self.relax = relax;
         self.in_flood.fill(0);
         self.flood_id = 0;
         self.layout_epoch = 0;
@@ -1167,6 +1194,7 @@ impl FireSim {
                 b.arrival.len(),
                 b.front.len(),
                 b.direction.len(),
+                b.spread_wind.len(),
                 b.level.len(),
                 b.burn_out.len(),
                 b.wet_until.len(),
@@ -1181,6 +1209,7 @@ impl FireSim {
             b.fuel.iter().all(|f| f.is_finite() && *f >= 0.0)
                 && b.level.iter().all(|l| (0.0..=1.0).contains(l))
                 && b.direction.iter().all(|d| d.is_finite())
+                && b.spread_wind.iter().all(|w| w.is_finite())
                 && b.arrival.iter().all(|t| !t.is_nan())
                 && b.burn_out.iter().all(|t| !t.is_nan())
                 && b.wet_until.iter().all(|t| !t.is_nan()),
@@ -1246,9 +1275,12 @@ impl FireSim {
             || "a vertex index out of range".into(),
         )?;
         check(
-            s.candidates
-                .iter()
-                .all(|c| front_ok(c.front) && !c.time.is_nan() && c.direction.is_finite()),
+            s.candidates.iter().all(|c| {
+                front_ok(c.front)
+                    && !c.time.is_nan()
+                    && c.direction.is_finite()
+                    && c.wind.is_finite()
+            }),
             || "an invalid burn candidate".into(),
         )?;
         let unburnt_reachable = (0..vertices)
@@ -1289,7 +1321,7 @@ impl FireSim {
                     continue;
                 }
                 let fuel = self.burn.fuel[yi].max(MIN_FUEL);
-                let mut best = (f32::INFINITY, NO_FRONT, Vec3::ZERO);
+                let mut best = (f32::INFINITY, NO_FRONT, Vec3::ZERO, Vec3::ZERO);
                 for &(f, _) in self.surface.vertex_faces(y) {
                     for n in self.surface.face(f).unwrap_or([y; 3]) {
                         let ni = n as usize;
@@ -1307,17 +1339,17 @@ impl FireSim {
                         if t < best.0 || (t == best.0 && front < best.1) {
                             // The front's own heading there, not the edge's: a pocket filled
                             // from its far side must not look like an arm coming back.
-                            let dir = if self.burn.front[ni] != NO_FRONT {
-                                self.burn.direction[ni]
+                            let (dir, wind) = if self.burn.front[ni] != NO_FRONT {
+                                (self.burn.direction[ni], self.burn.spread_wind[ni])
                             } else {
-                                self.pending_dir[ni]
+                                (self.pending_dir[ni], self.pending_wind[ni])
                             };
-                            best = (t, front, dir);
+                            best = (t, front, dir, wind);
                         }
                     }
                 }
                 if best.1 != NO_FRONT {
-                    self.offer(y, best.0, best.1, best.2);
+                    self.offer(y, best.0, best.1, best.2, best.3);
                     progress = true;
                 }
             }
@@ -1488,10 +1520,7 @@ impl FireSim {
             wind_at: &self.wind_at,
             span: &self.span,
             fronts: &self.fronts,
-            gravity: self.settings.gravity,
-            k_wind: self.settings.k_wind,
-            k_slope: self.settings.k_slope,
-            speed: self.settings.speed,
+            law: self.speed_law(),
             uniform_fuel: self.uniform_fuel,
             wet: self.wet_until > t0,
             burnable_everywhere: self.burnable_everywhere(t0),
@@ -1547,8 +1576,8 @@ impl FireSim {
         let mut scratch = std::mem::take(&mut self.advance_scratch);
         for out in &scratch[..chunks] {
             max_speed = max_speed.max(out.max_speed);
-            for &(x, tau, front, dir) in &out.offers {
-                self.offer(x, tau, front, dir);
+            for &(x, tau, front, dir, wind) in &out.offers {
+                self.offer(x, tau, front, dir, wind);
             }
             for &(x, level) in &out.scorch {
                 let l = &mut self.burn.level[x as usize];
@@ -1571,7 +1600,7 @@ impl FireSim {
     /// Proposes that vertex `x` burnt at `tau`, by `front` heading `dir`; the earliest
     /// proposal of the step wins (ties go to the lower front id).
     #[inline]
-    fn offer(&mut self, x: u32, tau: f32, front: FrontId, dir: Vec3) {
+    fn offer(&mut self, x: u32, tau: f32, front: FrontId, dir: Vec3, wind: Vec3) {
         let xi = x as usize;
         let pending = self.pending_time[xi];
         if pending.is_infinite() {
@@ -1581,6 +1610,7 @@ impl FireSim {
             self.pending_time[xi] = tau;
             self.pending_front[xi] = front;
             self.pending_dir[xi] = dir;
+            self.pending_wind[xi] = wind;
         }
     }
 
@@ -1613,28 +1643,31 @@ impl FireSim {
             prefetch::<_, true>(&self.burn.arrival, xi);
             prefetch::<_, true>(&self.reachable, xi);
         }
+        let late = LATE_SPACINGS * self.h_max;
+        let mut newly = std::mem::take(&mut self.newly);
+        newly.clear();
         for &x in &touched {
             let xi = x as usize;
-            let (t, f) = (self.pending_time[xi], self.pending_front[xi]);
+            let (mut t, mut f) = (self.pending_time[xi], self.pending_front[xi]);
+            let (mut dir, mut wind) = (self.pending_dir[xi], self.pending_wind[xi]);
             self.pending_time[xi] = f32::INFINITY;
             self.pending_front[xi] = NO_FRONT;
             // Ground wetted since the candidate was offered does not burn.
             if f == NO_FRONT || self.burn.front[xi] != NO_FRONT || !self.can_burn(x, now) {
                 continue;
             }
-            count += 1;
-            self.burn.arrival[xi] = t;
-            self.burn.front[xi] = f;
-            self.burn.direction[xi] = self.pending_dir[xi];
-            self.burn.level[xi] = 1.0;
-            let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
-            self.burn.burn_out[xi] = t + self.settings.burn_time * fuel;
-            self.burning_until = self.burning_until.min(self.burn.burn_out[xi]);
-            self.burning.push(x);
-            self.remove_unburnt_corner(x);
-            if self.reachable[xi] {
-                self.unburnt_reachable = self.unburnt_reachable.saturating_sub(1);
+            // A sample that comes back late (its front went round) does not leave a late
+            // time: the neighbours' estimate stands (see `burn::relax`).
+            if let Some(e) = self.relax.estimate(x) {
+                let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
+                if t > e.time + late / (self.settings.speed * fuel) {
+                    (t, f, dir, wind) = (e.time, e.front, e.direction, e.wind);
+                    self.relax.corrected += 1;
+                }
             }
+            count += 1;
+            self.burn_vertex(x, t, f, dir, wind);
+            newly.push(x);
         }
         // Faces and enclosed neighbours, once every vertex of the step is in.
         let surface = Arc::clone(&self.surface);
@@ -1680,10 +1713,101 @@ impl FireSim {
         }
         self.death_seeds = seeds;
         self.death_seeds.clear();
+        count += self.relax_arrivals(&mut newly);
+        self.newly = newly;
         touched.clear();
         touched.extend_from_slice(&later);
         self.touched = touched;
         self.later = later;
+        count
+    }
+
+    /// Burns vertex `x` at time `t`, by front `f` heading `dir` in wind `wind`.
+    fn burn_vertex(&mut self, x: u32, t: f32, f: FrontId, dir: Vec3, wind: Vec3) {
+        let xi = x as usize;
+        self.burn.arrival[xi] = t;
+        self.burn.front[xi] = f;
+        self.burn.direction[xi] = dir;
+        self.burn.spread_wind[xi] = wind;
+        self.burn.level[xi] = 1.0;
+        let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
+        self.burn.burn_out[xi] = t + self.settings.burn_time * fuel;
+        self.burning_until = self.burning_until.min(self.burn.burn_out[xi]);
+        self.burning.push(x);
+        self.remove_unburnt_corner(x);
+        if self.reachable[xi] {
+            self.unburnt_reachable = self.unburnt_reachable.saturating_sub(1);
+        }
+    }
+
+    /// Marks the faces around `x` whose three corners have burnt.
+    fn mark_faces_around(&mut self, x: u32) {
+        for &(face, _) in self.surface.vertex_faces(x) {
+            let fi = face as usize;
+            if !self.burn.face_burnt[fi]
+                && self
+                    .surface
+                    .face(face)
+                    .is_some_and(|v| v.iter().all(|&v| self.burn.is_burnt(v)))
+            {
+                self.burn.face_burnt[fi] = true;
+                self.burnt_area += self.face_area[fi];
+            }
+        }
+    }
+
+    fn relax_context(&self) -> RelaxContext<'_> {
+        RelaxContext {
+            surface: &self.surface,
+            vertex_pos: &self.vertex_pos,
+            burn: &self.burn,
+            law: self.speed_law(),
+            uniform_fuel: self.uniform_fuel,
+            grace: GRACE_SPACINGS * self.h_max,
+        }
+    }
+
+    /// The speed law in force.
+    fn speed_law(&self) -> SpeedLaw {
+        SpeedLaw {
+            speed: self.settings.speed,
+            k_wind: self.settings.k_wind,
+            k_slope: self.settings.k_slope,
+            gravity: self.settings.gravity,
+        }
+    }
+
+    /// Offers the neighbours of the vertices in `newly` their estimates, then burns every
+    /// vertex whose estimate is due and that no sample burnt, in order of due time, each
+    /// offering its own neighbours in turn (see [`crate::burn::relax`]). Returns how many.
+    fn relax_arrivals(&mut self, newly: &mut Vec<u32>) -> u32 {
+        let mut relax = std::mem::take(&mut self.relax);
+        {
+            let ctx = self.relax_context();
+            for &x in newly.iter() {
+                relax.offer_neighbours(&ctx, x);
+            }
+        }
+        let now = self.time as f32;
+        let mut count = 0;
+        loop {
+            let wet_until = &self.burn.wet_until;
+            let fuel = &self.burn.fuel;
+            let Some((y, e)) = relax.pop_due(&self.burn, now, |v| {
+                (fuel[v as usize] > 0.0).then(|| wet_until[v as usize])
+            }) else {
+                break;
+            };
+            self.burn_vertex(y, e.time, e.front, e.direction, e.wind);
+            self.mark_faces_around(y);
+            relax.filled += 1;
+            count += 1;
+            let ctx = self.relax_context();
+            relax.offer_neighbours(&ctx, y);
+        }
+        relax.drop_stale(&self.burn);
+        newly.clear();
+        self.relax = relax;
         count
     }
 
@@ -2402,8 +2526,8 @@ const PARALLEL_MIN_SAMPLES: usize = 1024;
 struct AdvanceScratch {
     /// The faces the sample being moved swept.
     path: Vec<u32>,
-    /// Burn proposals `(vertex, time, front, direction)`, in sample order.
-    offers: Vec<(u32, f32, FrontId, Vec3)>,
+    /// Burn proposals `(vertex, time, front, direction, wind)`, in sample order.
+    offers: Vec<(u32, f32, FrontId, Vec3, Vec3)>,
     /// Scorch levels `(vertex, level)` (applied as a maximum).
     scorch: Vec<(u32, f32)>,
     /// Vertices around samples that died (pocket seeds), in sample order.
@@ -2444,10 +2568,7 @@ struct AdvanceContext<'a> {
     wind_at: &'a [Vec3],
     span: &'a [f32],
     fronts: &'a [Front],
-    gravity: Vec3,
-    k_wind: f32,
-    k_slope: f32,
-    speed: f32,
+    law: SpeedLaw,
     uniform_fuel: Option<f32>,
     /// Whether any ground is wet at the start of the step.
     wet: bool,
@@ -2577,7 +2698,7 @@ impl AdvanceContext<'_> {
         if ahead > 0.0 {
             if boundary_end && line.v > 0.0 {
                 out.offers
-                    .push((x, line.t1 + ahead / line.v, line.front, line.d));
+                    .push((x, line.t1 + ahead / line.v, line.front, line.d, line.w));
                 return;
             }
             // Not reached yet: scorch it a little (display only, monotone).
@@ -2595,7 +2716,7 @@ impl AdvanceContext<'_> {
         } else {
             line.t1
         };
-        out.offers.push((x, tau, line.front, line.d));
+        out.offers.push((x, tau, line.front, line.d, line.w));
     }
 }
 
@@ -2660,9 +2781,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
             }
             let d = cols.direction[k];
             let w = ctx.wind_at[i];
-            let v = (1.0 + ctx.k_wind * d.dot(w) - ctx.k_slope * d.dot(ctx.gravity)).max(0.0)
-                * ctx.speed
-                * fuel;
+            let v = ctx.law.at(d, w, fuel);
             out.max_speed = out.max_speed.max(v);
             let mut tangent = SurfaceTangent {
                 point: SurfacePoint::new(face, bary),
@@ -2695,6 +2814,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                 p: p1,
                 d: d1,
                 v,
+                w,
                 span: ctx.span[i],
                 t1: ctx.t1,
                 front: front.id,
@@ -2806,6 +2926,8 @@ struct FrontLine {
     d: Vec3,
     /// Its speed.
     v: f32,
+    /// The wind it felt.
+    w: Vec3,
     /// Its lateral span.
     span: f32,
     /// The time at the end of the step.

@@ -231,6 +231,177 @@ pub fn vertex_fan(ring: u32, apex: f32, wave: f32) -> TriangleMesh {
     mesh
 }
 
+/// An open cone (a pyramid with `segments` sides, no base) with its apex at
+/// `(0, height, 0)` over a rim of radius `radius` in the xz plane, `rows` rings from apex to
+/// rim. Vertex 0 is the apex (total angle below 2π).
+pub fn cone(segments: u32, rows: u32, radius: f32, height: f32) -> TriangleMesh {
+    let (segments, rows) = (segments.max(3), rows.max(1));
+    let mut mesh = TriangleMesh {
+        positions: vec![Vec3::new(0.0, height, 0.0)],
+        indices: Vec::new(),
+    };
+    for k in 1..=rows {
+        let s = k as f32 / rows as f32;
+        for i in 0..segments {
+            let a = TAU * i as f32 / segments as f32;
+            mesh.positions.push(Vec3::new(
+                s * radius * a.cos(),
+                height * (1.0 - s),
+                s * radius * a.sin(),
+            ));
+        }
+    }
+    let id = |i: u32, k: u32| 1 + (k - 1) * segments + i % segments;
+    for i in 0..segments {
+        mesh.indices.extend_from_slice(&[0, id(i + 1, 1), id(i, 1)]);
+    }
+    for k in 1..rows {
+        for i in 0..segments {
+            let (v00, v10, v01, v11) = (id(i, k), id(i + 1, k), id(i, k + 1), id(i + 1, k + 1));
+            mesh.indices
+                .extend_from_slice(&[v00, v10, v01, v10, v11, v01]);
+        }
+    }
+    mesh
+}
+
+/// A [`grid`] with the quads whose centre fails `keep(x, z)` left out: planes with holes,
+/// L- and U-shaped domains. Vertices of left-out quads stay in the list, unreferenced.
+///
+/// ```
+/// // A square with a square hole in the middle.
+/// let holed = mesh_fire::shapes::grid_where(8, 8, 2.0, |x, z| x.abs() > 0.5 || z.abs() > 0.5);
+/// assert_eq!(holed.triangle_count(), 2 * (64 - 4));
+/// ```
+pub fn grid_where(nx: u32, nz: u32, size: f32, keep: impl Fn(f32, f32) -> bool) -> TriangleMesh {
+    let mut mesh = grid(nx, nz, size);
+    let positions = &mesh.positions;
+    let mut kept = Vec::with_capacity(mesh.indices.len());
+    for quad in mesh.indices.chunks_exact(6) {
+        // Both triangles of a quad share its diagonal; its midpoint is the quad's centre.
+        let centre = (positions[quad[1] as usize] + positions[quad[2] as usize]) * 0.5;
+        if keep(centre.x, centre.z) {
+            kept.extend_from_slice(quad);
+        }
+    }
+    mesh.indices = kept;
+    mesh
+}
+
+/// A [`grid`] whose interior vertices are moved in the plane by up to `jitter` (a fraction
+/// of the spacing, below one half so no triangle flips) in a direction drawn from `seed`:
+/// irregular triangles, slivers among them, on a plane (geodesics stay straight lines).
+pub fn jittered_grid(n: u32, size: f32, jitter: f32, seed: u64) -> TriangleMesh {
+    use rand::{Rng, SeedableRng};
+    let n = n.max(1);
+    let mut mesh = grid(n, n, size);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let step = size / n as f32;
+    let jitter = jitter.clamp(0.0, 0.49) * step;
+    for k in 0..=n {
+        for i in 0..=n {
+            let (dx, dz): (f32, f32) = (rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            if i > 0 && i < n && k > 0 && k < n {
+                let p = &mut mesh.positions[(k * (n + 1) + i) as usize];
+                p.x += dx * jitter;
+                p.z += dz * jitter;
+            }
+        }
+    }
+    mesh
+}
+
+/// A plane of side `size` whose columns are `ratio` times narrower for `x < 0` than for
+/// `x > 0` (a fine region next to a coarse one, graded over a few columns), `n` rows.
+pub fn graded_grid(n: u32, size: f32, ratio: f32) -> TriangleMesh {
+    let n = n.max(2);
+    let ratio = ratio.max(1.0);
+    // Column widths: fine on the left half, coarse on the right, doubling across the seam.
+    let mut widths = Vec::new();
+    let (fine, coarse) = (1.0, ratio);
+    let mut left = 0.0;
+    while left < 0.5 * n as f32 * coarse {
+        widths.push(fine);
+        left += fine;
+    }
+    let mut w = fine;
+    let mut right = 0.0;
+    while right < 0.5 * n as f32 * coarse {
+        w = (w * 2.0).min(coarse);
+        widths.push(w);
+        right += w;
+    }
+    let total: f32 = widths.iter().sum();
+    let mut xs = vec![0.0f32];
+    for w in &widths {
+        let last = *xs.last().unwrap_or(&0.0);
+        xs.push(last + w);
+    }
+    let nx = widths.len() as u32;
+    let mut mesh = grid(nx, n, size);
+    for k in 0..=n {
+        for (i, x) in xs.iter().enumerate() {
+            mesh.positions[(k * (nx + 1)) as usize + i].x = size * (x / total - 0.5);
+        }
+    }
+    mesh
+}
+
+/// A unit [`icosphere`] with thin protrusions ("fingers", "ears"): for each
+/// `(direction, half_angle, length)` the cap of that angular radius around `direction` is
+/// pulled out into a tube of `length` with a rounded tip. A cap only a few edges across
+/// makes a finger a few edges across, as on scanned animals.
+pub fn sphere_with_fingers(subdivisions: u32, fingers: &[(Vec3, f32, f32)]) -> TriangleMesh {
+    let mut mesh = icosphere(subdivisions);
+    for p in &mut mesh.positions {
+        for &(dir, half_angle, length) in fingers {
+            let u = dir.normalize_or(Vec3::Y);
+            let theta = p.dot(u).clamp(-1.0, 1.0).acos();
+            if theta < half_angle && half_angle > 0.0 {
+                let s = theta / half_angle;
+                let q = (*p - u * p.dot(u)).normalize_or_zero();
+                *p = u * (half_angle.cos() + length * (1.0 - s * s))
+                    + q * half_angle.sin() * s.sqrt();
+                break;
+            }
+        }
+    }
+    mesh
+}
+
+/// Three square sheets of `n × n` quads, side `size`, meeting along one edge (the z axis
+/// from `-size/2` to `size/2`): two lie flat in the xz plane, one stands up. That edge is
+/// non-manifold (three faces share each of its segments).
+pub fn t_junction(n: u32, size: f32) -> TriangleMesh {
+    let n = n.max(1);
+    let mut mesh = TriangleMesh::default();
+    // (direction away from the shared edge) for each sheet; the edge runs along z.
+    for away in [Vec3::NEG_X, Vec3::X, Vec3::Y] {
+        let base = mesh.positions.len() as u32;
+        for k in 0..=n {
+            for i in 0..=n {
+                let z = size * (k as f32 / n as f32 - 0.5);
+                mesh.positions
+                    .push(away * (size * i as f32 / n as f32) + Vec3::Z * z);
+            }
+        }
+        let id = |i: u32, k: u32| base + k * (n + 1) + i;
+        for k in 0..n {
+            for i in 0..n {
+                mesh.indices.extend_from_slice(&[
+                    id(i, k),
+                    id(i + 1, k),
+                    id(i, k + 1),
+                    id(i + 1, k),
+                    id(i + 1, k + 1),
+                    id(i, k + 1),
+                ]);
+            }
+        }
+    }
+    mesh
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -56,7 +56,7 @@ use crate::surface::{Surface, SurfacePoint};
 
 /// The snapshot layout this build writes and reads. Bumped whenever the layout changes;
 /// older snapshots are refused with [`RestoreError::Format`] rather than misread.
-pub const SNAPSHOT_FORMAT: u32 = 2;
+pub const SNAPSHOT_FORMAT: u32 = 3;
 
 /// Identifies a surface's geometry: welded vertex and face counts and a 64-bit FNV-1a hash
 /// of the welded positions and faces. Two surfaces built from the same mesh have the same
@@ -148,6 +148,7 @@ pub(crate) struct Candidate {
     pub time: f32,
     pub front: FrontId,
     pub direction: Vec3,
+    pub wind: Vec3,
 }
 
 /// The whole state of a [`FireSim`](crate::FireSim) ([`FireSim::snapshot`](crate::FireSim::snapshot), [`FireSim::restore`](crate::FireSim::restore); module

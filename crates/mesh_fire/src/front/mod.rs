@@ -11,6 +11,8 @@
 
 use glam::{Vec2, Vec3};
 
+pub mod speed;
+
 /// Unique, increasing id of a front (the k-th front created has id k).
 pub type FrontId = u32;
 

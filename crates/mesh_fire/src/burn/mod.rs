@@ -1,4 +1,5 @@
-//! Burn state of a surface: what has burnt, when, by which front, and what burns now.
+//! Burn state of a surface: what has burnt, when, by which front, and what burns now;
+//! [`relax`]: arrival times relaxed from burnt neighbours, so no reachable ground is lost.
 //!
 //! All per-vertex columns are indexed by *welded* vertex ([`crate::Surface`] numbering);
 //! [`crate::FireSim::arrival_times_input`] and friends map them back to input order.
@@ -6,6 +7,8 @@
 use glam::Vec3;
 
 use crate::front::{FrontId, NO_FRONT};
+
+pub mod relax;
 
 /// Per-vertex and per-face burn state (structure of arrays, readable by renderers).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -19,6 +22,9 @@ pub struct BurnState {
     pub front: Vec<FrontId>,
     /// Unit direction of the front when it burnt the vertex (zero at an ignition point).
     pub direction: Vec<Vec3>,
+    /// The wind the front felt where it burnt the vertex: the arrival relaxation spreads
+    /// from the vertex in it ([`relax`]).
+    pub spread_wind: Vec<Vec3>,
     /// Display darkening in `[0, 1]`, only ever increasing (1 once burnt).
     pub level: Vec<f32>,
     /// When the vertex stops burning (its fuel is spent): `arrival + burn_time · fuel`.
@@ -39,6 +45,7 @@ impl BurnState {
             arrival: vec![f32::INFINITY; vertices],
             front: vec![NO_FRONT; vertices],
             direction: vec![Vec3::ZERO; vertices],
+            spread_wind: vec![Vec3::ZERO; vertices],
             level: vec![0.0; vertices],
             burn_out: vec![f32::NEG_INFINITY; vertices],
             wet_until: vec![f32::NEG_INFINITY; vertices],

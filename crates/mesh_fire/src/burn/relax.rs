@@ -1,0 +1,351 @@
+//! Arrival relaxation: every vertex's arrival time from its burnt neighbours' (the eikonal
+//! update of fast marching, Kimmel & Sethian 1998, with the virtual-source unfolding of
+//! window propagation), run beside the fronts.
+//!
+//! # Why
+//! Front samples give exact arrival times where they pass, but a sampled curve can lose
+//! ground: samples die on boundaries, at vertices, at non-manifold edges and where a front
+//! pinches around a thin part, and the front comes back late or never (the vertex under a
+//! source on a cylinder's rim, the tip of a thin ear). The relaxation makes the burn state
+//! right whatever happened to the samples, on any mesh:
+//!
+//! - **Coverage.** Each vertex that burns offers every unburnt neighbour an arrival time
+//!   (below). A reachable vertex therefore always has a finite estimate once the fire
+//!   reaches its neighbourhood, and burns when the fire clock passes it — no ground the fire
+//!   can reach stays unburnt, whatever the samples did.
+//! - **Exactness.** The estimate across a face whose other two corners burnt from one front
+//!   is the distance from the *virtual source* those two times define (the point in the
+//!   face's unfolded plane at distances `t_a·v` and `t_b·v` from them), when the straight
+//!   line from it crosses their edge; otherwise along the edge from one corner. For a point
+//!   source on developable ground this is the exact geodesic distance; elsewhere it is
+//!   first-order accurate and never earlier than the straight-line bound allows.
+//! - **Fronts stay the fire line.** A vertex waits for the relaxation only when no sample
+//!   has burnt it a *grace* time after its estimate ([`GRACE_SPACINGS`] spacings of travel):
+//!   where the fronts are right they burn every vertex first, and their times are kept.
+//!   A front's time later than the estimate by more than a spacing's travel
+//!   ([`LATE_SPACINGS`]) is replaced by the estimate, so a front that came back late does
+//!   not leave a late time. Neither rule touches a time once committed.
+//!
+//! The speed is the fire's own law ([`crate::front::speed`]) in the direction of the last
+//! straight piece, with the wind the burnt neighbour's front felt: a calm fire is the limit
+//! of a windy one.
+//!
+//! The state (estimates per vertex and a heap of pending ones) is a function of the burn
+//! state alone, so a restored simulation rebuilds it ([`ArrivalRelaxation::rebuild`]) and
+//! continues bit-identically.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use glam::Vec3;
+
+use super::BurnState;
+use crate::front::speed::SpeedLaw;
+use crate::front::{FrontId, NO_FRONT};
+use crate::surface::Surface;
+
+/// Spacings (`h_max`) of travel a vertex waits past its estimate for a sample to burn it
+/// before the relaxation does.
+pub const GRACE_SPACINGS: f32 = 2.0;
+/// Spacings of travel by which a sample's arrival time may trail the estimate before the
+/// estimate replaces it.
+pub const LATE_SPACINGS: f32 = 1.0;
+
+/// One estimate: when a vertex would burn, from which front, heading where, in what wind.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Estimate {
+    pub time: f32,
+    pub front: FrontId,
+    pub direction: Vec3,
+    pub wind: Vec3,
+}
+
+impl Estimate {
+    const NONE: Self = Self {
+        time: f32::INFINITY,
+        front: NO_FRONT,
+        direction: Vec3::ZERO,
+        wind: Vec3::ZERO,
+    };
+
+    /// The earlier of two; ties go to the lower front id, then to the lower direction bits,
+    /// so the winner never depends on the order offers come in.
+    #[inline]
+    fn beats(&self, other: &Self) -> bool {
+        (
+            self.time,
+            self.front,
+            self.direction.to_array().map(f32::to_bits),
+        ) < (
+            other.time,
+            other.front,
+            other.direction.to_array().map(f32::to_bits),
+        )
+    }
+}
+
+/// What an estimate reads.
+pub(crate) struct RelaxContext<'a> {
+    pub surface: &'a Surface,
+    pub vertex_pos: &'a [Vec3],
+    pub burn: &'a BurnState,
+    pub law: SpeedLaw,
+    pub uniform_fuel: Option<f32>,
+    /// [`GRACE_SPACINGS`] spacings, as a distance.
+    pub grace: f32,
+}
+
+/// Per-vertex estimates and the heap of pending ones (module docs).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ArrivalRelaxation {
+    estimate: Vec<Estimate>,
+    /// `(due time bits, vertex)`: when a vertex burns unless a sample burns it first (its
+    /// estimate plus the grace, or when it dries). Times are never negative, so their bits
+    /// order as they do. An entry is stale once its vertex burnt.
+    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    /// Vertices burnt by the relaxation rather than by a sample (statistics).
+    pub filled: usize,
+    /// Sample times replaced by an earlier estimate (statistics).
+    pub corrected: usize,
+}
+
+impl ArrivalRelaxation {
+    /// No estimates, for `vertices` vertices.
+    pub fn new(vertices: usize) -> Self {
+        Self {
+            estimate: vec![Estimate::NONE; vertices],
+            ..Self::default()
+        }
+    }
+
+    /// The estimate of `v`, if any.
+    #[inline]
+    pub fn estimate(&self, v: u32) -> Option<&Estimate> {
+        self.estimate
+            .get(v as usize)
+            .filter(|e| e.front != NO_FRONT)
+    }
+
+    /// Recomputes every estimate from the burn state (after a restore): the same set of
+    /// offers the burns made one by one, so the same minima.
+    pub fn rebuild(&mut self, ctx: &RelaxContext<'_>) {
+        self.estimate.clear();
+        self.estimate.resize(ctx.burn.front.len(), Estimate::NONE);
+        self.heap.clear();
+        for x in 0..ctx.burn.front.len() as u32 {
+            if ctx.burn.is_burnt(x) {
+                self.offer_neighbours(ctx, x);
+            }
+        }
+    }
+
+    /// The pending vertex due first, if it is due at `now` and has not burnt, taken off the
+    /// heap with its estimate. One that cannot burn now (wet) waits until `retry(v)` (when
+    /// it dries) instead; one that can never burn (no fuel) is dropped.
+    pub fn pop_due(
+        &mut self,
+        burn: &BurnState,
+        now: f32,
+        retry: impl Fn(u32) -> Option<f32>,
+    ) -> Option<(u32, Estimate)> {
+        while let Some(&Reverse((bits, v))) = self.heap.peek() {
+            if f32::from_bits(bits) > now {
+                return None;
+            }
+            self.heap.pop();
+            if burn.is_burnt(v) {
+                continue;
+            }
+            if !burn.can_burn(v, now) {
+                if let Some(at) = retry(v) {
+                    self.heap.push(Reverse((at.max(0.0).to_bits(), v)));
+                }
+                continue;
+            }
+            return Some((v, self.estimate[v as usize]));
+        }
+        None
+    }
+
+    /// Takes the entries of burnt vertices off the top of the heap, so that
+    /// [`ArrivalRelaxation::has_pending`] sees only live ones there.
+    pub fn drop_stale(&mut self, burn: &BurnState) {
+        while let Some(&Reverse((_, v))) = self.heap.peek() {
+            if !burn.is_burnt(v) {
+                break;
+            }
+            self.heap.pop();
+        }
+    }
+
+    /// Whether some vertex is still waiting for its estimate (after
+    /// [`ArrivalRelaxation::drop_stale`]).
+    pub fn has_pending(&self) -> bool {
+        !self.heap.is_empty()
+    }
+
+    /// Vertex `x` has burnt: offers each unburnt neighbour across each face around `x` its
+    /// arrival time from `x` (and from the face's third corner, when that burnt too).
+    pub fn offer_neighbours(&mut self, ctx: &RelaxContext<'_>, x: u32) {
+        let burn = ctx.burn;
+        let xi = x as usize;
+        let (tx, fx) = (burn.arrival[xi], burn.front[xi]);
+        if fx == NO_FRONT || !tx.is_finite() {
+            return;
+        }
+        let wind = burn.spread_wind[xi];
+        let px = ctx.vertex_pos[xi];
+        for &(f, c) in ctx.surface.vertex_faces(x) {
+            if burn.face_burnt[f as usize] || ctx.surface.is_degenerate(f) {
+                continue;
+            }
+            let Some(verts) = ctx.surface.face(f) else {
+                continue;
+            };
+            let c = usize::from(c);
+            for (y, z) in [
+                (verts[(c + 1) % 3], verts[(c + 2) % 3]),
+                (verts[(c + 2) % 3], verts[(c + 1) % 3]),
+            ] {
+                let yi = y as usize;
+                // Wetness is tested when the vertex comes due (it changes with time; the
+                // estimates must not, see `rebuild`).
+                let fuel = ctx.uniform_fuel.unwrap_or(burn.fuel[yi]);
+                if burn.is_burnt(y) || fuel <= 0.0 {
+                    continue;
+                }
+                let py = ctx.vertex_pos[yi];
+                // Along the edge from x.
+                let edge = py - px;
+                let len = edge.length();
+                if len <= 0.0 {
+                    continue;
+                }
+                let d = edge / len;
+                let v = ctx.law.at(d, wind, fuel);
+                let mut best = Estimate::NONE;
+                if v > 0.0 {
+                    best = Estimate {
+                        time: tx + len / v,
+                        front: fx,
+                        direction: d,
+                        wind,
+                    };
+                }
+                // Across the face from the virtual source of x and z, taken from the lower
+                // numbered of the two, so that either one's burn offers the same bits.
+                let zi = z as usize;
+                let (pz, tz) = (ctx.vertex_pos[zi], burn.arrival[zi]);
+                let across = if burn.front[zi] != fx {
+                    None
+                } else if x < z {
+                    virtual_source(ctx, px, tx, pz, tz, py, wind, fuel)
+                } else {
+                    virtual_source(ctx, pz, tz, px, tx, py, wind, fuel)
+                };
+                if let Some(e) = across
+                    && e.0 < best.time
+                {
+                    best = Estimate {
+                        time: e.0,
+                        front: fx,
+                        direction: e.1,
+                        wind,
+                    };
+                }
+                let grace = ctx.grace / (ctx.law.speed * fuel);
+                self.offer(y, best, grace);
+            }
+        }
+    }
+
+    /// Offers `y` estimate `e`, due `grace` seconds after it.
+    #[inline]
+    fn offer(&mut self, y: u32, e: Estimate, grace: f32) {
+        if e.front == NO_FRONT || !e.time.is_finite() {
+            return;
+        }
+        let slot = &mut self.estimate[y as usize];
+        if e.beats(slot) {
+            *slot = e;
+            let due = e.time + grace;
+            if due.is_finite() {
+                // Times are never negative (fires start at time 0 or later).
+                self.heap.push(Reverse((due.max(0.0).to_bits(), y)));
+            }
+        }
+    }
+}
+
+/// Arrival time at `c` from the virtual source that reached `a` at `ta` and `b` at `tb`,
+/// unfolded into the plane of the face `abc`, and the direction of spread at `c`; `None`
+/// when no such source exists or its straight line to `c` misses the edge `ab`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn virtual_source(
+    ctx: &RelaxContext<'_>,
+    a: Vec3,
+    ta: f32,
+    b: Vec3,
+    tb: f32,
+    c: Vec3,
+    wind: Vec3,
+    fuel: f32,
+) -> Option<(f32, Vec3)> {
+    if !tb.is_finite() {
+        return None;
+    }
+    // Distances in the calm law's units; the time of the last straight piece uses the
+    // direction's own speed.
+    let calm = ctx.law.speed * fuel;
+    if calm <= 0.0 {
+        return None;
+    }
+    let (da, db) = (f64::from(ta * calm), f64::from(tb * calm));
+    let (a64, b64, c64) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
+    let e = b64 - a64;
+    let l = e.length();
+    if l <= 0.0 {
+        return None;
+    }
+    let u = e / l;
+    let ac = c64 - a64;
+    let cx = ac.dot(u);
+    let w = ac - u * cx;
+    let cy = w.length();
+    if cy <= 1e-12 * l {
+        return None;
+    }
+    let n = w / cy;
+    // The source s = (sx, -sy) on the far side of ab from c.
+    let sx = (da * da - db * db + l * l) / (2.0 * l);
+    let sy2 = da * da - sx * sx;
+    if sy2 < 0.0 {
+        return None;
+    }
+    let sy = sy2.sqrt();
+    // Where the line from s to c crosses ab.
+    let px = sx + (cx - sx) * sy / (sy + cy);
+    if !(0.0..=l).contains(&px) {
+        return None;
+    }
+    let p = a64 + u * px;
+    let to_c = c64 - p;
+    let rest = to_c.length();
+    let before = (px - sx).hypot(sy);
+    let d = if rest > 0.0 {
+        (to_c / rest).as_vec3()
+    } else {
+        n.as_vec3()
+    };
+    let v = if ctx.law.is_isotropic() {
+        calm
+    } else {
+        ctx.law.at(d, wind, fuel)
+    };
+    if v <= 0.0 {
+        return None;
+    }
+    let t = (before / f64::from(calm)) as f32 + rest as f32 / v;
+    Some((t, d))
+}
