@@ -1661,6 +1661,12 @@ impl FireSim {
             if let Some(e) = self.relax.estimate(x) {
                 let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
                 if t > e.time + late / (self.settings.speed * fuel) {
+                    if std::env::var("MF_DEBUG").is_ok() {
+                        eprintln!(
+                            "CORRECT v {x} tau {t} front {f} est {} front {} now {now}",
+                            e.time, e.front
+                        );
+                    }
                     (t, f, dir, wind) = (e.time, e.front, e.direction, e.wind);
                     self.relax.corrected += 1;
                 }
@@ -2712,10 +2718,16 @@ impl AdvanceContext<'_> {
             return;
         }
         let tau = if line.v > 0.0 {
-            (line.t1 + ahead / line.v).max(line.born)
+            line.t1 + ahead / line.v
         } else {
             line.t1
         };
+        // A line only claims ground it has passed since its front was lit: a vertex farther
+        // behind it (beside the ignition point, on the side other samples head for) is
+        // theirs, or the relaxation's — never "burnt at the ignition time".
+        if tau < line.born {
+            return;
+        }
         out.offers.push((x, tau, line.front, line.d, line.w));
     }
 }

@@ -51,6 +51,9 @@ use crate::surface::{NO_TWIN, QueryError, Surface, SurfacePoint, VertexKind, unp
 pub const VERTEX_TOLERANCE: f64 = 1e-6;
 /// Barycentric distance below which a point counts as lying on an edge.
 const EDGE_TOLERANCE: f64 = 1e-12;
+/// Radians a direction leaving a vertex keeps from the edges of its face's corner (a sideways
+/// offset of 1e-5 of the distance travelled: nothing a fire can see).
+const CORNER_INSET: f64 = 1e-5;
 /// A safety valve: no single trace crosses more edges than this (it then stops with
 /// [`TraceStop::CrossingLimit`]): about 0.1 s of tracing at 10+ million crossings a
 /// second, and a recorded path of at most a million points — a game calling it with an
@@ -302,19 +305,7 @@ impl Surface {
         let b = point.bary.map(f64::from);
         let mut state = State { face: f, b, d };
         if let Some(c) = (0..3).find(|&c| b[c] >= 1.0 - VERTEX_TOLERANCE) {
-            // At a corner: measure the direction's angle from the edge to corner c+1 and
-            // walk around the vertex if it points outside this face's corner.
-            let psi = self.angle_in_corner(f, c, (c + 1) % 3, d);
-            let alpha = self.corner_angles[f][c];
-            let placed = if psi < 0.0 {
-                self.place_around_vertex(f, c, (c + 2) % 3, alpha - psi)
-            } else {
-                self.place_around_vertex(f, c, (c + 1) % 3, psi)
-            };
-            if let Some(s) = placed {
-                state = s;
-            }
-            // Pointing off a boundary vertex: keep the state; the first step stops it.
+            self.settle_at_corner(&mut state, c);
         } else if let Some(j) = (0..3).find(|&j| b[j] <= EDGE_TOLERANCE) {
             // On edge j and pointing out through it: start in the neighbour instead.
             if self.hot[f].grad[j].dot(d) < 0.0 && self.hot[f].twin[j] != NO_TWIN {
@@ -514,6 +505,9 @@ impl Surface {
         };
         if P::POINTS {
             path.push_point(self.bary_position(s.face, DVec3::from(s.b)).as_vec3());
+        }
+        if let Some(c) = (0..3).find(|&c| s.b[c] >= 1.0 - VERTEX_TOLERANCE) {
+            self.settle_at_corner(&mut s, c);
         }
         let limit = max_crossings.min(MAX_CROSSINGS);
         let (traced, stop) = self.run(&mut s, f64::from(length), limit, &mut out, path);
@@ -724,6 +718,29 @@ impl Surface {
         self.place_around_vertex(face, c, from, back + 0.5 * self.angle_sums[v])
     }
 
+    /// A state sitting on the vertex at corner `c` of its face: moves it into the face of the
+    /// fan that holds its direction (its angle measured from the edge to corner c+1, walking
+    /// around the vertex when it points outside this face's corner), strictly inside that
+    /// corner (see [`Surface::place_around_vertex`]). A direction pointing off a boundary
+    /// vertex keeps the state: the first step stops it.
+    ///
+    /// Without this a trace that starts on a vertex heading along one of its edges (the
+    /// ignition fan's first direction, often) would leave its face at distance zero through
+    /// the vertex itself, and the equal-angle rule would send it back the way it "came".
+    fn settle_at_corner(&self, s: &mut State, c: usize) {
+        let f = s.face;
+        let psi = self.angle_in_corner(f, c, (c + 1) % 3, s.d);
+        let alpha = self.corner_angles[f][c];
+        let placed = if psi < 0.0 {
+            self.place_around_vertex(f, c, (c + 2) % 3, alpha - psi)
+        } else {
+            self.place_around_vertex(f, c, (c + 1) % 3, psi)
+        };
+        if let Some(placed) = placed {
+            *s = placed;
+        }
+    }
+
     /// Walks around the vertex at corner `c` of `face`, starting from the edge to corner
     /// `from` and turning by `psi` radians through the fan; returns the state at the vertex
     /// heading that way, or `None` when a boundary is reached first.
@@ -735,10 +752,13 @@ impl Surface {
         for _ in 0..limit {
             let alpha = self.corner_angles[f][c];
             if psi <= alpha {
+                // Strictly inside the corner: a direction along one of its edges would leave
+                // the face through the vertex at distance zero.
+                let inset = CORNER_INSET.min(0.25 * alpha);
                 return Some(State {
                     face: f,
                     b: corner_bary(c),
-                    d: self.dir_in_corner(f, c, from, psi),
+                    d: self.dir_in_corner(f, c, from, psi.clamp(inset, alpha - inset)),
                 });
             }
             psi -= alpha;

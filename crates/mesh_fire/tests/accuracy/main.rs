@@ -6,6 +6,7 @@
 //! --ignored --nocapture` for the larger sweep and the table.
 
 mod cases;
+mod debug;
 mod harness;
 mod oracle;
 
