@@ -1063,6 +1063,7 @@ impl FireSim {
                 })
                 .collect(),
             enclosed: self.enclosed.clone(),
+            relaxed_until: self.relax.until,
             death_seeds: self.death_seeds.clone(),
             wind_at: (self.wind_epoch == self.layout_epoch).then(|| self.wind_at.clone()),
             flagged: (self.flags_epoch == self.layout_epoch).then(|| self.flagged.clone()),
@@ -1140,7 +1141,7 @@ impl FireSim {
         self.checked.fill(u64::MAX);
         self.count_unburnt_corners();
         let mut relax = std::mem::take(&mut self.relax);
-        relax.rebuild(&self.relax_context());
+        relax.rebuild(&self.relax_context(), s.relaxed_until);
         self.relax = relax;
         self.in_flood.fill(0);
         self.flood_id = 0;
@@ -1293,7 +1294,10 @@ impl FireSim {
             )
         })?;
         check(
-            s.burnt_area.is_finite() && s.burnt_area >= 0.0 && !s.wet_until.is_nan(),
+            s.burnt_area.is_finite()
+                && s.burnt_area >= 0.0
+                && !s.wet_until.is_nan()
+                && !s.relaxed_until.is_nan(),
             || "invalid counters".into(),
         )?;
         if let Some(w) = &s.wind_at {
@@ -1796,14 +1800,7 @@ impl FireSim {
         }
         let now = self.time as f32;
         let mut count = 0;
-        loop {
-            let wet_until = &self.burn.wet_until;
-            let fuel = &self.burn.fuel;
-            let Some((y, e)) = relax.pop_due(&self.burn, now, |v| {
-                (fuel[v as usize] > 0.0).then(|| wet_until[v as usize])
-            }) else {
-                break;
-            };
+        while let Some((y, e)) = relax.pop_due(&self.burn, now) {
             self.burn_vertex(y, e.time, e.front, e.direction, e.wind);
             self.mark_faces_around(y);
             relax.filled += 1;

@@ -271,7 +271,7 @@ pub fn cone(segments: u32, rows: u32, radius: f32, height: f32) -> TriangleMesh 
 /// ```
 /// // A square with a square hole in the middle.
 /// let holed = mesh_fire::shapes::grid_where(8, 8, 2.0, |x, z| x.abs() > 0.5 || z.abs() > 0.5);
-/// assert_eq!(holed.triangle_count(), 2 * (64 - 4));
+/// assert_eq!(holed.triangle_count(), 2 * (64 - 16));
 /// ```
 pub fn grid_where(nx: u32, nz: u32, size: f32, keep: impl Fn(f32, f32) -> bool) -> TriangleMesh {
     let mut mesh = grid(nx, nz, size);

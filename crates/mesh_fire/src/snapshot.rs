@@ -178,6 +178,9 @@ pub struct FireSnapshot {
     pub(crate) max_samples: u64,
     pub(crate) candidates: Vec<Candidate>,
     pub(crate) enclosed: Vec<u32>,
+    /// When the arrival relaxation last took due vertices (see `burn::relax`).
+    #[cfg_attr(feature = "serde", serde(with = "nonfinite::scalar"))]
+    pub(crate) relaxed_until: f32,
     pub(crate) death_seeds: Vec<u32>,
     /// Wind sampled by [`FireSim::sample_wind_from`](crate::FireSim::sample_wind_from) and not yet used (a snapshot taken
     /// between stages).

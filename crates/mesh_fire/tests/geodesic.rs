@@ -367,11 +367,12 @@ fn boundary_vertex_fan_spans_the_whole_wedge() {
         .map(|&f| s.tangent_direction_3d(&s.tangent_at_vertex_fan(0, f).unwrap()))
         .collect();
     assert!(dirs[0].dot(Vec3::Z).abs() > 0.9999 || dirs[0].dot(Vec3::X).abs() > 0.9999);
+    // (Directions leaving a vertex keep 1e-5 rad inside their face's corner.)
     assert!(
-        dirs[0].dot(dirs[2]).abs() < 1e-5,
+        dirs[0].dot(dirs[2]).abs() < 1e-4,
         "the two boundary edges: {dirs:?}"
     );
-    assert!((dirs[1].dot(dirs[0]) - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5);
+    assert!((dirs[1].dot(dirs[0]) - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-4);
 }
 
 /// Fuzzing found it (fire_step timed out on a mesh of tiny faces next to huge ones): a

@@ -103,6 +103,9 @@ pub(crate) struct ArrivalRelaxation {
     /// estimate plus the grace, or when it dries). Times are never negative, so their bits
     /// order as they do. An entry is stale once its vertex burnt.
     heap: BinaryHeap<Reverse<(u32, u32)>>,
+    /// The latest time vertices came due at ([`ArrivalRelaxation::pop_due`]): every entry
+    /// due by then has been taken.
+    pub until: f32,
     /// Vertices burnt by the relaxation rather than by a sample (statistics).
     pub filled: usize,
     /// Sample times replaced by an earlier estimate (statistics).
@@ -114,6 +117,7 @@ impl ArrivalRelaxation {
     pub fn new(vertices: usize) -> Self {
         Self {
             estimate: vec![Estimate::NONE; vertices],
+            until: f32::NEG_INFINITY,
             ..Self::default()
         }
     }
@@ -127,42 +131,39 @@ impl ArrivalRelaxation {
     }
 
     /// Recomputes every estimate from the burn state (after a restore): the same set of
-    /// offers the burns made one by one, so the same minima.
-    pub fn rebuild(&mut self, ctx: &RelaxContext<'_>) {
+    /// offers the burns made one by one, so the same minima; of the pending entries, those
+    /// due by `until` (taken and dropped before the snapshot) are left out.
+    pub fn rebuild(&mut self, ctx: &RelaxContext<'_>, until: f32) {
         self.estimate.clear();
-        self.estimate.resize(ctx.burn.front.len(), Estimate::NONE);
+        self.estimate
+            .resize(ctx.burn.front.len(), Estimate::NONE);
         self.heap.clear();
         for x in 0..ctx.burn.front.len() as u32 {
             if ctx.burn.is_burnt(x) {
                 self.offer_neighbours(ctx, x);
             }
         }
+        let mut heap = std::mem::take(&mut self.heap).into_vec();
+        heap.retain(|&Reverse((bits, v))| {
+            f32::from_bits(bits) > until && !ctx.burn.is_burnt(v)
+        });
+        self.heap = heap.into();
+        self.until = until;
     }
 
     /// The pending vertex due first, if it is due at `now` and has not burnt, taken off the
-    /// heap with its estimate. One that cannot burn now (wet) waits until `retry(v)` (when
-    /// it dries) instead; one that can never burn (no fuel) is dropped.
-    pub fn pop_due(
-        &mut self,
-        burn: &BurnState,
-        now: f32,
-        retry: impl Fn(u32) -> Option<f32>,
-    ) -> Option<(u32, Estimate)> {
+    /// heap with its estimate. One that cannot burn now (wet, no fuel) is dropped: the fire
+    /// does not come back into ground that stopped it, as fronts do not.
+    pub fn pop_due(&mut self, burn: &BurnState, now: f32) -> Option<(u32, Estimate)> {
+        self.until = now;
         while let Some(&Reverse((bits, v))) = self.heap.peek() {
             if f32::from_bits(bits) > now {
                 return None;
             }
             self.heap.pop();
-            if burn.is_burnt(v) {
-                continue;
+            if !burn.is_burnt(v) && burn.can_burn(v, now) {
+                return Some((v, self.estimate[v as usize]));
             }
-            if !burn.can_burn(v, now) {
-                if let Some(at) = retry(v) {
-                    self.heap.push(Reverse((at.max(0.0).to_bits(), v)));
-                }
-                continue;
-            }
-            return Some((v, self.estimate[v as usize]));
         }
         None
     }
@@ -239,17 +240,18 @@ impl ArrivalRelaxation {
                 let across = if burn.front[zi] != fx {
                     None
                 } else if x < z {
-                    virtual_source(ctx, px, tx, pz, tz, py, wind, fuel)
+                    virtual_source(ctx, px, tx, pz, tz, py, wind, fuel).map(|e| (e, wind))
                 } else {
-                    virtual_source(ctx, pz, tz, px, tx, py, wind, fuel)
+                    let wz = burn.spread_wind[zi];
+                    virtual_source(ctx, pz, tz, px, tx, py, wz, fuel).map(|e| (e, wz))
                 };
-                if let Some(e) = across
-                    && e.0 < best.time
+                if let Some(((time, direction), wind)) = across
+                    && time < best.time
                 {
                     best = Estimate {
-                        time: e.0,
+                        time,
                         front: fx,
-                        direction: e.1,
+                        direction,
                         wind,
                     };
                 }
