@@ -46,10 +46,10 @@ use crate::surface::Surface;
 
 /// Spacings (`h_max`) of travel a vertex waits past its estimate for a sample to burn it
 /// before the relaxation does.
-pub const GRACE_SPACINGS: f32 = 2.0;
+pub const GRACE_SPACINGS: f32 = 1.0;
 /// Spacings of travel by which a sample's arrival time may trail the estimate before the
 /// estimate replaces it.
-pub const LATE_SPACINGS: f32 = 1.0;
+pub const LATE_SPACINGS: f32 = 0.25;
 
 /// One estimate: when a vertex would burn, from which front, heading where, in what wind.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -31,6 +31,8 @@ pub struct Outcome {
     pub burnt_unreachable: usize,
     /// Mean |arrival·speed − distance| over burnt reachable vertices, over the largest distance.
     pub mean_error: f64,
+    /// Mean signed arrival·speed − distance (late is positive), over the largest distance.
+    pub bias: f64,
     /// Largest such error, over the largest distance.
     pub max_error: f64,
     /// Largest error over the tolerance allowed for the max (2% of the largest distance, or
@@ -143,6 +145,15 @@ impl Case {
             })
             .collect();
         let exact = self.graph.distances(&sources);
+        if let Ok(path) = std::env::var("MF_DUMP") {
+            let mut text = String::new();
+            for v in 0..exact.distance.len() as u32 {
+                let p = self.surface.vertex_position(v).unwrap_or_default();
+                let t = fire.arrival_time(v).unwrap_or(f32::NAN);
+                text += &format!("{} {} {} {} {}\n", p.x, p.y, p.z, t, exact.distance[v as usize]);
+            }
+            std::fs::write(path, text).ok();
+        }
         let each: Vec<Vec<f64>> = if sources.len() > 1 {
             sources
                 .iter()
@@ -174,7 +185,7 @@ impl Case {
             .fold(0.0, f64::max)
             .max(1e-12);
         let tolerance = (0.02 * largest).max(self.edge);
-        let (mut sum, mut count) = (0.0, 0usize);
+        let (mut sum, mut signed, mut count) = (0.0, 0.0, 0usize);
         let (mut wrong, mut area) = (0.0, 0.0);
         for v in 0..exact.distance.len() {
             let d = exact.distance[v];
@@ -190,6 +201,7 @@ impl Case {
             };
             let e = (f64::from(t) - d).abs();
             sum += e;
+            signed += f64::from(t) - d;
             count += 1;
             if e / largest > out.max_error {
                 out.max_error = e / largest;
@@ -209,6 +221,7 @@ impl Case {
         }
         if count > 0 {
             out.mean_error = sum / count as f64 / largest;
+            out.bias = signed / count as f64 / largest;
         }
         out.max_over_tolerance = out.max_error * largest / tolerance;
         if area > 0.0 {
