@@ -54,6 +54,8 @@ const EDGE_TOLERANCE: f64 = 1e-12;
 /// Radians a direction leaving a vertex keeps from the edges of its face's corner (a sideways
 /// offset of 1e-5 of the distance travelled: nothing a fire can see).
 const CORNER_INSET: f64 = 1e-5;
+/// Radians of rounding a walk round a vertex's fan may carry past its last face.
+const FAN_ROUNDING: f64 = 1e-9;
 /// A safety valve: no single trace crosses more edges than this (it then stops with
 /// [`TraceStop::CrossingLimit`]): about 0.1 s of tracing at 10+ million crossings a
 /// second, and a recorded path of at most a million points — a game calling it with an
@@ -751,7 +753,10 @@ impl Surface {
         let limit = 2 * self.vertex_faces(v as u32).len() + 2;
         for _ in 0..limit {
             let alpha = self.corner_angles[f][c];
-            if psi <= alpha {
+            let next = self.fan_step(f, c, from);
+            // The far edge of a boundary fan, given as the fan's total angle, is reached
+            // with a rounding error to spare: that is still this face.
+            if psi <= alpha || (next.is_none() && psi <= alpha + FAN_ROUNDING) {
                 // Strictly inside the corner: a direction along one of its edges would leave
                 // the face through the vertex at distance zero.
                 let inset = CORNER_INSET.min(0.25 * alpha);
@@ -762,7 +767,7 @@ impl Surface {
                 });
             }
             psi -= alpha;
-            (f, c, from) = self.fan_step(f, c, from)?;
+            (f, c, from) = next?;
         }
         None
     }

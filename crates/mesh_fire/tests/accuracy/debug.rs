@@ -86,7 +86,8 @@ fn fan_directions() {
 fn one_case() {
     let fam = std::env::var("FAM").unwrap_or("jittered plane".into());
     let site = std::env::var("SITE").unwrap_or("2 random points".into());
-    for family in cases::families(1, true, 1) {
+    let scale = std::env::var("MESH_FIRE_SCALE").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
+    for family in cases::families(1, true, scale) {
         if family.case.name != fam {
             continue;
         }

@@ -36,7 +36,15 @@ fn table() {
         .unwrap_or(1);
     println!("| family | lit | unburnt | mean | max | max/tol | wrong region | steps | relaxed |");
     println!("|---|---|---|---|---|---|---|---|---|");
-    for family in cases::families(seed, true, 1) {
+    let scale = std::env::var("MESH_FIRE_SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
+    let only = std::env::var("MESH_FIRE_FAMILY").unwrap_or_default();
+    for family in cases::families(seed, true, scale) {
+        if !family.case.name.contains(only.as_str()) {
+            continue;
+        }
         for (site, sites) in &family.sites {
             let o = family.case.burn(sites, None);
             println!("{}", row(&family.case.name, site, &o));
