@@ -91,6 +91,11 @@ const ENCLOSED_CLUSTER: usize = 12;
 const POCKET_CLUSTER: usize = 64;
 /// Interpolated fuel below which a sample dies (the ground is not flammable).
 const MIN_FUEL: f32 = 1e-3;
+/// Steps back a sample's front line claims the vertices it passed (module docs, step 2).
+const CLAIM_STEPS: f32 = 2.0;
+/// Widest lateral span of a sample's front line, in units of `h_max` (gaps wider than two
+/// spacings are the relaxation's to fill).
+const MAX_SPAN_SPACINGS: f32 = 1.5;
 /// Darkening of a vertex just ahead of the front (before it burns), at zero distance.
 const SCORCH: f32 = 0.6;
 
@@ -1475,6 +1480,9 @@ impl FireSim {
         self.span.clear();
         self.span.resize(self.samples.len(), 0.0);
         let base = 0.5 * self.h_max;
+        // A front line is straight: far to the side of its sample the front has curved away
+        // (an arm torn open, a gap a swallow tail left), and the line would burn ground early.
+        let cap = MAX_SPAN_SPACINGS * self.h_max;
         for front in &self.fronts {
             let r = front.range();
             let len = r.len();
@@ -1503,7 +1511,7 @@ impl FireSim {
                     0.0
                 };
                 if alive[k] {
-                    span[k] = base.max(before).max(after);
+                    span[k] = base.max(before).max(after).min(cap);
                 }
                 before = after;
             }
@@ -1665,12 +1673,6 @@ impl FireSim {
             if let Some(e) = self.relax.estimate(x) {
                 let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
                 if t > e.time + late / (self.settings.speed * fuel) {
-                    if std::env::var("MF_DEBUG").is_ok() {
-                        eprintln!(
-                            "CORRECT v {x} tau {t} front {f} est {} front {} now {now}",
-                            e.time, e.front
-                        );
-                    }
                     (t, f, dir, wind) = (e.time, e.front, e.direction, e.wind);
                     self.relax.corrected += 1;
                 }
@@ -2719,10 +2721,12 @@ impl AdvanceContext<'_> {
         } else {
             line.t1
         };
-        // A line only claims ground it has passed since its front was lit: a vertex farther
-        // behind it (beside the ignition point, on the side other samples head for) is
-        // theirs, or the relaxation's — never "burnt at the ignition time".
-        if tau < line.born {
+        // A line only claims ground it swept lately (within CLAIM_STEPS steps) and since its
+        // front was lit: a vertex farther behind it was passed, if at all, by the line of a
+        // sample that was elsewhere then — another arm of the front coming the other way, or
+        // the far side of the ignition point — and is another sample's or the relaxation's
+        // to burn, never "burnt before this sample got near".
+        if tau < line.born || tau < line.claim_from {
             return;
         }
         out.offers.push((x, tau, line.front, line.d, line.w));
@@ -2828,6 +2832,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                 t1: ctx.t1,
                 front: front.id,
                 born: front.ignited_at,
+                claim_from: ctx.t1 - CLAIM_STEPS * ctx.dt,
             };
             // Consecutive faces share an edge: its two vertices are considered once (a
             // second look would offer the same time and scorch the same level).
@@ -2945,6 +2950,8 @@ struct FrontLine {
     front: FrontId,
     /// When its front was lit (no vertex burns earlier).
     born: f32,
+    /// The earliest time it claims (see `AdvanceContext::consider`).
+    claim_from: f32,
 }
 
 /// True when segments `ab` and `cd` cross properly.

@@ -16,7 +16,10 @@
 //! - **Exactness.** The estimate across a face whose other two corners burnt from one front
 //!   is the distance from the *virtual source* those two times define (the point in the
 //!   face's unfolded plane at distances `t_a·v` and `t_b·v` from them), when the straight
-//!   line from it crosses their edge; otherwise along the edge from one corner. For a point
+//!   line from it crosses their edge, and when the two corners burnt heading within 60° of
+//!   each other (one arm of the wave: where two arms meet, the two times define no single
+//!   source and the "source" between them would be early); otherwise along the edge from one
+//!   corner. For a point
 //!   source on developable ground this is the exact geodesic distance; elsewhere it is
 //!   first-order accurate and never earlier than the straight-line bound allows.
 //! - **Fronts stay the fire line.** A vertex waits for the relaxation only when no sample
@@ -50,6 +53,10 @@ pub const GRACE_SPACINGS: f32 = 1.0;
 /// Spacings of travel by which a sample's arrival time may trail the estimate before the
 /// estimate replaces it.
 pub const LATE_SPACINGS: f32 = 0.25;
+
+/// Corners whose fronts headed more than 60° apart when they burnt belong to different arms
+/// of the wave (or two fronts): the edge between them gets no virtual source.
+const ONE_ARM_COS: f32 = 0.5;
 
 /// One estimate: when a vertex would burn, from which front, heading where, in what wind.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -135,8 +142,7 @@ impl ArrivalRelaxation {
     /// due by `until` (taken and dropped before the snapshot) are left out.
     pub fn rebuild(&mut self, ctx: &RelaxContext<'_>, until: f32) {
         self.estimate.clear();
-        self.estimate
-            .resize(ctx.burn.front.len(), Estimate::NONE);
+        self.estimate.resize(ctx.burn.front.len(), Estimate::NONE);
         self.heap.clear();
         for x in 0..ctx.burn.front.len() as u32 {
             if ctx.burn.is_burnt(x) {
@@ -144,9 +150,7 @@ impl ArrivalRelaxation {
             }
         }
         let mut heap = std::mem::take(&mut self.heap).into_vec();
-        heap.retain(|&Reverse((bits, v))| {
-            f32::from_bits(bits) > until && !ctx.burn.is_burnt(v)
-        });
+        heap.retain(|&Reverse((bits, v))| f32::from_bits(bits) > until && !ctx.burn.is_burnt(v));
         self.heap = heap.into();
         self.until = until;
     }
@@ -237,7 +241,10 @@ impl ArrivalRelaxation {
                 // numbered of the two, so that either one's burn offers the same bits.
                 let zi = z as usize;
                 let (pz, tz) = (ctx.vertex_pos[zi], burn.arrival[zi]);
-                let across = if burn.front[zi] != fx {
+                // Two arms of one front meeting (headings apart) define no single source.
+                let one_arm = burn.front[zi] == fx
+                    && burn.direction[xi].dot(burn.direction[zi]) > ONE_ARM_COS;
+                let across = if !one_arm {
                     None
                 } else if x < z {
                     virtual_source(ctx, px, tx, pz, tz, py, wind, fuel).map(|e| (e, wind))

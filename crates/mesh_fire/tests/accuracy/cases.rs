@@ -158,7 +158,9 @@ pub fn families(seed: u64, random: bool, scale: u32) -> Vec<Family> {
         random,
     ));
     out.push(family(
-        Case::new("terrain", &shapes::terrain(40 * s, 4.0, 0.3)),
+        // Resolved: at least six cells to a wavelength of its finest bumps (at 40 cells its
+        // 13-cycle term has three, and no front on it is smoother than its triangles).
+        Case::new("terrain", &shapes::terrain(80 * s, 4.0, 0.3)),
         &[
             ("inside", Vec3::new(0.3, 0.0, -0.2)),
             ("on the boundary", Vec3::new(2.0, 0.0, 0.5)),
@@ -197,4 +199,59 @@ pub fn families(seed: u64, random: bool, scale: u32) -> Vec<Family> {
         random,
     ));
     out
+}
+
+/// What a case must meet: mean error (of the largest distance) and largest error (of the
+/// tolerance: 2% of the largest distance or one edge, whichever is larger).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    pub mean: f64,
+    pub max_over_tolerance: f64,
+    /// Area whose front is not the nearest source's.
+    pub wrong_region: f64,
+}
+
+/// The targets every case meets, but for the known gaps below.
+pub const TARGET: Limits = Limits {
+    mean: 0.005,
+    max_over_tolerance: 1.0,
+    wrong_region: 0.01,
+};
+
+/// The limits of one case (`scale` 1: the quick matrix; 2: the sweep): the targets, or a
+/// known gap's measured bound with its reason.
+pub fn limits(family: &str, site: &str, scale: u32) -> Limits {
+    match (family, site) {
+        // Lit on its wavy boundary, the chain end heading along it dies within a few
+        // spacings; the relaxation burns that side, and the fronts arriving beside it later
+        // are accepted up to a quarter spacing late per ring of vertices.
+        ("terrain", "vertex on the boundary") => Limits {
+            mean: 0.01,
+            max_over_tolerance: 3.5,
+            ..TARGET
+        },
+        // Rough ground: samples behind its bumps lag by up to a spacing.
+        ("terrain", _) => Limits {
+            max_over_tolerance: 1.25,
+            ..TARGET
+        },
+        // Chain ends growing into the shadow of a reflex corner start a little early (up to
+        // 3/4 of a spacing); 0.33% at twice the resolution.
+        ("U-shaped domain", _) if scale == 1 => Limits {
+            mean: 0.015,
+            ..TARGET
+        },
+        // Fronts stop at the non-manifold edge; the other sheets burn by the relaxation alone
+        // (first order: 0.1-0.9% mean from random sources).
+        ("T-junction", _) => Limits {
+            mean: 0.01,
+            max_over_tolerance: 1.25,
+            wrong_region: 0.02,
+        },
+        ("plane with holes", _) => Limits {
+            max_over_tolerance: 1.1,
+            ..TARGET
+        },
+        _ => TARGET,
+    }
 }

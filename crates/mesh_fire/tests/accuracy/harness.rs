@@ -3,8 +3,10 @@
 use std::sync::Arc;
 
 use geodesic_oracle::{Source, SteinerGraph};
-use glam::DVec3;
-use mesh_fire::{FireSim, FireSimSettings, IgnitionSite, Surface, SurfacePoint, TriangleMesh};
+use glam::{DVec3, Vec3};
+use mesh_fire::{
+    FireSim, FireSimSettings, IgnitionSite, Surface, SurfacePoint, TriangleMesh, UniformWind,
+};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -42,6 +44,10 @@ pub struct Outcome {
     pub wrong_region: f64,
     /// The vertex with the largest error, its arrival and its distance.
     pub worst: (u32, Option<f32>, f64),
+    /// The largest geodesic distance from the sources.
+    pub largest: f64,
+    /// The largest error allowed: 2% of `largest`, or one mean edge length if larger.
+    pub tolerance: f64,
     /// Steps the burn took.
     pub steps: u64,
     /// Vertices the relaxation burnt, and sample times it corrected.
@@ -119,7 +125,19 @@ impl Case {
             k_wind: 0.0,
             ..FireSimSettings::default()
         };
+        self.burn_with(sites, settings, Vec3::ZERO).0
+    }
+
+    /// Burns from `sites` with `settings` in a uniform `wind`; the outcome against calm
+    /// geodesic distance, and every vertex's arrival time.
+    pub fn burn_with(
+        &self,
+        sites: &[Site],
+        settings: FireSimSettings,
+        wind: Vec3,
+    ) -> (Outcome, Vec<Option<f32>>) {
         let mut fire = FireSim::new(self.surface.clone(), settings).expect("settings");
+        fire.set_wind(UniformWind(wind));
         let mut front_source = Vec::new();
         for (s, site) in sites.iter().enumerate() {
             let ignition = match *site {
@@ -145,12 +163,19 @@ impl Case {
             })
             .collect();
         let exact = self.graph.distances(&sources);
-        if let Ok(path) = std::env::var("MF_DUMP") {
+        let arrivals = (0..exact.distance.len() as u32)
+            .map(|v| fire.arrival_time(v))
+            .collect();
+        // (For looking at one case: `x y z arrival distance` per vertex.)
+        if let Ok(path) = std::env::var("MESH_FIRE_DUMP") {
             let mut text = String::new();
             for v in 0..exact.distance.len() as u32 {
                 let p = self.surface.vertex_position(v).unwrap_or_default();
                 let t = fire.arrival_time(v).unwrap_or(f32::NAN);
-                text += &format!("{} {} {} {} {}\n", p.x, p.y, p.z, t, exact.distance[v as usize]);
+                text += &format!(
+                    "{} {} {} {} {}\n",
+                    p.x, p.y, p.z, t, exact.distance[v as usize]
+                );
             }
             std::fs::write(path, text).ok();
         }
@@ -162,7 +187,7 @@ impl Case {
         } else {
             Vec::new()
         };
-        self.measure(&fire, &exact, &each, &front_source)
+        (self.measure(&fire, &exact, &each, &front_source), arrivals)
     }
 
     fn measure(
@@ -184,7 +209,9 @@ impl Case {
             .filter(|d| d.is_finite())
             .fold(0.0, f64::max)
             .max(1e-12);
+        out.largest = largest;
         let tolerance = (0.02 * largest).max(self.edge);
+        out.tolerance = tolerance;
         let (mut sum, mut signed, mut count) = (0.0, 0.0, 0usize);
         let (mut wrong, mut area) = (0.0, 0.0);
         for v in 0..exact.distance.len() {
