@@ -1,17 +1,20 @@
 //! [`FireSim`]: fire fronts spreading over one surface (paper §2.2, §3.2, §3.3, §3.5, §3.7).
 //!
 //! Each fixed step:
-//! 1. **Advance**: every live sample moves `v·dt` along its straightest geodesic, with
-//!    `v = max(0, 1 + k_wind d·w − k_slope d·g) · speed · fuel` (paper eq. 4 plus fuel).
-//!    A sample stopped by a boundary, on ground without fuel, or on wet ground dies.
+//! 1. **Advance**: every live sample moves `v·dt` along its straightest geodesic at the
+//!    speed law of [`crate::front::speed`]. Starting on a vertex, a sample leaves strictly
+//!    inside the corner that holds its direction (see [`crate::geodesic`]).
 //! 2. **Burn**: the vertices of every face a sample crossed are tested against the sample's
 //!    front line: a vertex `x` behind the line through `p` (direction `d`, speed `v`) and
-//!    within the sample's lateral span burnt at `t + (x−p)·d / v` — exact for a straight
-//!    front on flat ground, interpolated within the step. Candidates are gathered over the
-//!    whole step and the earliest wins, so the result does not depend on sample order; a
-//!    vertex's arrival time and front id never change once set. A vertex left unburnt with
-//!    every neighbour burnt (the front passed between samples) is filled in one step later
-//!    from its neighbours' times.
+//!    within the sample's lateral span (3/4 of the gap to its neighbours, at most 1.5
+//!    spacings) burnt at `t + (x−p)·d / v` — exact for a straight front on flat ground,
+//!    interpolated within the step. A line claims only what it swept in the last two steps
+//!    and since its front was lit. Candidates are gathered over the whole step and the
+//!    earliest wins, so the result does not depend on sample order. Then the **arrival
+//!    relaxation** ([`crate::burn::relax`]) runs: a sample's time later than the
+//!    neighbours' estimate by more than a quarter spacing is replaced by the estimate, and
+//!    every vertex whose estimate is a spacing's travel overdue burns from it. A vertex's
+//!    arrival time and front id never change once set.
 //! 3. **Merge**: a face is burnt when its three vertices are. A live sample in a burnt face
 //!    dies when a vertex ahead of it was burnt by another front, or by an arm of its own
 //!    front heading the other way, or when its own front burnt the whole face
@@ -29,6 +32,29 @@
 //!
 //! Small unburnt pockets enclosed by burnt ground (where samples died, or that the front
 //! passed around) are filled from their neighbours' arrival times.
+//!
+//! # Why no reachable ground is lost
+//! Every rule above that kills, joins or thins samples may leave ground no sample will
+//! cross: death on a boundary (a sample reaching an open rim, the bottom of a log), death on
+//! burnt ground and the crossing pass (fronts merging, a front pinching off round a handle
+//! or a thin ear), swallow-tail pruning (a fold cut out), the ignition loop's seam (a loop
+//! lit on a vertex), a non-manifold edge (samples stop there; the other sheets are only
+//! reached through its vertices), and thinning. None of them has to be right for the burn
+//! to be: **every vertex that burns offers each unburnt neighbour an arrival time** (the
+//! relaxation's invariant), so the burnt region's boundary always carries finite estimates,
+//! and an estimate burns its vertex a spacing's travel after it is due if no sample did. By
+//! induction over the vertices of any path through flammable ground from a burnt vertex,
+//! every reachable vertex burns; unreachable ones (no flammable path, wet, no fuel) never
+//! get an estimate. The fronts stay the fire line wherever they are right, since they burn
+//! each vertex first there; where they are not, the burn state is, and the flames rise from
+//! it. Growing chain ends and inserting samples only add samples: they cannot lose ground,
+//! but they can burn it early — a sample grown a spacing to the side of a chain end starts
+//! at the end's time, up to 3/4 of a spacing ahead of the true front in an obstacle's
+//! shadow (a measured gap, `tests/accuracy`); and lines claim only ground they swept, so
+//! an arm coming the other way never claims ground "passed" before it got there.
+//!
+//! Measured against exact geodesic distance on fourteen mesh families with fixed and random
+//! sources: `tests/accuracy`.
 //! ```
 //! use std::sync::Arc;
 //! use mesh_fire::{shapes, FireSim, FireSimSettings, IgnitionSite, Surface};
@@ -1779,8 +1805,8 @@ impl FireSim {
         }
     }
 
-    /// The speed law in force.
-    fn speed_law(&self) -> SpeedLaw {
+    /// The speed law in force (from the settings and [`FireSim::set_spread`]).
+    pub fn speed_law(&self) -> SpeedLaw {
         SpeedLaw {
             speed: self.settings.speed,
             k_wind: self.settings.k_wind,

@@ -12,8 +12,10 @@
 //! - `spatial`: the BVH behind [`Surface::closest_point`];
 //! - [`geodesic`]: discrete straightest geodesics (Polthier & Schmies), the paths front
 //!   samples follow;
-//! - [`front`], [`burn`], [`fire`]: fire fronts, the burn state they leave, and
-//!   [`FireSim`], which lights and advances them; [`wind`] drives them;
+//! - [`front`], [`burn`], [`fire`]: fire fronts and their speed law
+//!   ([`front::speed`]), the burn state they leave and the arrival relaxation that keeps
+//!   it right on any mesh ([`burn::relax`]), and [`FireSim`], which lights and advances
+//!   them; [`wind`] drives them;
 //! - [`cpt`]: the closest-point-transform grid flame particles test surfaces with;
 //! - [`flames`]: flame particles, emitted where the ground burns, lighting new fronts where
 //!   they touch unburnt ground;
@@ -102,6 +104,7 @@ pub use flames::{
     FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, NO_ORIGIN,
     PlacedGrid, flame_colour,
 };
+pub use front::speed::SpeedLaw;
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{
     Advance, MAX_CROSSINGS, SurfaceTangent, Trace, TracePath, TraceStop, VERTEX_TOLERANCE,

@@ -13,29 +13,34 @@
 //!   (below). A reachable vertex therefore always has a finite estimate once the fire
 //!   reaches its neighbourhood, and burns when the fire clock passes it — no ground the fire
 //!   can reach stays unburnt, whatever the samples did.
-//! - **Exactness.** The estimate across a face whose other two corners burnt from one front
-//!   is the distance from the *virtual source* those two times define (the point in the
-//!   face's unfolded plane at distances `t_a·v` and `t_b·v` from them), when the straight
-//!   line from it crosses their edge, and when the two corners burnt heading within 60° of
-//!   each other (one arm of the wave: where two arms meet, the two times define no single
-//!   source and the "source" between them would be early); otherwise along the edge from one
-//!   corner. For a point
-//!   source on developable ground this is the exact geodesic distance; elsewhere it is
-//!   first-order accurate and never earlier than the straight-line bound allows.
+//! - **Exactness.** The estimate across a face whose other two corners burnt from one arm
+//!   of one front (same front, headings within 60°) is the distance from the *virtual
+//!   source* those two times define — the point in the face's unfolded plane at distances
+//!   `t_a·v` and `t_b·v` from them — when the straight line from it crosses their edge;
+//!   otherwise the time along the edge from one corner. For a point source on developable
+//!   ground the first is the exact geodesic distance; elsewhere the estimate is first-order
+//!   accurate. Where two arms meet, their two times define no single source, and the
+//!   "source" between them would be early: hence the heading test.
 //! - **Fronts stay the fire line.** A vertex waits for the relaxation only when no sample
 //!   has burnt it a *grace* time after its estimate ([`GRACE_SPACINGS`] spacings of travel):
 //!   where the fronts are right they burn every vertex first, and their times are kept.
-//!   A front's time later than the estimate by more than a spacing's travel
-//!   ([`LATE_SPACINGS`]) is replaced by the estimate, so a front that came back late does
-//!   not leave a late time. Neither rule touches a time once committed.
+//!   A sample's time later than the estimate by more than [`LATE_SPACINGS`] spacings of
+//!   travel is replaced by the estimate, so a front that came back late (round a cylinder,
+//!   round a handle) does not leave a late time. Neither rule touches a time once
+//!   committed.
+//! - **Limits.** The relaxation alone is first-order (about 0.5% of the largest distance
+//!   on average, `tests/accuracy`): it is the fallback, the fronts are the method. Accepted
+//!   lateness (under a quarter spacing) can add up ring after ring where fronts lag along a
+//!   wavy boundary.
 //!
 //! The speed is the fire's own law ([`crate::front::speed`]) in the direction of the last
 //! straight piece, with the wind the burnt neighbour's front felt: a calm fire is the limit
-//! of a windy one.
+//! of a windy one. Wet ground that comes due is dropped, not retried: fire does not come
+//! back into ground that stopped it, as fronts do not.
 //!
 //! The state (estimates per vertex and a heap of pending ones) is a function of the burn
-//! state alone, so a restored simulation rebuilds it ([`ArrivalRelaxation::rebuild`]) and
-//! continues bit-identically.
+//! state and of the time it last took due vertices, so a restored simulation rebuilds it
+//! and continues bit-identically.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -227,7 +232,11 @@ impl ArrivalRelaxation {
                     continue;
                 }
                 let d = edge / len;
-                let v = ctx.law.at(d, wind, fuel);
+                let v = if ctx.law.is_isotropic() {
+                    ctx.law.speed * fuel
+                } else {
+                    ctx.law.at(d, wind, fuel)
+                };
                 let mut best = Estimate::NONE;
                 if v > 0.0 {
                     best = Estimate {
@@ -304,32 +313,32 @@ fn virtual_source(
     if !tb.is_finite() {
         return None;
     }
-    // Distances in the calm law's units; the time of the last straight piece uses the
-    // direction's own speed.
+    // Distances in the calm law's units; with wind, the time of the last straight piece
+    // uses the direction's own speed.
     let calm = ctx.law.speed * fuel;
     if calm <= 0.0 {
         return None;
     }
-    let (da, db) = (f64::from(ta * calm), f64::from(tb * calm));
-    let (a64, b64, c64) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
-    let e = b64 - a64;
+    let (da, db) = (ta * calm, tb * calm);
+    let e = b - a;
     let l = e.length();
     if l <= 0.0 {
         return None;
     }
     let u = e / l;
-    let ac = c64 - a64;
+    let ac = c - a;
     let cx = ac.dot(u);
     let w = ac - u * cx;
     let cy = w.length();
-    if cy <= 1e-12 * l {
+    if cy <= 1e-6 * l {
         return None;
     }
     let n = w / cy;
-    // The source s = (sx, -sy) on the far side of ab from c.
-    let sx = (da * da - db * db + l * l) / (2.0 * l);
-    let sy2 = da * da - sx * sx;
-    if sy2 < 0.0 {
+    // The source s = (sx, -sy) on the far side of ab from c (differences of squares
+    // factored: the times are large next to the edge).
+    let sx = ((da - db) * (da + db) / l + l) * 0.5;
+    let sy2 = (da - sx) * (da + sx);
+    if sy2.is_nan() || sy2 < 0.0 {
         return None;
     }
     let sy = sy2.sqrt();
@@ -338,23 +347,20 @@ fn virtual_source(
     if !(0.0..=l).contains(&px) {
         return None;
     }
-    let p = a64 + u * px;
-    let to_c = c64 - p;
-    let rest = to_c.length();
-    let before = (px - sx).hypot(sy);
-    let d = if rest > 0.0 {
-        (to_c / rest).as_vec3()
-    } else {
-        n.as_vec3()
-    };
-    let v = if ctx.law.is_isotropic() {
-        calm
-    } else {
-        ctx.law.at(d, wind, fuel)
-    };
+    let to_c = u * (cx - sx) + n * (cy + sy);
+    let dist = to_c.length();
+    if dist <= 0.0 {
+        return None;
+    }
+    let d = to_c / dist;
+    if ctx.law.is_isotropic() {
+        return Some((dist / calm, d));
+    }
+    let v = ctx.law.at(d, wind, fuel);
     if v <= 0.0 {
         return None;
     }
-    let t = (before / f64::from(calm)) as f32 + rest as f32 / v;
-    Some((t, d))
+    // The piece from the source to the edge at the calm speed, the rest in this direction.
+    let rest = dist * cy / (sy + cy);
+    Some(((dist - rest) / calm + rest / v, d))
 }

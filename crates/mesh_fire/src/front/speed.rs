@@ -8,9 +8,20 @@
 
 use glam::Vec3;
 
-/// The coefficients of the speed law, copied out of the settings for the hot loops.
+/// The coefficients of the speed law ([`crate::FireSim::speed_law`] gives the one in force).
+///
+/// ```
+/// use glam::Vec3;
+/// use mesh_fire::SpeedLaw;
+///
+/// let law = SpeedLaw { speed: 2.0, k_wind: 0.5, k_slope: 0.0, gravity: Vec3::NEG_Y };
+/// let wind = Vec3::new(1.0, 0.0, 0.0);
+/// assert_eq!(law.at(Vec3::X, wind, 1.0), 3.0); // downwind: 1 + 0.5
+/// assert_eq!(law.at(-Vec3::X, wind, 1.0), 1.0); // upwind: 1 - 0.5
+/// assert_eq!(law.at(Vec3::Z, wind, 0.5), 1.0); // across, on half fuel
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct SpeedLaw {
+pub struct SpeedLaw {
     /// Base speed (mesh units per second).
     pub speed: f32,
     /// Wind coupling.
