@@ -1682,6 +1682,8 @@ impl FireSim {
             prefetch::<_, true>(&self.reachable, xi);
         }
         let late = LATE_SPACINGS * self.h_max;
+        // (With wind or slope the estimates only fill: see `burn::relax`.)
+        let isotropic = self.speed_law().is_isotropic();
         let mut newly = std::mem::take(&mut self.newly);
         newly.clear();
         for &x in &touched {
@@ -1696,7 +1698,7 @@ impl FireSim {
             }
             // A sample that comes back late (its front went round) does not leave a late
             // time: the neighbours' estimate stands (see `burn::relax`).
-            if let Some(e) = self.relax.estimate(x) {
+            if let Some(e) = self.relax.estimate(x).filter(|_| isotropic) {
                 let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
                 if t > e.time + late / (self.settings.speed * fuel) {
                     (t, f, dir, wind) = (e.time, e.front, e.direction, e.wind);

@@ -369,7 +369,7 @@ impl Surface {
     /// through the fan; along that edge when a boundary ends the fan first.
     fn tangent_in_fan(&self, f: usize, c: usize, from: usize, psi: f64) -> SurfaceTangent {
         let state = self
-            .place_around_vertex(f, c, from, psi)
+            .place_around_vertex(f, c, from, psi, CORNER_INSET)
             .unwrap_or_else(|| State {
                 face: f,
                 b: corner_bary(c),
@@ -717,7 +717,8 @@ impl Surface {
             .angle_in_corner(face, c, from, -d)
             .clamp(0.0, self.corner_angles[face][c]);
         let v = self.faces[face][c] as usize;
-        self.place_around_vertex(face, c, from, back + 0.5 * self.angle_sums[v])
+        // (No inset: a straightest geodesic through a vertex along an edge stays on it.)
+        self.place_around_vertex(face, c, from, back + 0.5 * self.angle_sums[v], 0.0)
     }
 
     /// A state sitting on the vertex at corner `c` of its face: moves it into the face of the
@@ -734,9 +735,9 @@ impl Surface {
         let psi = self.angle_in_corner(f, c, (c + 1) % 3, s.d);
         let alpha = self.corner_angles[f][c];
         let placed = if psi < 0.0 {
-            self.place_around_vertex(f, c, (c + 2) % 3, alpha - psi)
+            self.place_around_vertex(f, c, (c + 2) % 3, alpha - psi, CORNER_INSET)
         } else {
-            self.place_around_vertex(f, c, (c + 1) % 3, psi)
+            self.place_around_vertex(f, c, (c + 1) % 3, psi, CORNER_INSET)
         };
         if let Some(placed) = placed {
             *s = placed;
@@ -746,7 +747,18 @@ impl Surface {
     /// Walks around the vertex at corner `c` of `face`, starting from the edge to corner
     /// `from` and turning by `psi` radians through the fan; returns the state at the vertex
     /// heading that way, or `None` when a boundary is reached first.
-    fn place_around_vertex(&self, face: usize, c: usize, from: usize, psi: f64) -> Option<State> {
+    ///
+    /// The direction keeps `inset` radians (at most a quarter of the corner) from the edges
+    /// of the corner it ends in: a trace starting on a vertex needs [`CORNER_INSET`], a
+    /// trace passing through one none.
+    fn place_around_vertex(
+        &self,
+        face: usize,
+        c: usize,
+        from: usize,
+        psi: f64,
+        inset: f64,
+    ) -> Option<State> {
         let v = self.faces[face][c] as usize;
         let (mut f, mut c, mut from, mut psi) = (face, c, from, psi);
         // A full turn plus one face is the most a valid walk needs.
@@ -759,7 +771,7 @@ impl Surface {
             if psi <= alpha || (next.is_none() && psi <= alpha + FAN_ROUNDING) {
                 // Strictly inside the corner: a direction along one of its edges would leave
                 // the face through the vertex at distance zero.
-                let inset = CORNER_INSET.min(0.25 * alpha);
+                let inset = inset.min(0.25 * alpha);
                 return Some(State {
                     face: f,
                     b: corner_bary(c),

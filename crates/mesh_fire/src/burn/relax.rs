@@ -33,9 +33,13 @@
 //!   lateness (under a quarter spacing) can add up ring after ring where fronts lag along a
 //!   wavy boundary.
 //!
-//! The speed is the fire's own law ([`crate::front::speed`]) in the direction of the last
-//! straight piece, with the wind the burnt neighbour's front felt: a calm fire is the limit
-//! of a windy one. Wet ground that comes due is dropped, not retried: fire does not come
+//! With wind or slope the speed law is anisotropic: fronts move at the speed of their
+//! heading (the paper's normal speed), and a point reached along a path at each piece's own
+//! speed would run ahead of them (crosswind, then into the wind). There the relaxation only
+//! fills, and conservatively: along an edge at the speed of the burnt neighbour's heading,
+//! across a face never faster than that heading's speed, in the wind its front felt; its
+//! estimates never replace a sample's time. Every reachable vertex still burns, and as the
+//! wind goes to zero each estimate tends to the calm one. Wet ground that comes due is dropped, not retried: fire does not come
 //! back into ground that stopped it, as fronts do not.
 //!
 //! The state (estimates per vertex and a heap of pending ones) is a function of the burn
@@ -225,15 +229,22 @@ impl ArrivalRelaxation {
                     continue;
                 }
                 let py = ctx.vertex_pos[yi];
-                // Along the edge from x.
-                let edge = py - px;
-                let len = edge.length();
-                if len <= 0.0 {
+                // Along the edge from x. (Lengths in f64: squared coordinates near 1e20 and
+                // beyond overflow f32.)
+                let edge = py.as_dvec3() - px.as_dvec3();
+                let len64 = edge.length();
+                if len64 <= 0.0 || !len64.is_finite() {
                     continue;
                 }
-                let d = edge / len;
+                let (len, d) = (len64 as f32, (edge / len64).as_vec3());
+                // Fronts move at the speed of their heading (the paper's normal speed), not
+                // of the path a point takes: with wind, an edge pointing downwind of the
+                // wave would otherwise carry it faster than any front moves.
+                let heading = burn.direction[xi];
                 let v = if ctx.law.is_isotropic() {
                     ctx.law.speed * fuel
+                } else if heading != Vec3::ZERO {
+                    ctx.law.at(heading, wind, fuel)
                 } else {
                     ctx.law.at(d, wind, fuel)
                 };
@@ -256,10 +267,12 @@ impl ArrivalRelaxation {
                 let across = if !one_arm {
                     None
                 } else if x < z {
-                    virtual_source(ctx, px, tx, pz, tz, py, wind, fuel).map(|e| (e, wind))
+                    virtual_source(ctx, (px, tx, heading), (pz, tz), py, wind, fuel)
+                        .map(|e| (e, wind))
                 } else {
                     let wz = burn.spread_wind[zi];
-                    virtual_source(ctx, pz, tz, px, tx, py, wz, fuel).map(|e| (e, wz))
+                    let hz = burn.direction[zi];
+                    virtual_source(ctx, (pz, tz, hz), (px, tx), py, wz, fuel).map(|e| (e, wz))
                 };
                 if let Some(((time, direction), wind)) = across
                     && time < best.time
@@ -295,17 +308,19 @@ impl ArrivalRelaxation {
     }
 }
 
-/// Arrival time at `c` from the virtual source that reached `a` at `ta` and `b` at `tb`,
-/// unfolded into the plane of the face `abc`, and the direction of spread at `c`; `None`
-/// when no such source exists or its straight line to `c` misses the edge `ab`.
-#[allow(clippy::too_many_arguments)]
+/// Arrival time at `c` from the virtual source that reached `a` at `ta` (heading `ha`) and
+/// `b` at `tb`, unfolded into the plane of the face `abc`, and the direction of spread at
+/// `c`; `None` when no such source exists or its straight line to `c` misses the edge `ab`.
+///
+/// Times become distances at the speed of the wave's heading at `a` (calm: `speed · fuel`);
+/// with wind that is what makes the fitted source lie where the wave came from (upwind, a
+/// slow wave's times would otherwise put it far off to the side, and the "source" would
+/// carry the fire crosswind into the wind).
 #[inline]
 fn virtual_source(
     ctx: &RelaxContext<'_>,
-    a: Vec3,
-    ta: f32,
-    b: Vec3,
-    tb: f32,
+    (a, ta, ha): (Vec3, f32, Vec3),
+    (b, tb): (Vec3, f32),
     c: Vec3,
     wind: Vec3,
     fuel: f32,
@@ -313,13 +328,16 @@ fn virtual_source(
     if !tb.is_finite() {
         return None;
     }
-    // Distances in the calm law's units; with wind, the time of the last straight piece
-    // uses the direction's own speed.
-    let calm = ctx.law.speed * fuel;
-    if calm <= 0.0 {
+    let scale = if ctx.law.is_isotropic() || ha == Vec3::ZERO {
+        ctx.law.speed * fuel
+    } else {
+        ctx.law.at(ha, wind, fuel)
+    };
+    if scale <= 0.0 {
         return None;
     }
-    let (da, db) = (ta * calm, tb * calm);
+    let (da, db) = (f64::from(ta * scale), f64::from(tb * scale));
+    let (a, b, c) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
     let e = b - a;
     let l = e.length();
     if l <= 0.0 {
@@ -330,7 +348,7 @@ fn virtual_source(
     let cx = ac.dot(u);
     let w = ac - u * cx;
     let cy = w.length();
-    if cy <= 1e-6 * l {
+    if cy <= 1e-9 * l {
         return None;
     }
     let n = w / cy;
@@ -349,18 +367,22 @@ fn virtual_source(
     }
     let to_c = u * (cx - sx) + n * (cy + sy);
     let dist = to_c.length();
-    if dist <= 0.0 {
+    if dist <= 0.0 || !dist.is_finite() {
         return None;
     }
-    let d = to_c / dist;
+    let d = (to_c / dist).as_vec3();
+    let dist = dist as f32;
     if ctx.law.is_isotropic() {
-        return Some((dist / calm, d));
+        return Some((dist / scale, d));
     }
-    let v = ctx.law.at(d, wind, fuel);
+    // With wind or slope, never faster than the wave's heading at `a` went (see the module
+    // docs): the estimate fills, it must not outrun the fronts.
+    let v = ctx.law.at(d, wind, fuel).min(scale);
     if v <= 0.0 {
         return None;
     }
-    // The piece from the source to the edge at the calm speed, the rest in this direction.
-    let rest = dist * cy / (sy + cy);
-    Some(((dist - rest) / calm + rest / v, d))
+    // The piece from the source to the edge at the speed the times were measured in, the
+    // rest at the speed of this direction.
+    let rest = dist * (cy / (sy + cy)) as f32;
+    Some(((dist - rest) / scale + rest / v, d))
 }
