@@ -197,12 +197,10 @@ impl SteinerGraph {
         let mut around = Vec::new();
         for (s, source) in sources.iter().enumerate() {
             match *source {
-                Source::Vertex(v) if (v as usize) < self.vertices => {
-                    if dist[v as usize] > 0.0 {
-                        dist[v as usize] = 0.0;
-                        label[v as usize] = s;
-                        heap.push(Entry(0.0, v));
-                    }
+                Source::Vertex(v) if (v as usize) < self.vertices && dist[v as usize] > 0.0 => {
+                    dist[v as usize] = 0.0;
+                    label[v as usize] = s;
+                    heap.push(Entry(0.0, v));
                 }
                 Source::Point { face, bary } if (face as usize) < self.faces.len() => {
                     let f = self.faces[face as usize];

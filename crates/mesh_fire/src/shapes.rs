@@ -174,15 +174,26 @@ pub fn cylinder(segments: u32, rows: u32, radius: f32, height: f32) -> TriangleM
                 .push(Vec3::new(radius * a.cos(), y, radius * a.sin()));
         }
     }
-    let id = |i: u32, k: u32| k * segments + i % segments;
-    for k in 0..rows {
+    ring_quads(&mut mesh.indices, 0..rows, segments, |i, k| {
+        k * segments + i % segments
+    });
+    mesh
+}
+
+/// Two triangles for each quad between rings `k` and `k + 1` of `rows`, `segments` around,
+/// vertex `id(i, k)` (wrapping in `i`).
+fn ring_quads(
+    indices: &mut Vec<u32>,
+    rows: std::ops::Range<u32>,
+    segments: u32,
+    id: impl Fn(u32, u32) -> u32,
+) {
+    for k in rows {
         for i in 0..segments {
             let (v00, v10, v01, v11) = (id(i, k), id(i + 1, k), id(i, k + 1), id(i + 1, k + 1));
-            mesh.indices
-                .extend_from_slice(&[v00, v01, v10, v10, v01, v11]);
+            indices.extend_from_slice(&[v00, v01, v10, v10, v01, v11]);
         }
     }
-    mesh
 }
 
 /// A torus around the y axis: tube radius `minor` at distance `major`, `rings × sides` quads.
@@ -253,15 +264,9 @@ pub fn cone(segments: u32, rows: u32, radius: f32, height: f32) -> TriangleMesh 
     }
     let id = |i: u32, k: u32| 1 + (k - 1) * segments + i % segments;
     for i in 0..segments {
-        mesh.indices.extend_from_slice(&[0, id(i + 1, 1), id(i, 1)]);
+        mesh.indices.extend_from_slice(&[0, id(i, 1), id(i + 1, 1)]);
     }
-    for k in 1..rows {
-        for i in 0..segments {
-            let (v00, v10, v01, v11) = (id(i, k), id(i + 1, k), id(i, k + 1), id(i + 1, k + 1));
-            mesh.indices
-                .extend_from_slice(&[v00, v10, v01, v10, v11, v01]);
-        }
-    }
+    ring_quads(&mut mesh.indices, 1..rows, segments, id);
     mesh
 }
 
@@ -414,6 +419,7 @@ mod tests {
             (icosphere(2), true, false),
             (cube(3), true, false),
             (cylinder(12, 4, 1.0, 2.0), false, false),
+            (cone(12, 4, 1.0, 1.5), false, false),
             (torus(12, 8, 1.0, 0.3), true, true),
             (vertex_fan(6, 0.5, 0.0), false, false),
         ] {
