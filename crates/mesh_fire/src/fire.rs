@@ -1698,12 +1698,13 @@ impl FireSim {
             }
             // A sample that comes back late (its front went round) does not leave a late
             // time: the neighbours' estimate stands (see `burn::relax`).
-            if let Some(e) = self.relax.estimate(x).filter(|_| isotropic) {
-                let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
-                if t > e.time + late / (self.settings.speed * fuel) {
-                    (t, f, dir, wind) = (e.time, e.front, e.direction, e.wind);
-                    self.relax.corrected += 1;
-                }
+            let fuel = self.uniform_fuel.unwrap_or_else(|| self.burn.fuel[xi]);
+            if isotropic
+                && t > self.relax.estimate_time(x) + late / (self.settings.speed * fuel)
+                && let Some(e) = self.relax.estimate(x)
+            {
+                (t, f, dir, wind) = (e.time, e.front, e.direction, e.wind);
+                self.relax.corrected += 1;
             }
             count += 1;
             self.burn_vertex(x, t, f, dir, wind);
@@ -1804,6 +1805,7 @@ impl FireSim {
             law: self.speed_law(),
             uniform_fuel: self.uniform_fuel,
             grace: GRACE_SPACINGS * self.h_max,
+            unburnt_corners: &self.unburnt_corners,
         }
     }
 
@@ -1822,13 +1824,9 @@ impl FireSim {
     /// offering its own neighbours in turn (see [`crate::burn::relax`]). Returns how many.
     fn relax_arrivals(&mut self, newly: &mut Vec<u32>) -> u32 {
         let mut relax = std::mem::take(&mut self.relax);
-        {
-            let ctx = self.relax_context();
-            for &x in newly.iter() {
-                relax.offer_neighbours(&ctx, x);
-            }
-        }
         let now = self.time as f32;
+        relax.wait(newly);
+        relax.offer_waiting(&self.relax_context(), now);
         let mut count = 0;
         while let Some((y, e)) = relax.pop_due(&self.burn, now) {
             self.burn_vertex(y, e.time, e.front, e.direction, e.wind);

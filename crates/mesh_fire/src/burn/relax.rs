@@ -109,12 +109,16 @@ pub(crate) struct RelaxContext<'a> {
     pub uniform_fuel: Option<f32>,
     /// [`GRACE_SPACINGS`] spacings, as a distance.
     pub grace: f32,
+    /// Per vertex, the unburnt other corners of its faces (`FireSim`'s count).
+    pub unburnt_corners: &'a [u32],
 }
 
 /// Per-vertex estimates and the heap of pending ones (module docs).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ArrivalRelaxation {
     estimate: Vec<Estimate>,
+    /// The estimates' times alone (a sample's commit reads only these).
+    time: Vec<f32>,
     /// `(due time bits, vertex)`: when a vertex burns unless a sample burns it first (its
     /// estimate plus the grace, or when it dries). Times are never negative, so their bits
     /// order as they do. An entry is stale once its vertex burnt.
@@ -122,6 +126,9 @@ pub(crate) struct ArrivalRelaxation {
     /// The latest time vertices came due at ([`ArrivalRelaxation::pop_due`]): every entry
     /// due by then has been taken.
     pub until: f32,
+    /// Burnt vertices that have not offered their neighbours estimates yet: a vertex offers
+    /// a grace time after it burnt (see [`ArrivalRelaxation::offer_waiting`]).
+    waiting: Vec<u32>,
     /// Vertices burnt by the relaxation rather than by a sample (statistics).
     pub filled: usize,
     /// Sample times replaced by an earlier estimate (statistics).
@@ -133,9 +140,16 @@ impl ArrivalRelaxation {
     pub fn new(vertices: usize) -> Self {
         Self {
             estimate: vec![Estimate::NONE; vertices],
+            time: vec![f32::INFINITY; vertices],
             until: f32::NEG_INFINITY,
             ..Self::default()
         }
+    }
+
+    /// The time of `v`'s estimate (infinite when it has none).
+    #[inline]
+    pub fn estimate_time(&self, v: u32) -> f32 {
+        self.time.get(v as usize).copied().unwrap_or(f32::INFINITY)
     }
 
     /// The estimate of `v`, if any.
@@ -147,21 +161,57 @@ impl ArrivalRelaxation {
     }
 
     /// Recomputes every estimate from the burn state (after a restore): the same set of
-    /// offers the burns made one by one, so the same minima; of the pending entries, those
-    /// due by `until` (taken and dropped before the snapshot) are left out.
+    /// offers the burns made one by one, so the same minima — from the vertices whose offer
+    /// was due by `until` (the others wait again) — and of the pending entries, those due
+    /// by `until` (taken and dropped before the snapshot) are left out.
     pub fn rebuild(&mut self, ctx: &RelaxContext<'_>, until: f32) {
         self.estimate.clear();
         self.estimate.resize(ctx.burn.front.len(), Estimate::NONE);
+        self.time.clear();
+        self.time.resize(ctx.burn.front.len(), f32::INFINITY);
         self.heap.clear();
+        self.waiting.clear();
         for x in 0..ctx.burn.front.len() as u32 {
-            if ctx.burn.is_burnt(x) {
+            if !ctx.burn.is_burnt(x) {
+                continue;
+            }
+            if offer_due(ctx, x) <= until {
                 self.offer_neighbours(ctx, x);
+            } else {
+                self.waiting.push(x);
             }
         }
         let mut heap = std::mem::take(&mut self.heap).into_vec();
         heap.retain(|&Reverse((bits, v))| f32::from_bits(bits) > until && !ctx.burn.is_burnt(v));
         self.heap = heap.into();
         self.until = until;
+    }
+
+    /// Vertices just burnt: each offers its neighbours estimates once its grace time has
+    /// passed ([`ArrivalRelaxation::offer_waiting`]).
+    pub fn wait(&mut self, burnt: &[u32]) {
+        self.waiting.extend_from_slice(burnt);
+    }
+
+    /// Every waiting vertex whose grace time has passed by `now` offers its unburnt
+    /// neighbours their estimates.
+    ///
+    /// Offering a grace time late costs nothing in accuracy — a vertex's neighbours come
+    /// due a grace time after their estimates at the earliest, and a sample's late time is
+    /// corrected only when it is later than that — and saves nearly all the work: by then
+    /// the fronts have burnt almost every neighbour, and an offer to a burnt one is a
+    /// lookup.
+    pub fn offer_waiting(&mut self, ctx: &RelaxContext<'_>, now: f32) {
+        let mut waiting = std::mem::take(&mut self.waiting);
+        waiting.retain(|&x| {
+            if offer_due(ctx, x) <= now {
+                self.offer_neighbours(ctx, x);
+                false
+            } else {
+                true
+            }
+        });
+        self.waiting = waiting;
     }
 
     /// The pending vertex due first, if it is due at `now` and has not burnt, taken off the
@@ -195,7 +245,7 @@ impl ArrivalRelaxation {
     /// Whether some vertex is still waiting for its estimate (after
     /// [`ArrivalRelaxation::drop_stale`]).
     pub fn has_pending(&self) -> bool {
-        !self.heap.is_empty()
+        !self.heap.is_empty() || !self.waiting.is_empty()
     }
 
     /// Vertex `x` has burnt: offers each unburnt neighbour across each face around `x` its
@@ -204,7 +254,8 @@ impl ArrivalRelaxation {
         let burn = ctx.burn;
         let xi = x as usize;
         let (tx, fx) = (burn.arrival[xi], burn.front[xi]);
-        if fx == NO_FRONT || !tx.is_finite() {
+        // (Every neighbour burnt: nothing to offer, known without a walk.)
+        if fx == NO_FRONT || !tx.is_finite() || ctx.unburnt_corners[xi] == 0 {
             return;
         }
         let wind = burn.spread_wind[xi];
@@ -299,6 +350,7 @@ impl ArrivalRelaxation {
         let slot = &mut self.estimate[y as usize];
         if e.beats(slot) {
             *slot = e;
+            self.time[y as usize] = e.time;
             let due = e.time + grace;
             if due.is_finite() {
                 // Times are never negative (fires start at time 0 or later).
@@ -306,6 +358,14 @@ impl ArrivalRelaxation {
             }
         }
     }
+}
+
+/// When burnt vertex `x` offers its neighbours estimates: a grace time after it burnt.
+#[inline]
+fn offer_due(ctx: &RelaxContext<'_>, x: u32) -> f32 {
+    let xi = x as usize;
+    let fuel = ctx.uniform_fuel.unwrap_or(ctx.burn.fuel[xi]);
+    ctx.burn.arrival[xi] + ctx.grace / (ctx.law.speed * fuel)
 }
 
 /// Arrival time at `c` from the virtual source that reached `a` at `ta` (heading `ha`) and

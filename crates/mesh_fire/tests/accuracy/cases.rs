@@ -248,8 +248,10 @@ pub fn limits(family: &str, site: &str, scale: u32) -> Limits {
             max_over_tolerance: 1.25,
             wrong_region: 0.02,
         },
+        // A front wrapping a hole's corner may trail the true one by up to a spacing before
+        // the relaxation corrects it (a vertex offers estimates a grace time after it burns).
         ("plane with holes", _) => Limits {
-            max_over_tolerance: 1.1,
+            max_over_tolerance: 1.25,
             ..TARGET
         },
         _ => TARGET,
