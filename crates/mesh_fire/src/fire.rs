@@ -40,9 +40,10 @@
 //! or a thin ear), swallow-tail pruning (a fold cut out), the ignition loop's seam (a loop
 //! lit on a vertex), a non-manifold edge (samples stop there; the other sheets are only
 //! reached through its vertices), and thinning. None of them has to be right for the burn
-//! to be: **every vertex that burns offers each unburnt neighbour an arrival time** (the
-//! relaxation's invariant), so the burnt region's boundary always carries finite estimates,
-//! and an estimate burns its vertex a spacing's travel after it is due if no sample did. By
+//! to be: **every vertex that burns offers each neighbour still unburnt an arrival time**,
+//! a spacing's travel after it burnt (the relaxation's invariant), so the burnt region's
+//! boundary always comes to carry finite estimates, and an estimate burns its vertex a
+//! spacing's travel after it is due if no sample did. By
 //! induction over the vertices of any path through flammable ground from a burnt vertex,
 //! every reachable vertex burns; unreachable ones (no flammable path, wet, no fuel) never
 //! get an estimate. The fronts stay the fire line wherever they are right, since they burn

@@ -9,10 +9,12 @@
 //! source on a cylinder's rim, the tip of a thin ear). The relaxation makes the burn state
 //! right whatever happened to the samples, on any mesh:
 //!
-//! - **Coverage.** Each vertex that burns offers every unburnt neighbour an arrival time
-//!   (below). A reachable vertex therefore always has a finite estimate once the fire
-//!   reaches its neighbourhood, and burns when the fire clock passes it — no ground the fire
-//!   can reach stays unburnt, whatever the samples did.
+//! - **Coverage.** Each vertex that burns offers every neighbour still unburnt a grace time
+//!   later an arrival time (below). A reachable vertex therefore always gets a finite
+//!   estimate once the fire reaches its neighbourhood, and burns when the fire clock passes
+//!   it — no ground the fire can reach stays unburnt, whatever the samples did. (The offer
+//!   waits because by then the fronts have burnt nearly every neighbour, and an offer to a
+//!   burnt vertex is a lookup: the relaxation costs little where it is not needed.)
 //! - **Exactness.** The estimate across a face whose other two corners burnt from one arm
 //!   of one front (same front, headings within 60°) is the distance from the *virtual
 //!   source* those two times define — the point in the face's unfolded plane at distances
@@ -39,12 +41,13 @@
 //! fills, and conservatively: along an edge at the speed of the burnt neighbour's heading,
 //! across a face never faster than that heading's speed, in the wind its front felt; its
 //! estimates never replace a sample's time. Every reachable vertex still burns, and as the
-//! wind goes to zero each estimate tends to the calm one. Wet ground that comes due is dropped, not retried: fire does not come
-//! back into ground that stopped it, as fronts do not.
+//! wind goes to zero each estimate tends to the calm one. Wet ground that comes due is
+//! dropped, not retried: fire does not come back into ground that stopped it, as fronts do
+//! not.
 //!
-//! The state (estimates per vertex and a heap of pending ones) is a function of the burn
-//! state and of the time it last took due vertices, so a restored simulation rebuilds it
-//! and continues bit-identically.
+//! The state (estimates per vertex, the vertices yet to offer theirs, a heap of pending
+//! ones) is a function of the burn state and of the time it last took due vertices, so a
+//! restored simulation rebuilds it and continues bit-identically.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
