@@ -123,8 +123,9 @@ pub(crate) struct ArrivalRelaxation {
     /// The estimates' times alone (a sample's commit reads only these).
     time: Vec<f32>,
     /// `(due time bits, vertex)`: when a vertex burns unless a sample burns it first (its
-    /// estimate plus the grace, or when it dries). Times are never negative, so their bits
-    /// order as they do. An entry is stale once its vertex burnt.
+    /// estimate plus the grace). Times are never negative, so their bits order as they do.
+    /// An entry is stale once its vertex burnt or its estimate improved (the better one's
+    /// entry comes first).
     heap: BinaryHeap<Reverse<(u32, u32)>>,
     /// The latest time vertices came due at ([`ArrivalRelaxation::pop_due`]): every entry
     /// due by then has been taken.
