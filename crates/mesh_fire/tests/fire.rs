@@ -776,3 +776,30 @@ fn huge_meshes_have_a_finite_burnt_fraction() {
     }
     assert!(fire.burnt_fraction() > 0.0);
 }
+
+/// The arrival relaxation alone: every sample of a fire lit on a vertex is killed at once
+/// (extinguished in a tiny sphere that wets nothing else), and the whole plane still burns,
+/// each vertex at its distance from the source to first order, from its neighbours' times.
+#[test]
+fn the_relaxation_alone_burns_everything_at_about_its_distance() {
+    let plane = surface(&shapes::jittered_grid(20, 2.0, 0.3, 5));
+    let mut fire = sim(&plane, FireSimSettings::default());
+    let v = 10 * 21 + 10;
+    let source = plane.vertex_position(v).unwrap();
+    fire.ignite(IgnitionSite::Vertex(v)).unwrap();
+    assert!(fire.extinguish(source, 1e-4, 0.0) > 0);
+    assert_eq!(fire.live_samples(), 0);
+    burn_out(&mut fire, 10_000);
+    let (filled, corrected) = fire.relaxed_vertices();
+    assert_eq!(
+        filled,
+        plane.vertex_count() - 1,
+        "every other vertex by the relaxation"
+    );
+    assert_eq!(corrected, 0);
+    let (mean, max, n) = arrival_errors(&fire, |p| Some(p.distance(source)));
+    assert_eq!(n, plane.vertex_count());
+    // First order: a fraction of an edge (0.1) on average, about an edge at worst.
+    // (Measured: mean 0.017, max 0.097.)
+    assert!(mean < 0.02 && max < 0.15, "mean {mean}, max {max}");
+}
