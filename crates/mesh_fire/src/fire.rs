@@ -1720,10 +1720,7 @@ impl FireSim {
                     continue;
                 }
                 let verts = self.surface.face(face).unwrap_or([x; 3]);
-                if verts.iter().all(|&v| self.burn.is_burnt(v)) {
-                    self.burn.face_burnt[fi] = true;
-                    self.burnt_area += self.face_area[fi];
-                }
+                self.burn_face_if_done(fi, verts);
                 for y in verts {
                     // A vertex some sample is about to burn is no pocket. (The tests read
                     // nothing that changes here, so their order is free: the cheapest first.)
@@ -1784,17 +1781,23 @@ impl FireSim {
 
     /// Marks the faces around `x` whose three corners have burnt.
     fn mark_faces_around(&mut self, x: u32) {
-        for &(face, _) in self.surface.vertex_faces(x) {
+        let surface = Arc::clone(&self.surface);
+        for &(face, _) in surface.vertex_faces(x) {
             let fi = face as usize;
             if !self.burn.face_burnt[fi]
-                && self
-                    .surface
-                    .face(face)
-                    .is_some_and(|v| v.iter().all(|&v| self.burn.is_burnt(v)))
+                && let Some(verts) = surface.face(face)
             {
-                self.burn.face_burnt[fi] = true;
-                self.burnt_area += self.face_area[fi];
+                self.burn_face_if_done(fi, verts);
             }
+        }
+    }
+
+    /// Marks face `fi` (corners `verts`) burnt once all three corners are.
+    #[inline]
+    fn burn_face_if_done(&mut self, fi: usize, verts: [u32; 3]) {
+        if verts.iter().all(|&v| self.burn.is_burnt(v)) {
+            self.burn.face_burnt[fi] = true;
+            self.burnt_area += self.face_area[fi];
         }
     }
 
@@ -2753,7 +2756,7 @@ impl AdvanceContext<'_> {
         // sample that was elsewhere then — another arm of the front coming the other way, or
         // the far side of the ignition point — and is another sample's or the relaxation's
         // to burn, never "burnt before this sample got near".
-        if tau < line.born || tau < line.claim_from {
+        if tau < line.claim_from {
             return;
         }
         out.offers.push((x, tau, line.front, line.d, line.w));
@@ -2858,8 +2861,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                 span: ctx.span[i],
                 t1: ctx.t1,
                 front: front.id,
-                born: front.ignited_at,
-                claim_from: ctx.t1 - CLAIM_STEPS * ctx.dt,
+                claim_from: (ctx.t1 - CLAIM_STEPS * ctx.dt).max(front.ignited_at),
             };
             // Consecutive faces share an edge: its two vertices are considered once (a
             // second look would offer the same time and scorch the same level).
@@ -2975,9 +2977,8 @@ struct FrontLine {
     t1: f32,
     /// Its front.
     front: FrontId,
-    /// When its front was lit (no vertex burns earlier).
-    born: f32,
-    /// The earliest time it claims (see `AdvanceContext::consider`).
+    /// The earliest time it claims: `CLAIM_STEPS` steps back, and never before its front
+    /// was lit (see `AdvanceContext::consider`).
     claim_from: f32,
 }
 
