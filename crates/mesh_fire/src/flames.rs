@@ -29,9 +29,9 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
 use crate::cpt::ClosestPointGrid;
-use crate::fire::{FireSim, Ignition, IgnitionSite};
 use crate::front::FrontId;
 use crate::parallel::{HostPool, JobPool};
+use crate::sim::{FireSim, Ignition, IgnitionSite};
 use crate::snapshot::{
     FlamesSnapshot, MotionSnapshot, RestoreError, SNAPSHOT_FORMAT, check, check_columns,
     check_finite,

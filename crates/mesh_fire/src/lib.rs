@@ -12,10 +12,16 @@
 //! - `spatial`: the BVH behind [`Surface::closest_point`];
 //! - [`geodesic`]: discrete straightest geodesics (Polthier & Schmies), the paths front
 //!   samples follow;
-//! - [`front`], [`burn`], [`fire`]: fire fronts and their speed law
-//!   ([`front::speed`]), the burn state they leave and the arrival relaxation that keeps
-//!   it right on any mesh ([`burn::relax`]), and [`FireSim`], which lights and advances
-//!   them; [`wind`] drives them;
+//! - [`front`]: fire fronts (ordered samples) and the rules that move and reshape them, a
+//!   file each: the speed law ([`front::speed`]), the advance ([`front::advance`]),
+//!   swallow tails ([`front::swallow_tail`]), resampling ([`front::resample`]), chain ends
+//!   ([`front::chain_ends`]) and the crossing pass ([`front::untangle`]);
+//! - [`burn`]: the burn state fronts leave, the commit that writes it ([`burn::commit`]),
+//!   pocket filling ([`burn::pockets`]) and the arrival relaxation that keeps it right on
+//!   any mesh ([`burn::relax`]);
+//! - [`sim`]: [`FireSim`], which owns one surface's fronts and burn state, lights them
+//!   ([`IgnitionSite`]), runs the stages in order, and saves and restores them; [`wind`]
+//!   drives them;
 //! - [`cpt`]: the closest-point-transform grid flame particles test surfaces with;
 //! - [`flames`]: flame particles, emitted where the ground burns, lighting new fronts where
 //!   they touch unburnt ground;
@@ -83,13 +89,13 @@
 
 pub mod burn;
 pub mod cpt;
-pub mod fire;
 pub mod flames;
 pub mod front;
 pub mod geodesic;
 pub mod mesh;
 pub mod parallel;
 pub mod shapes;
+pub mod sim;
 pub mod snapshot;
 mod spatial;
 pub mod surface;
@@ -97,9 +103,6 @@ pub mod wind;
 
 pub use burn::BurnState;
 pub use cpt::{ClosestPointGrid, CptSample, CptSettings};
-pub use fire::{
-    FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
-};
 pub use flames::{
     FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, NO_ORIGIN,
     PlacedGrid, flame_colour,
@@ -111,6 +114,9 @@ pub use geodesic::{
 };
 pub use mesh::TriangleMesh;
 pub use parallel::{JobPool, ScopedThreads};
+pub use sim::{
+    FireError, FireSim, FireSimSettings, Ignition, IgnitionSite, SELF_MERGE_STEPS, StepReport,
+};
 pub use snapshot::{FireSnapshot, FlamesSnapshot, RestoreError, SNAPSHOT_FORMAT, SurfaceKey};
 pub use surface::{
     ClosestPoint, QueryError, Surface, SurfaceDiagnostics, SurfaceError, SurfacePoint, VertexKind,

@@ -49,9 +49,9 @@ use rand_pcg::Pcg64;
 use thiserror::Error;
 
 use crate::burn::BurnState;
-use crate::fire::{FireError, FireSimSettings};
 use crate::flames::{FlameIgnition, FlameParticles, FlameSettings, FlameStats, Motion};
 use crate::front::{Front, FrontId, FrontSamples};
+use crate::sim::{FireError, FireSimSettings};
 use crate::surface::{Surface, SurfacePoint};
 
 /// The snapshot layout this build writes and reads. Bumped whenever the layout changes;

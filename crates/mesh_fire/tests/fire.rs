@@ -746,7 +746,7 @@ fn absurd_speeds_keep_steps_bounded() {
     fire.step();
     // The first step's samples have moved at most the clamped reach (a geodesic is at
     // least as long as the chord).
-    let reach = mesh_fire::fire::MAX_ADVANCE_SPACINGS * h_max;
+    let reach = mesh_fire::sim::MAX_ADVANCE_SPACINGS * h_max;
     assert!(reach < 1.5, "reach {reach}");
     assert!(
         fire.samples()

@@ -8,6 +8,8 @@ use glam::Vec3;
 
 use crate::front::{FrontId, NO_FRONT};
 
+pub mod commit;
+pub mod pockets;
 pub mod relax;
 
 /// Per-vertex and per-face burn state (structure of arrays, readable by renderers).

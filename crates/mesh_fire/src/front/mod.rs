@@ -11,7 +11,12 @@
 
 use glam::{Vec2, Vec3};
 
+pub mod advance;
+pub mod chain_ends;
+pub mod resample;
 pub mod speed;
+pub mod swallow_tail;
+pub mod untangle;
 
 /// Unique, increasing id of a front (the k-th front created has id k).
 pub type FrontId = u32;

@@ -1,0 +1,626 @@
+//! Stage 2, the advance: every live sample moves along its straightest geodesic at the
+//! speed law ([`super::speed`]), its front line claims the vertices it swept (burn
+//! candidates), and samples on dead ground die (module docs of [`crate::sim`], steps 1–3).
+
+use glam::Vec3;
+
+use crate::burn::BurnState;
+use crate::front::speed::SpeedLaw;
+use crate::front::{Front, FrontId, NO_FRONT};
+use crate::geodesic::{SurfaceTangent, TraceStop};
+use crate::sim::{FireSim, MIN_FUEL, corner_weight, interpolate, point_position};
+use crate::surface::{Surface, SurfacePoint};
+
+/// A sample in a face its own front burnt dies when all three vertices burnt at least this
+/// many steps (plus the time the sample needs to cross one spacing) before now; ground
+/// ahead burnt by another front kills it at once. The delay keeps curvature and
+/// lateral-span differences between neighbouring samples of one front (a slow upwind
+/// sample beside fast ones) from killing a sample that is merely behind its neighbours.
+pub const SELF_MERGE_STEPS: f32 = 4.0;
+
+/// Farthest a sample moves in one step, in units of `h_max` (faster fronts are clamped, so
+/// that no step can trace millions of edge crossings).
+pub const MAX_ADVANCE_SPACINGS: f32 = 16.0;
+
+/// Most edge and vertex crossings a sample may make in one step (on a sane mesh a sample
+/// makes a handful): a pathological mesh (tiny faces next to huge ones) cannot make a step
+/// take seconds. A sample that reaches it stops there and dies, like at a boundary.
+pub const MAX_STEP_CROSSINGS: u32 = 4096;
+
+/// Steps back a sample's front line claims the vertices it passed (module docs, step 2).
+const CLAIM_STEPS: f32 = 2.0;
+
+/// Widest lateral span of a sample's front line, in units of `h_max` (gaps wider than two
+/// spacings are the relaxation's to fill).
+const MAX_SPAN_SPACINGS: f32 = 1.5;
+
+/// Darkening of a vertex just ahead of the front (before it burns), at zero distance.
+const SCORCH: f32 = 0.6;
+
+/// Most threads [`FireSim::set_threads`] takes.
+pub(crate) const MAX_THREADS: usize = 64;
+
+/// Fewest live samples per thread worth a thread of its own.
+const PARALLEL_MIN_SAMPLES: usize = 1024;
+
+impl FireSim {
+    /// Stage 2: advances time by one step and moves every live sample along its straightest
+    /// geodesic, gathering burn candidates (module docs, steps 1–2). Returns the fastest
+    /// sample speed.
+    pub fn advance_fronts(&mut self) -> f32 {
+        if self.wind_epoch != self.layout_epoch {
+            self.sample_wind();
+        }
+        // Samples lit since the wind was sampled feel none for their first step.
+        self.wind_at.resize(self.samples.len(), Vec3::ZERO);
+        let dt = self.dt;
+        let t0 = self.time as f32;
+        self.time += f64::from(dt);
+        self.steps += 1;
+        let t1 = self.time as f32;
+        self.fill_enclosed();
+        self.compute_spans();
+        let max_speed = self.advance_samples(t0, t1, dt);
+        self.normal_epoch = self.layout_epoch;
+        // The wind was for the positions before this advance.
+        self.wind_epoch = u64::MAX;
+        max_speed
+    }
+
+    /// Lateral span of every live sample: how far sideways its front line decides
+    /// arrival times (3/4 of the larger gap to its live neighbours, at least h_max / 2).
+    pub(crate) fn compute_spans(&mut self) {
+        self.span.clear();
+        self.span.resize(self.samples.len(), 0.0);
+        let base = 0.5 * self.h_max;
+        // A front line is straight: far to the side of its sample the front has curved away
+        // (an arm torn open, a gap a swallow tail left), and the line would burn ground early.
+        let cap = MAX_SPAN_SPACINGS * self.h_max;
+        for front in &self.fronts {
+            let r = front.range();
+            let len = r.len();
+            let (alive, pos) = (
+                &self.samples.alive[r.clone()],
+                &self.samples.position[r.clone()],
+            );
+            let span = &mut self.span[r];
+            // 3/4 of the gap between samples a and b, or nothing (0) unless both live; each
+            // gap is measured once and serves both of its samples.
+            let gap = |a: usize, b: usize| {
+                if alive[a] && alive[b] {
+                    0.75 * pos[a].distance(pos[b])
+                } else {
+                    0.0
+                }
+            };
+            let closed = front.closed && len > 1;
+            let mut before = if closed { gap(len - 1, 0) } else { 0.0 };
+            for k in 0..len {
+                let after = if k + 1 < len {
+                    gap(k, k + 1)
+                } else if closed {
+                    gap(k, 0)
+                } else {
+                    0.0
+                };
+                if alive[k] {
+                    span[k] = base.max(before).max(after).min(cap);
+                }
+                before = after;
+            }
+        }
+    }
+
+    /// Moves every live sample, gathers burn candidates, kills samples on dead ground.
+    ///
+    /// Samples move in contiguous chunks (one per thread, see [`FireSim::set_threads`])
+    /// that only read the burn state; what they find (burn proposals, scorch, deaths) is
+    /// applied afterwards in chunk order, which is sample order, so every thread count
+    /// gives the result one thread gives.
+    pub(crate) fn advance_samples(&mut self, t0: f32, t1: f32, dt: f32) -> f32 {
+        let ctx = AdvanceContext {
+            surface: &self.surface,
+            burn: &self.burn,
+            vertex_pos: &self.vertex_pos,
+            wind_at: &self.wind_at,
+            span: &self.span,
+            fronts: &self.fronts,
+            law: self.speed_law(),
+            uniform_fuel: self.uniform_fuel,
+            wet: self.wet_until > t0,
+            burnable_everywhere: self.burnable_everywhere(t0),
+            t0,
+            t1,
+            h_max: self.h_max,
+            self_merge_before: t1 - SELF_MERGE_STEPS * dt,
+            grown_after: SELF_MERGE_STEPS * dt + 2.0 * self.h_max / self.settings.speed,
+            reach_limit: MAX_ADVANCE_SPACINGS * self.h_max,
+            dt,
+        };
+        let n = self.samples.len();
+        let live: usize = self.fronts.iter().map(|f| f.live as usize).sum();
+        let chunks = self
+            .threads
+            .min(live / PARALLEL_MIN_SAMPLES)
+            .clamp(1, MAX_THREADS);
+        if self.advance_scratch.len() < chunks {
+            self.advance_scratch
+                .resize_with(chunks, AdvanceScratch::default);
+        }
+        let scratch = &mut self.advance_scratch[..chunks];
+        self.normal_at.resize(n, Vec3::Y);
+        let mut columns = SampleColumns {
+            base: 0,
+            face: &mut self.samples.face,
+            bary: &mut self.samples.bary,
+            dir: &mut self.samples.dir,
+            position: &mut self.samples.position,
+            direction: &mut self.samples.direction,
+            speed: &mut self.samples.speed,
+            alive: &mut self.samples.alive,
+            normal: &mut self.normal_at,
+        };
+        if chunks == 1 {
+            advance_chunk(&ctx, columns, &mut scratch[0]);
+        } else {
+            let ctx = &ctx;
+            let work = |cols, out| move || advance_chunk(ctx, cols, out);
+            let mut works = [const { None }; MAX_THREADS];
+            let (first, rest) = scratch.split_at_mut(1);
+            for (k, out) in rest.iter_mut().enumerate().rev() {
+                // Chunk k + 1, split off the end of what is left.
+                let (head, tail) = columns.split_at((k + 1) * n / chunks);
+                columns = head;
+                works[k + 1] = Some(work(tail, out));
+            }
+            works[0] = Some(work(columns, &mut first[0]));
+            self.pool.run_each(works);
+        }
+        // Apply in chunk (sample) order.
+        let mut max_speed = 0.0f32;
+        let mut scratch = std::mem::take(&mut self.advance_scratch);
+        for out in &scratch[..chunks] {
+            max_speed = max_speed.max(out.max_speed);
+            for &(x, tau, front, dir, wind) in &out.offers {
+                self.offer(x, tau, front, dir, wind);
+            }
+            for &(x, level) in &out.scorch {
+                let l = &mut self.burn.level[x as usize];
+                *l = l.max(level);
+            }
+            self.death_seeds.extend_from_slice(&out.deaths);
+            for &(fi, died) in &out.died {
+                if let Some(f) = self.fronts.get_mut(fi as usize) {
+                    f.live = f.live.saturating_sub(died);
+                }
+            }
+        }
+        for out in &mut scratch {
+            out.clear();
+        }
+        self.advance_scratch = scratch;
+        max_speed
+    }
+}
+
+/// What a chunk of samples found while advancing, applied afterwards in chunk order.
+pub(crate) struct AdvanceScratch {
+    /// The faces the sample being moved swept.
+    path: Vec<u32>,
+    /// Burn proposals `(vertex, time, front, direction, wind)`, in sample order.
+    offers: Vec<(u32, f32, FrontId, Vec3, Vec3)>,
+    /// Scorch levels `(vertex, level)` (applied as a maximum).
+    scorch: Vec<(u32, f32)>,
+    /// Vertices around samples that died (pocket seeds), in sample order.
+    deaths: Vec<u32>,
+    /// `(front index, samples that died)`.
+    died: Vec<(u32, u32)>,
+    max_speed: f32,
+}
+
+impl Default for AdvanceScratch {
+    fn default() -> Self {
+        Self {
+            path: Vec::new(),
+            offers: Vec::new(),
+            scorch: Vec::new(),
+            deaths: Vec::new(),
+            died: Vec::new(),
+            max_speed: 0.0,
+        }
+    }
+}
+
+impl AdvanceScratch {
+    pub(crate) fn clear(&mut self) {
+        self.offers.clear();
+        self.scorch.clear();
+        self.deaths.clear();
+        self.died.clear();
+        self.max_speed = 0.0;
+    }
+}
+
+/// What advancing samples reads (nothing of it changes while they move).
+struct AdvanceContext<'a> {
+    surface: &'a Surface,
+    burn: &'a BurnState,
+    vertex_pos: &'a [Vec3],
+    wind_at: &'a [Vec3],
+    span: &'a [f32],
+    fronts: &'a [Front],
+    law: SpeedLaw,
+    uniform_fuel: Option<f32>,
+    /// Whether any ground is wet at the start of the step.
+    wet: bool,
+    /// Whether every vertex can burn this step (uniform positive fuel, nothing wet): no
+    /// per-vertex fuel or wetness lookups.
+    burnable_everywhere: bool,
+    t0: f32,
+    t1: f32,
+    h_max: f32,
+    /// Own-front ground burnt before this is "long burnt" (see `merges`).
+    self_merge_before: f32,
+    /// Age after which a front's arms may meet.
+    grown_after: f32,
+    /// Longest advance in one step.
+    reach_limit: f32,
+    dt: f32,
+}
+
+/// The columns a chunk of samples moves: samples `base..base + len`.
+struct SampleColumns<'a> {
+    base: usize,
+    face: &'a mut [u32],
+    bary: &'a mut [[f32; 3]],
+    dir: &'a mut [glam::Vec2],
+    position: &'a mut [Vec3],
+    direction: &'a mut [Vec3],
+    speed: &'a mut [f32],
+    alive: &'a mut [bool],
+    /// The face normal where each moved sample ends (`FireSim::normal_at`).
+    normal: &'a mut [Vec3],
+}
+
+impl<'a> SampleColumns<'a> {
+    /// Samples before index `at` (absolute) and from it on.
+    pub(crate) fn split_at(self, at: usize) -> (Self, Self) {
+        let k = at.saturating_sub(self.base).min(self.face.len());
+        let (face, face2) = self.face.split_at_mut(k);
+        let (bary, bary2) = self.bary.split_at_mut(k);
+        let (dir, dir2) = self.dir.split_at_mut(k);
+        let (position, position2) = self.position.split_at_mut(k);
+        let (direction, direction2) = self.direction.split_at_mut(k);
+        let (speed, speed2) = self.speed.split_at_mut(k);
+        let (alive, alive2) = self.alive.split_at_mut(k);
+        let (normal, normal2) = self.normal.split_at_mut(k);
+        (
+            Self {
+                base: self.base,
+                face,
+                bary,
+                dir,
+                position,
+                direction,
+                speed,
+                alive,
+                normal,
+            },
+            Self {
+                base: self.base + k,
+                face: face2,
+                bary: bary2,
+                dir: dir2,
+                position: position2,
+                direction: direction2,
+                speed: speed2,
+                alive: alive2,
+                normal: normal2,
+            },
+        )
+    }
+}
+
+impl AdvanceContext<'_> {
+    #[inline]
+    pub(crate) fn point_position(&self, p: SurfacePoint) -> Vec3 {
+        point_position(self.surface, self.vertex_pos, p)
+    }
+
+    /// Whether a live sample at `p` heading `d` with speed `v`, of front `front`, in face
+    /// `face`, has run into burnt ground and dies (see the module docs, step 3).
+    pub(crate) fn merges(&self, face: usize, p: Vec3, d: Vec3, v: f32, front: &Front) -> bool {
+        if !self.burn.face_burnt[face] {
+            return false;
+        }
+        // A young front (still within a few spacings of its ignition point) has all its
+        // directions in the same faces: its arms cannot meet yet.
+        let grown = self.t1 - front.ignited_at > self.grown_after;
+        let verts = self.surface.face(face as u32).unwrap_or([0; 3]);
+        // Ground ahead burnt by another front, or by another arm of our own front coming
+        // the other way: merge at once.
+        let head_on = verts.iter().any(|&x| {
+            let x = x as usize;
+            (self.vertex_pos[x] - p).dot(d) > 1e-6 * self.h_max
+                && (self.burn.front[x] != front.id
+                    || (grown && self.burn.direction[x].dot(d) < 0.0))
+        });
+        // Our own front's ground, burnt well before we could have got here (a slow sample
+        // gets the time it needs to cross a spacing).
+        let own_before = self.self_merge_before
+            - if v > 0.0 {
+                self.h_max / v
+            } else {
+                f32::INFINITY
+            };
+        head_on
+            || verts
+                .iter()
+                .all(|&x| self.burn.arrival[x as usize] < own_before)
+    }
+
+    /// Offers vertex `x` to a sample's front line: behind the line (and within its lateral
+    /// span) it burnt `(x−p)·d / v` ago; ahead of it, it is only scorched — unless the sample
+    /// is dying on the boundary (`boundary_end`), whose line still sweeps the boundary
+    /// vertices ahead of it: those burn when the line reaches them.
+    #[inline(always)]
+    pub(crate) fn consider(
+        &self,
+        out: &mut AdvanceScratch,
+        x: u32,
+        line: &FrontLine,
+        boundary_end: bool,
+    ) {
+        let xi = x as usize;
+        if self.burn.front[xi] != NO_FRONT
+            || !(self.burnable_everywhere || self.burn.can_burn(x, line.t1))
+        {
+            return;
+        }
+        let r = self.vertex_pos[xi] - line.p;
+        let ahead = r.dot(line.d);
+        if beyond(r - line.d * ahead, line.span) {
+            return;
+        }
+        if ahead > 0.0 {
+            if boundary_end && line.v > 0.0 {
+                out.offers
+                    .push((x, line.t1 + ahead / line.v, line.front, line.d, line.w));
+                return;
+            }
+            // Not reached yet: scorch it a little (display only, monotone).
+            let reach = 2.0 * self.h_max;
+            if ahead < reach {
+                let s = SCORCH * (1.0 - ahead / reach).powi(2);
+                if s > self.burn.level[xi] {
+                    out.scorch.push((x, s));
+                }
+            }
+            return;
+        }
+        let tau = if line.v > 0.0 {
+            line.t1 + ahead / line.v
+        } else {
+            line.t1
+        };
+        // A line only claims ground it swept lately (within CLAIM_STEPS steps) and since its
+        // front was lit: a vertex farther behind it was passed, if at all, by the line of a
+        // sample that was elsewhere then — another arm of the front coming the other way, or
+        // the far side of the ignition point — and is another sample's or the relaxation's
+        // to burn, never "burnt before this sample got near".
+        if tau < line.claim_from {
+            return;
+        }
+        out.offers.push((x, tau, line.front, line.d, line.w));
+    }
+}
+
+/// A sample's front line at the end of a step: what burn candidates are measured against.
+struct FrontLine {
+    /// Where the sample is.
+    p: Vec3,
+    /// Its unit direction.
+    d: Vec3,
+    /// Its speed.
+    v: f32,
+    /// The wind it felt.
+    w: Vec3,
+    /// Its lateral span.
+    span: f32,
+    /// The time at the end of the step.
+    t1: f32,
+    /// Its front.
+    front: FrontId,
+    /// The earliest time it claims: `CLAIM_STEPS` steps back, and never before its front
+    /// was lit (see `AdvanceContext::consider`).
+    claim_from: f32,
+}
+
+/// Whether `a` and `b` are the same vector to the bit.
+#[inline(always)]
+fn same_bits(a: glam::Vec2, b: glam::Vec2) -> bool {
+    a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits()
+}
+
+/// `v.length() > span`, to the bit, with the square root taken only in the thin shell
+/// where squared lengths cannot decide (a square root is a long wait on the critical path).
+#[inline(always)]
+fn beyond(v: Vec3, span: f32) -> bool {
+    /// Far wider than the rounding of `span²` and of the squared length.
+    const SHELL: f32 = 1e-4;
+    let (q, s2) = (v.length_squared(), span * span);
+    if !s2.is_normal() {
+        // (Rounded too coarsely, or overflowed, for the shell test.)
+        v.length() > span
+    } else if q > s2 * (1.0 + SHELL) {
+        true
+    } else if q < s2 * (1.0 - SHELL) {
+        false
+    } else {
+        q.sqrt() > span
+    }
+}
+
+/// Moves the live samples of one chunk (see `FireSim::advance_samples`).
+fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut AdvanceScratch) {
+    let surface = ctx.surface;
+    let base = cols.base;
+    let end = base + cols.face.len();
+    let mut path = std::mem::take(&mut out.path);
+    let first = ctx
+        .fronts
+        .partition_point(|f| (f.start + f.len) as usize <= base);
+    for (fi, front) in ctx.fronts.iter().enumerate().skip(first) {
+        let r = front.range();
+        if r.start >= end {
+            break;
+        }
+        let mut died = 0;
+        for i in r.start.max(base)..r.end.min(end) {
+            let k = i - base;
+            if !cols.alive[k] {
+                continue;
+            }
+            let (face, bary) = (cols.face[k], cols.bary[k]);
+            // Uniform fuel and no wet ground (the common case) need no lookups.
+            let fuel = ctx
+                .uniform_fuel
+                .unwrap_or_else(|| interpolate(surface, face, bary, &ctx.burn.fuel));
+            let wet = ctx.wet
+                && corner_weight(surface, SurfacePoint::new(face, bary), |v| {
+                    ctx.burn.wet_until[v as usize] > ctx.t0
+                }) >= 0.5;
+            if fuel < MIN_FUEL || wet {
+                cols.alive[k] = false;
+                died += 1;
+                continue;
+            }
+            let d = cols.direction[k];
+            let w = ctx.wind_at[i];
+            let v = ctx.law.at(d, w, fuel);
+            out.max_speed = out.max_speed.max(v);
+            let mut tangent = SurfaceTangent {
+                point: SurfacePoint::new(face, bary),
+                dir: cols.dir[k],
+            };
+            // At most MAX_ADVANCE_SPACINGS spacings per step: a step stays bounded whatever
+            // the speed (a fire that fast is under-resolved anyway).
+            let reach = (v * ctx.dt).min(ctx.reach_limit);
+            let adv = surface.advance_into(&mut tangent, reach, &mut path, MAX_STEP_CROSSINGS);
+            let p1 = ctx.point_position(tangent.point);
+            // A third of the samples end in the face they started in, heading the same way
+            // to the bit: their 3-D direction is the one they had (every sample's is
+            // `tangent_direction_3d` of its face and direction), without the square root and
+            // division that would hold up everything below.
+            let d1 = if tangent.point.face == face && same_bits(tangent.dir, cols.dir[k]) {
+                d
+            } else {
+                surface.tangent_direction_3d(&tangent)
+            };
+            // (The face's axes are in cache: `d1` just read them, or this sample last step.)
+            cols.normal[k] = surface.face_normal(tangent.point.face).unwrap_or(Vec3::Y);
+            cols.face[k] = tangent.point.face;
+            cols.bary[k] = tangent.point.bary;
+            cols.dir[k] = tangent.dir;
+            cols.position[k] = p1;
+            cols.direction[k] = d1;
+            cols.speed[k] = v;
+            // Burn candidates: the vertices of every face the sample swept.
+            let line = FrontLine {
+                p: p1,
+                d: d1,
+                v,
+                w,
+                span: ctx.span[i],
+                t1: ctx.t1,
+                front: front.id,
+                claim_from: (ctx.t1 - CLAIM_STEPS * ctx.dt).max(front.ignited_at),
+            };
+            // Consecutive faces share an edge: its two vertices are considered once (a
+            // second look would offer the same time and scorch the same level).
+            let (mut last_face, mut last_verts) = (u32::MAX, [u32::MAX; 3]);
+            for &f in &path {
+                // A burnt face has nothing left to offer.
+                if f == last_face || ctx.burn.face_burnt[f as usize] {
+                    continue;
+                }
+                last_face = f;
+                let verts = surface.face(f).unwrap_or([0; 3]);
+                for x in verts {
+                    if !last_verts.contains(&x) {
+                        ctx.consider(out, x, &line, false);
+                    }
+                }
+                last_verts = verts;
+            }
+            let stopped = adv.stop != TraceStop::Length;
+            let end_verts = surface.face(tangent.point.face).unwrap_or([0; 3]);
+            if stopped && v > 0.0 {
+                // Dying on a boundary: the front line still sweeps the boundary vertices
+                // of this face ahead of it; no later sample may pass them.
+                for x in end_verts {
+                    if surface.vertex_kind(x) != Some(crate::VertexKind::Interior) {
+                        ctx.consider(out, x, &line, true);
+                    }
+                }
+            }
+            let merged = ctx.merges(tangent.point.face as usize, p1, d1, v, front);
+            if stopped || merged {
+                // Where a sample dies, a pocket may be left: look there after the commit.
+                out.deaths.extend(end_verts);
+                cols.alive[k] = false;
+                died += 1;
+            }
+        }
+        if died > 0 {
+            out.died.push((fi as u32, died));
+        }
+    }
+    out.path = path;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The shell test answers exactly what the square root would, near the boundary, far
+    /// from it, and at extreme scales.
+    #[test]
+    pub(crate) fn beyond_is_length_greater_than_span_to_the_bit() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut near = 0;
+        for _ in 0..200_000 {
+            let scale = 10f32.powi(rng.random_range(-30..30));
+            let v = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ) * scale;
+            // Spans at, just around and away from the length.
+            let len = v.length();
+            let span = match rng.random_range(0..4) {
+                0 => len,
+                1 => f32::from_bits(len.to_bits().wrapping_add(rng.random_range(0..8))),
+                2 => f32::from_bits(len.to_bits().saturating_sub(rng.random_range(0..8))),
+                _ => len * rng.random_range(0.5..2.0),
+            };
+            if !span.is_finite() {
+                continue;
+            }
+            near += usize::from((len - span).abs() <= 1e-6 * span);
+            assert_eq!(beyond(v, span), v.length() > span, "{v:?} vs {span}");
+        }
+        assert!(near > 50_000, "boundary cases tried: {near}");
+        for (v, span) in [
+            (Vec3::ZERO, 0.0),
+            (Vec3::splat(f32::MAX), 1.0),
+            (Vec3::X, f32::MAX),
+            (Vec3::X * 1e-30, 1e-30),
+            (Vec3::splat(f32::NAN), 1.0),
+            (Vec3::X, f32::INFINITY),
+        ] {
+            assert_eq!(beyond(v, span), v.length() > span, "{v:?} vs {span}");
+        }
+    }
+}
