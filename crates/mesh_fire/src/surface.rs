@@ -629,6 +629,14 @@ impl Surface {
         self.faces.get(face as usize).copied()
     }
 
+    /// The corners of a face this surface named itself (from its adjacency, a validated
+    /// [`SurfacePoint`], a trace): the fire's inner loops, which need no `Option` for faces
+    /// that exist by construction. Out of range is a bug, not bad input.
+    #[inline]
+    pub(crate) fn face_verts(&self, face: u32) -> [u32; 3] {
+        self.faces[face as usize]
+    }
+
     /// True when the face has (near) zero area and is skipped by tracing and queries.
     pub fn is_degenerate(&self, face: u32) -> bool {
         self.degenerate.get(face as usize).copied().unwrap_or(true)

@@ -113,7 +113,7 @@ impl FireSim {
                 if self.burn.face_burnt[fi] {
                     continue;
                 }
-                let verts = self.surface.face(face).unwrap_or([x; 3]);
+                let verts = self.surface.face_verts(face);
                 self.burn_face_if_done(fi, verts);
                 for y in verts {
                     // A vertex some sample is about to burn is no pocket. (The tests read
@@ -178,10 +178,8 @@ impl FireSim {
         let surface = Arc::clone(&self.surface);
         for &(face, _) in surface.vertex_faces(x) {
             let fi = face as usize;
-            if !self.burn.face_burnt[fi]
-                && let Some(verts) = surface.face(face)
-            {
-                self.burn_face_if_done(fi, verts);
+            if !self.burn.face_burnt[fi] {
+                self.burn_face_if_done(fi, surface.face_verts(face));
             }
         }
     }

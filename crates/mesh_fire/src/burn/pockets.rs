@@ -37,7 +37,7 @@ impl FireSim {
                 let fuel = self.burn.fuel[yi].max(MIN_FUEL);
                 let mut best = (f32::INFINITY, NO_FRONT, Vec3::ZERO, Vec3::ZERO);
                 for &(f, _) in self.surface.vertex_faces(y) {
-                    for n in self.surface.face(f).unwrap_or([y; 3]) {
+                    for n in self.surface.face_verts(f) {
                         let ni = n as usize;
                         let (time, front) = if self.burn.front[ni] != NO_FRONT {
                             (self.burn.arrival[ni], self.burn.front[ni])
@@ -94,7 +94,7 @@ impl FireSim {
         for &(f, c) in self.surface.vertex_faces(x) {
             // (Read soon after, if the face has burnt.)
             prefetch::<_, true>(&self.face_area, f as usize);
-            let v = self.surface.face(f).unwrap_or([x; 3]);
+            let v = self.surface.face_verts(f);
             // (The other two corners, without a division.)
             let (c1, c2) = OTHER_CORNERS[usize::from(c.min(2))];
             for n in [v[c1], v[c2]] {
@@ -153,7 +153,7 @@ impl FireSim {
             let v = cluster[k];
             k += 1;
             for &(f, _) in self.surface.vertex_faces(v) {
-                for n in self.surface.face(f).unwrap_or([v; 3]) {
+                for n in self.surface.face_verts(f) {
                     if self.in_flood[n as usize] == flood
                         || self.burn.is_burnt(n)
                         || !self.can_burn(n, time)

@@ -268,9 +268,7 @@ impl ArrivalRelaxation {
             if burn.face_burnt[f as usize] || ctx.surface.is_degenerate(f) {
                 continue;
             }
-            let Some(verts) = ctx.surface.face(f) else {
-                continue;
-            };
+            let verts = ctx.surface.face_verts(f);
             let c = usize::from(c);
             for (y, z) in [
                 (verts[(c + 1) % 3], verts[(c + 2) % 3]),

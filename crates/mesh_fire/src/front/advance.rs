@@ -34,6 +34,16 @@ const CLAIM_STEPS: f32 = 2.0;
 /// spacings are the relaxation's to fill).
 const MAX_SPAN_SPACINGS: f32 = 1.5;
 
+/// Narrowest lateral span of a sample's front line, in units of `h_max`.
+const MIN_SPAN_SPACINGS: f32 = 0.5;
+/// A sample's lateral span: this fraction of the larger gap to its live neighbours (the
+/// neighbours' lines take the rest, with some overlap so no vertex between them is missed).
+const SPAN_GAP_FRACTION: f32 = 0.75;
+/// A front is young, its arms unable to meet, until it has run this many spacings (at base
+/// speed) beyond the self-merge delay.
+const YOUNG_FRONT_SPACINGS: f32 = 2.0;
+/// How far ahead of a sample vertices are scorched, in units of `h_max`.
+const SCORCH_REACH_SPACINGS: f32 = 2.0;
 /// Darkening of a vertex just ahead of the front (before it burns), at zero distance.
 const SCORCH: f32 = 0.6;
 
@@ -72,7 +82,7 @@ impl FireSim {
     pub(crate) fn compute_spans(&mut self) {
         self.span.clear();
         self.span.resize(self.samples.len(), 0.0);
-        let base = 0.5 * self.h_max;
+        let base = MIN_SPAN_SPACINGS * self.h_max;
         // A front line is straight: far to the side of its sample the front has curved away
         // (an arm torn open, a gap a swallow tail left), and the line would burn ground early.
         let cap = MAX_SPAN_SPACINGS * self.h_max;
@@ -88,7 +98,7 @@ impl FireSim {
             // gap is measured once and serves both of its samples.
             let gap = |a: usize, b: usize| {
                 if alive[a] && alive[b] {
-                    0.75 * pos[a].distance(pos[b])
+                    SPAN_GAP_FRACTION * pos[a].distance(pos[b])
                 } else {
                     0.0
                 }
@@ -133,7 +143,8 @@ impl FireSim {
             t1,
             h_max: self.h_max,
             self_merge_before: t1 - SELF_MERGE_STEPS * dt,
-            grown_after: SELF_MERGE_STEPS * dt + 2.0 * self.h_max / self.settings.speed,
+            grown_after: SELF_MERGE_STEPS * dt
+                + YOUNG_FRONT_SPACINGS * self.h_max / self.settings.speed,
             reach_limit: MAX_ADVANCE_SPACINGS * self.h_max,
             dt,
         };
@@ -336,7 +347,7 @@ impl AdvanceContext<'_> {
         // A young front (still within a few spacings of its ignition point) has all its
         // directions in the same faces: its arms cannot meet yet.
         let grown = self.t1 - front.ignited_at > self.grown_after;
-        let verts = self.surface.face(face as u32).unwrap_or([0; 3]);
+        let verts = self.surface.face_verts(face as u32);
         // Ground ahead burnt by another front, or by another arm of our own front coming
         // the other way: merge at once.
         let head_on = verts.iter().any(|&x| {
@@ -389,7 +400,7 @@ impl AdvanceContext<'_> {
                 return;
             }
             // Not reached yet: scorch it a little (display only, monotone).
-            let reach = 2.0 * self.h_max;
+            let reach = SCORCH_REACH_SPACINGS * self.h_max;
             if ahead < reach {
                 let s = SCORCH * (1.0 - ahead / reach).powi(2);
                 if s > self.burn.level[xi] {
@@ -545,7 +556,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                     continue;
                 }
                 last_face = f;
-                let verts = surface.face(f).unwrap_or([0; 3]);
+                let verts = surface.face_verts(f);
                 for x in verts {
                     if !last_verts.contains(&x) {
                         ctx.consider(out, x, &line, false);
@@ -554,7 +565,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                 last_verts = verts;
             }
             let stopped = adv.stop != TraceStop::Length;
-            let end_verts = surface.face(tangent.point.face).unwrap_or([0; 3]);
+            let end_verts = surface.face_verts(tangent.point.face);
             if stopped && v > 0.0 {
                 // Dying on a boundary: the front line still sweeps the boundary vertices
                 // of this face ahead of it; no later sample may pass them.

@@ -5,11 +5,19 @@
 use crate::front::FrontSamples;
 use crate::sim::FireSim;
 
+/// Farthest apart two chain ends rejoin, in units of `h_max`.
+const RECONNECT_SPACINGS: f32 = 2.0;
+/// How far to the side of a chain end a grown sample starts, in units of `h_max`.
+const GROW_SIDE_SPACINGS: f32 = 0.75;
+/// A grown sample's projection onto the surface must land this close (units of `h_max`) to
+/// where it was aimed; farther means the side is off the surface (a hole, past a boundary).
+const ON_SURFACE_SPACINGS: f32 = 0.25;
+
 impl FireSim {
     /// Whether chain ends `a` and `b` (separated by dead samples) should rejoin.
     pub(crate) fn reconnects(&self, a: usize, b: usize) -> bool {
         let (pa, pb) = (self.samples.position[a], self.samples.position[b]);
-        if pa.distance(pb) > 2.0 * self.h_max {
+        if pa.distance(pb) > RECONNECT_SPACINGS * self.h_max {
             return false;
         }
         let mid = self.project_between(a, b, 0.5);
@@ -35,13 +43,13 @@ impl FireSim {
         let d = self.samples.direction[end];
         let side = pd - pe;
         let side = (side - d * side.dot(d)).normalize_or_zero();
-        let q = pe + side * (0.75 * self.h_max);
+        let q = pe + side * (GROW_SIDE_SPACINGS * self.h_max);
         let point = self.project_near(q, end, end, self.h_max);
         // Off the surface (over a hole or past a boundary), or already burnt: nothing to do.
         let on_surface = self
             .surface
             .position(point)
-            .is_ok_and(|p| p.distance(q) < 0.25 * self.h_max);
+            .is_ok_and(|p| p.distance(q) < ON_SURFACE_SPACINGS * self.h_max);
         if !on_surface || !matches!(self.is_burnt(point), Ok(false)) {
             return 0;
         }

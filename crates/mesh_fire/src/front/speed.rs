@@ -8,6 +8,8 @@
 
 use glam::Vec3;
 
+use crate::sim::FireError;
+
 /// The coefficients of the speed law ([`crate::FireSim::speed_law`] gives the one in force).
 ///
 /// ```
@@ -39,6 +41,38 @@ impl SpeedLaw {
         (1.0 + self.k_wind * d.dot(w) - self.k_slope * d.dot(self.gravity)).max(0.0)
             * self.speed
             * fuel
+    }
+
+    /// The fixed step at which a sample at base speed moves half of the largest spacing
+    /// `h_max` (less on slopes, where climbing fronts are faster): `0.5 · h_max / (speed ·
+    /// (1 + |k_slope| · |gravity|))`. A sample then crosses about half a spacing a step, the
+    /// step the accuracy tests hold at ([`crate::FireSimSettings::dt`]` = None` picks it).
+    ///
+    /// ```
+    /// # use glam::Vec3;
+    /// # use mesh_fire::SpeedLaw;
+    /// let law = SpeedLaw { speed: 2.0, k_wind: 0.5, k_slope: 0.0, gravity: Vec3::NEG_Y };
+    /// assert_eq!(law.spacing_dt(0.1), 0.025);
+    /// ```
+    #[inline]
+    pub fn spacing_dt(&self, h_max: f32) -> f32 {
+        0.5 * h_max / (self.speed * (1.0 + self.k_slope.abs() * self.gravity.length()))
+    }
+
+    /// Rejects a law fronts cannot run with: a base speed that is not finite and positive,
+    /// or a non-finite coupling or gravity.
+    pub fn validate(&self) -> Result<(), FireError> {
+        for (name, value, ok) in [
+            ("speed", self.speed, self.speed > 0.0),
+            ("k_wind", self.k_wind, true),
+            ("k_slope", self.k_slope, true),
+            ("gravity", self.gravity.length(), true),
+        ] {
+            if !(ok && value.is_finite()) {
+                return Err(FireError::InvalidSetting { name, value });
+            }
+        }
+        Ok(())
     }
 
     /// Whether the speed depends on the direction at all (no wind coupling, no slope): then

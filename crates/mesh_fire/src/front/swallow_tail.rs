@@ -10,6 +10,13 @@ use crate::front::Front;
 use crate::sim::FireSim;
 
 /// How many segments ahead a front segment is tested for crossings.
+/// Segments with starts farther apart than this many spacings cannot cross in one step's
+/// movement (each is at most a spacing long): crossing scans skip them.
+pub(crate) const CROSSING_REACH_SPACINGS: f32 = 2.0;
+/// A stretch of front whose tangent turns by less than this cannot fold over itself (π, less
+/// a margin for the projection onto one tangent plane).
+const FOLD_BEND: f32 = 0.75 * std::f32::consts::PI;
+
 /// The swallow-tail rule's scratch, reused every step.
 #[derive(Default)]
 pub(crate) struct SwallowTailScratch {
@@ -209,15 +216,15 @@ impl FireSim {
         if !needs_bend && !any_dead {
             return;
         }
-        let reach2 = 4.0 * self.h_max * self.h_max;
+        let reach = CROSSING_REACH_SPACINGS * self.h_max;
+        let reach2 = reach * reach;
         let window = LOCAL_CROSSING_SPAN.min(len / 3);
         for k in 0..segments {
             let k1 = wrap(k + 1);
-            // (Three quarters of π: a margin for the projection onto k's tangent plane.)
             if !alive[k]
                 || !alive[k1]
                 || flagged[k]
-                || ((turning(k) < FRAC_PI_2 || bending(k, window) < 0.75 * std::f32::consts::PI)
+                || ((turning(k) < FRAC_PI_2 || bending(k, window) < FOLD_BEND)
                     && !dead_in(k, window))
             {
                 continue;

@@ -3,14 +3,17 @@
 
 use glam::Vec3;
 
-use super::swallow_tail::{LOCAL_CROSSING_SPAN, segments_cross};
+use super::swallow_tail::{CROSSING_REACH_SPACINGS, LOCAL_CROSSING_SPAN, segments_cross};
 use crate::sim::FireSim;
 
 /// Added to cell coordinates so that truncation floors them (positions within a million
 /// cells of the origin; farther ones saturate, which only merges buckets).
 const CELL_OFFSET: f32 = 1_048_576.0;
 
-/// Most live segments in one chunk of the global crossing pass ([`FireSim::untangle`]).
+/// Padding of a chunk's bounding box, in units of `h_max` (float noise on a flat surface
+/// cannot hide a crossing).
+const BOX_PAD_SPACINGS: f32 = 0.25;
+/// Most live segments in one chunk of the crossing pass.
 const UNTANGLE_CHUNK: usize = 8;
 
 impl FireSim {
@@ -33,7 +36,7 @@ impl FireSim {
         grid.entries.clear();
         grid.chunks.clear();
         grid.chunk_fronts.clear();
-        let pad = Vec3::splat(0.25 * self.h_max);
+        let pad = Vec3::splat(BOX_PAD_SPACINGS * self.h_max);
         grid.segments.clear();
         for front in &self.fronts {
             let r = front.range();
@@ -117,7 +120,8 @@ impl FireSim {
         }
         let mut kill = std::mem::take(&mut grid.kill);
         kill.clear();
-        let h2 = 4.0 * self.h_max * self.h_max;
+        let reach = CROSSING_REACH_SPACINGS * self.h_max;
+        let h2 = reach * reach;
         for e in 0..grid.entries.len() {
             let (ci, cell, mut next) = grid.entries[e];
             let p = grid.chunks[ci as usize];

@@ -44,7 +44,7 @@ impl FireSim {
                     .iter()
                     .position(|&b| f64::from(b) >= 1.0 - crate::VERTEX_TOLERANCE)
                 {
-                    Some(c) => IgnitionSite::Vertex(self.surface.face(p.face).map_or(0, |f| f[c])),
+                    Some(c) => IgnitionSite::Vertex(self.surface.face_verts(p.face)[c]),
                     None => IgnitionSite::Surface(p),
                 }
             }
@@ -99,10 +99,7 @@ impl FireSim {
                         tangents.push(t);
                     }
                 }
-                self.surface
-                    .face(point.face)
-                    .map(Vec::from)
-                    .unwrap_or_default()
+                Vec::from(self.surface.face_verts(point.face))
             }
         };
         let id = self.next_front_id;
@@ -187,7 +184,7 @@ impl FireSim {
         }
         while let Some(v) = self.stack.pop() {
             for &(f, _) in self.surface.vertex_faces(v) {
-                for w in self.surface.face(f).unwrap_or([v; 3]) {
+                for w in self.surface.face_verts(f) {
                     if !self.reachable[w as usize] && self.burn.fuel[w as usize] > 0.0 {
                         self.reachable[w as usize] = true;
                         self.unburnt_reachable += usize::from(!self.burn.is_burnt(w));

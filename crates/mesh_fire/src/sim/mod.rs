@@ -97,9 +97,14 @@ pub mod snapshot;
 
 pub use crate::front::advance::{MAX_ADVANCE_SPACINGS, MAX_STEP_CROSSINGS, SELF_MERGE_STEPS};
 pub use ignite::{Ignition, IgnitionSite};
-pub(crate) use settings::check_settings;
 pub use settings::{FireError, FireSimSettings};
+pub(crate) use settings::{check_dt, check_settings};
 
+/// The default `h_max`, in mean edge lengths: samples a little closer than the mesh's own
+/// vertices, so every face a front crosses gets a sample's line near it.
+const DEFAULT_SPACING_EDGES: f32 = 0.75;
+/// ... and at least this many spacings across the bounding-box diagonal (coarse meshes).
+const DEFAULT_SPACINGS_ACROSS: f32 = 20.0;
 /// Interpolated fuel below which a sample dies (the ground is not flammable).
 pub(crate) const MIN_FUEL: f32 = 1e-3;
 
@@ -221,14 +226,12 @@ impl FireSim {
         let diagonal = (hi - lo).length();
         let h_max = match settings.h_max {
             Some(h) => h,
-            None => (0.75 * surface.mean_edge_length()).min(diagonal / 20.0),
+            None => (DEFAULT_SPACING_EDGES * surface.mean_edge_length())
+                .min(diagonal / DEFAULT_SPACINGS_ACROSS),
         };
         let dt = match settings.dt {
             Some(dt) => dt,
-            None => {
-                0.5 * h_max
-                    / (settings.speed * (1.0 + settings.k_slope.abs() * settings.gravity.length()))
-            }
+            None => settings.speed_law().spacing_dt(h_max),
         };
         let vertices = surface.vertex_count();
         let faces = surface.face_count();
@@ -389,19 +392,13 @@ impl FireSim {
     /// assert!((fire.spacing_dt() - before / 2.0).abs() < 1e-6 * before);
     /// ```
     pub fn spacing_dt(&self) -> f32 {
-        let s = &self.settings;
-        0.5 * self.h_max / (s.speed * (1.0 + s.k_slope.abs() * s.gravity.length()))
+        self.speed_law().spacing_dt(self.h_max)
     }
 
     /// Changes the fixed time step (a host whose clock changed rate). Rejects a step that is
     /// not finite and positive.
     pub fn set_dt(&mut self, dt: f32) -> Result<(), FireError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(FireError::InvalidSetting {
-                name: "dt",
-                value: dt,
-            });
-        }
+        check_dt(dt)?;
         self.dt = dt;
         self.settings.dt = Some(dt);
         Ok(())
@@ -410,15 +407,13 @@ impl FireSim {
     /// Changes how fast fronts spread from the next step on: base `speed` (> 0), `k_wind` and
     /// `k_slope` (paper eq. 4). Rejects non-finite values and leaves the old ones.
     pub fn set_spread(&mut self, speed: f32, k_wind: f32, k_slope: f32) -> Result<(), FireError> {
-        for (name, value, ok) in [
-            ("speed", speed, speed > 0.0),
-            ("k_wind", k_wind, true),
-            ("k_slope", k_slope, true),
-        ] {
-            if !(ok && value.is_finite()) {
-                return Err(FireError::InvalidSetting { name, value });
-            }
+        SpeedLaw {
+            speed,
+            k_wind,
+            k_slope,
+            gravity: self.settings.gravity,
         }
+        .validate()?;
         self.settings.speed = speed;
         self.settings.k_wind = k_wind;
         self.settings.k_slope = k_slope;
@@ -609,12 +604,7 @@ impl FireSim {
 
     /// The speed law in force (from the settings and [`FireSim::set_spread`]).
     pub fn speed_law(&self) -> SpeedLaw {
-        SpeedLaw {
-            speed: self.settings.speed,
-            k_wind: self.settings.k_wind,
-            k_slope: self.settings.k_slope,
-            gravity: self.settings.gravity,
-        }
+        self.settings.speed_law()
     }
 
     /// Advances the fire by one fixed step: the stages [`FireSim::sample_wind`],
@@ -664,13 +654,13 @@ impl FireSim {
 
 /// The weight (sum of barycentrics) of `p`'s corners for which `pred` holds.
 pub(crate) fn corner_weight(surface: &Surface, p: SurfacePoint, pred: impl Fn(u32) -> bool) -> f32 {
-    let verts = surface.face(p.face).unwrap_or([0; 3]);
+    let verts = surface.face_verts(p.face);
     (0..3).filter(|&c| pred(verts[c])).map(|c| p.bary[c]).sum()
 }
 
 /// A per-vertex value interpolated at `bary` in `face`.
 pub(crate) fn interpolate(surface: &Surface, face: u32, bary: [f32; 3], values: &[f32]) -> f32 {
-    let v = surface.face(face).unwrap_or([0; 3]);
+    let v = surface.face_verts(face);
     bary[0] * values[v[0] as usize]
         + bary[1] * values[v[1] as usize]
         + bary[2] * values[v[2] as usize]
@@ -679,7 +669,7 @@ pub(crate) fn interpolate(surface: &Surface, face: u32, bary: [f32; 3], values: 
 /// The 3-D position of `p` from the welded vertex positions.
 #[inline]
 pub(crate) fn point_position(surface: &Surface, vertex_pos: &[Vec3], p: SurfacePoint) -> Vec3 {
-    let v = surface.face(p.face).unwrap_or([0; 3]);
+    let v = surface.face_verts(p.face);
     vertex_pos[v[0] as usize] * p.bary[0]
         + vertex_pos[v[1] as usize] * p.bary[1]
         + vertex_pos[v[2] as usize] * p.bary[2]

@@ -3,6 +3,7 @@
 use glam::Vec3;
 use thiserror::Error;
 
+use crate::front::speed::SpeedLaw;
 use crate::surface::QueryError;
 
 /// Settings of a [`FireSim`](super::FireSim). Lengths are in mesh units, times in seconds.
@@ -36,6 +37,18 @@ pub struct FireSimSettings {
     /// Seed for the simulation's random choices (flames); fronts themselves are
     /// deterministic.
     pub seed: u64,
+}
+
+impl FireSimSettings {
+    /// The speed law these settings give (base speed, wind and slope couplings, gravity).
+    pub fn speed_law(&self) -> SpeedLaw {
+        SpeedLaw {
+            speed: self.speed,
+            k_wind: self.k_wind,
+            k_slope: self.k_slope,
+            gravity: self.gravity,
+        }
+    }
 }
 
 impl Default for FireSimSettings {
@@ -97,10 +110,7 @@ pub(crate) fn check_settings(settings: &FireSimSettings) -> Result<(), FireError
             Err(FireError::InvalidSetting { name, value })
         }
     };
-    check("speed", settings.speed, settings.speed > 0.0)?;
-    check("k_wind", settings.k_wind, true)?;
-    check("k_slope", settings.k_slope, true)?;
-    check("gravity", settings.gravity.length(), true)?;
+    settings.speed_law().validate()?;
     check(
         "h_min_fraction",
         settings.h_min_fraction,
@@ -121,7 +131,19 @@ pub(crate) fn check_settings(settings: &FireSimSettings) -> Result<(), FireError
         check("h_max", h, h > 0.0)?;
     }
     if let Some(dt) = settings.dt {
-        check("dt", dt, dt > 0.0)?;
+        check_dt(dt)?;
     }
     Ok(())
+}
+
+/// Rejects a fixed step that is not finite and positive.
+pub(crate) fn check_dt(dt: f32) -> Result<(), FireError> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(FireError::InvalidSetting {
+            name: "dt",
+            value: dt,
+        })
+    }
 }
