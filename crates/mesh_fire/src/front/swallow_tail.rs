@@ -279,3 +279,91 @@ pub(crate) fn segments_cross(a: glam::Vec2, b: glam::Vec2, c: glam::Vec2, d: gla
     let side = |p: glam::Vec2, q: glam::Vec2, r: glam::Vec2| (q - p).perp_dot(r - p);
     side(a, b, c) * side(a, b, d) < 0.0 && side(c, d, a) * side(c, d, b) < 0.0
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use crate::sim::testing::{add_front, line, plane, samples_of};
+
+    /// Two neighbours heading into each other, more than the threshold angle apart, are a
+    /// swallow tail: both are flagged and resampling removes them. The same pair heading
+    /// apart is a convex corner of the front and stays.
+    #[test]
+    fn converging_neighbours_past_the_angle_are_removed_diverging_ones_stay() {
+        // Samples 0..=5 head one way, 6.. the other, 120° apart (60° either side of +z).
+        let (right, left) = (Vec3::new(0.866, 0.0, 0.5), Vec3::new(-0.866, 0.0, 0.5));
+        for (first, second, removed) in [(right, left, true), (left, right, false)] {
+            let mut fire = plane(40, 4.0);
+            let points = line(12, (-0.9, 0.0), (0.15, 0.0));
+            let dirs: Vec<Vec3> = (0..12)
+                .map(|k| if k <= 5 { first } else { second })
+                .collect();
+            let fi = add_front(&mut fire, &points, &dirs, false);
+            let ids: Vec<u32> = samples_of(&fire, fi).iter().map(|s| s.3).collect();
+            let flagged = fire.prune_swallow_tails();
+            fire.resample();
+            let after: Vec<u32> = samples_of(&fire, fi).iter().map(|s| s.3).collect();
+            if removed {
+                assert_eq!(flagged, 2);
+                let expected: Vec<u32> = [&ids[..5], &ids[7..]].concat();
+                let kept: Vec<u32> = after
+                    .iter()
+                    .copied()
+                    .filter(|id| ids.contains(id))
+                    .collect();
+                assert_eq!(kept, expected, "the tail's two samples go, nothing else");
+                // The 0.45 gap they leave is refilled at h_max = 0.2: two new samples.
+                assert_eq!(after.len(), expected.len() + 2, "{after:?}");
+            } else {
+                assert_eq!(flagged, 0);
+                // Diverging: kept (an inserted sample may refine the corner, none removed).
+                assert!(
+                    ids.iter().all(|id| after.contains(id)),
+                    "{ids:?} -> {after:?}"
+                );
+            }
+        }
+    }
+
+    /// A fold spread over a few samples (a small loop the front made over itself, each
+    /// neighbour pair within the angle) is found by the local crossing scan and cut out:
+    /// what is left is a simple curve from the same first sample to the same last one.
+    #[test]
+    fn a_small_loop_in_the_front_is_cut_out() {
+        let mut fire = plane(40, 4.0);
+        let mut points = line(5, (-0.6, 0.0), (0.15, 0.0));
+        // The loop: right and up, back left, then down across the first stretch.
+        points.extend([(0.15, 0.1), (0.0, 0.2), (-0.1, 0.1), (0.1, -0.05)]);
+        points.extend(line(6, (0.25, -0.05), (0.15, 0.0)));
+        // Each heading is the polyline's left normal there, as a real front's would be.
+        let n = points.len();
+        let dirs: Vec<Vec3> = (0..n)
+            .map(|k| {
+                let (a, b) = (points[k.saturating_sub(1)], points[(k + 1).min(n - 1)]);
+                Vec3::new(-(b.1 - a.1), 0.0, b.0 - a.0).normalize()
+            })
+            .collect();
+        let fi = add_front(&mut fire, &points, &dirs, false);
+        let before = samples_of(&fire, fi);
+        assert!(crosses(&before), "the hand-built front folds over itself");
+        assert!(fire.prune_swallow_tails() >= 2);
+        fire.resample();
+        let after = samples_of(&fire, fi);
+        assert!(!crosses(&after), "{after:?}");
+        assert_eq!(after.first().map(|s| s.3), before.first().map(|s| s.3));
+        assert_eq!(after.last().map(|s| s.3), before.last().map(|s| s.3));
+        assert!(after.len() < before.len());
+    }
+
+    /// Whether any two non-adjacent live segments of an open front cross.
+    fn crosses(s: &[(f32, f32, bool, u32)]) -> bool {
+        let p = |k: usize| glam::Vec2::new(s[k].0, s[k].1);
+        let live = |k: usize| s[k].2 && s[k + 1].2;
+        (0..s.len() - 1).any(|a| {
+            (a + 2..s.len() - 1).any(|c| {
+                live(a) && live(c) && super::segments_cross(p(a), p(a + 1), p(c), p(c + 1))
+            })
+        })
+    }
+}

@@ -138,15 +138,17 @@ impl FireSim {
                 if cell_of(p.2).max(cell_of(q.2)) != cell {
                     continue;
                 }
-                // Every pair of segments this close along the pool is the local scan's; on
-                // one closed front, distances wrap around the loop (so a small loop's last
-                // chunk is next to its first, and a loop of at most twice the span has no
-                // pair far enough apart at all).
+                // Every pair of segments of one front this close along it is the local
+                // scan's; on a closed front, distances wrap around the loop (so a small
+                // loop's last chunk is next to its first, and a loop of at most twice the
+                // span has no pair far enough apart at all). Segments of two fronts are
+                // always compared, however close the fronts sit in the pool.
                 let (fp, fq) = (
                     grid.chunk_fronts[ci as usize],
                     grid.chunk_fronts[cj as usize],
                 );
-                let loop_len = if fp == fq { fp.1 as usize } else { 0 };
+                let same_front = fp == fq;
+                let loop_len = if same_front { fp.1 as usize } else { 0 };
                 if loop_len > 0 && loop_len <= 2 * LOCAL_CROSSING_SPAN + 1 {
                     continue;
                 }
@@ -158,7 +160,9 @@ impl FireSim {
                     grid.segments[q.0 as usize].0,
                     grid.segments[q.1 as usize - 1].0,
                 );
-                if p1.abs_diff(q0).max(q1.abs_diff(p0)) as usize <= LOCAL_CROSSING_SPAN {
+                if same_front
+                    && p1.abs_diff(q0).max(q1.abs_diff(p0)) as usize <= LOCAL_CROSSING_SPAN
+                {
                     continue;
                 }
                 // Along the loop between samples `a` and `c` of one closed front.
@@ -185,7 +189,7 @@ impl FireSim {
                             || c == b
                             || d == a
                             || d == b
-                            || along(a, c) <= LOCAL_CROSSING_SPAN
+                            || (same_front && along(a, c) <= LOCAL_CROSSING_SPAN)
                             || !(alo.cmple(chi).all() && clo.cmple(ahi).all())
                             || self.samples.position[c].distance_squared(self.samples.position[a])
                                 > h2
@@ -243,4 +247,61 @@ pub(crate) struct SegmentGrid {
     stamp: u32,
     /// Sample indices whose segments crossed (they die).
     kill: Vec<usize>,
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use crate::sim::testing::{add_front, line, plane, samples_of};
+
+    /// Dead samples of front `fi`, by position in the front.
+    fn dead(fire: &crate::FireSim, fi: usize) -> Vec<usize> {
+        let s = samples_of(fire, fi);
+        (0..s.len()).filter(|&k| !s[k].2).collect()
+    }
+
+    /// Two fronts whose arms cross (an X) have met: the two segments that cross lose their
+    /// four endpoints, and nothing else dies.
+    #[test]
+    fn two_fronts_that_cross_kill_the_crossing_segments_endpoints() {
+        let mut fire = plane(40, 4.0);
+        let a = add_front(
+            &mut fire,
+            &line(6, (-0.45, 0.05), (0.18, 0.0)),
+            &[Vec3::Z; 6],
+            false,
+        );
+        let b = add_front(
+            &mut fire,
+            &line(6, (0.05, -0.45), (0.0, 0.18)),
+            &[Vec3::X; 6],
+            false,
+        );
+        fire.untangle();
+        // a's segment 2–3 spans x in [-0.09, 0.09] at z = 0.05; b's 2–3 spans z likewise.
+        assert_eq!(dead(&fire, a), vec![2, 3]);
+        assert_eq!(dead(&fire, b), vec![2, 3]);
+        assert_eq!((fire.fronts[a].live, fire.fronts[b].live), (4, 4));
+    }
+
+    /// One long front whose far arms cross (more samples apart along it than the local
+    /// swallow-tail scan looks) is untangled the same way.
+    #[test]
+    fn one_front_whose_far_arms_cross_is_untangled() {
+        let mut fire = plane(40, 4.0);
+        // Along +x, up, back along -x, then down across the first stretch at x = 0.05.
+        let mut points = line(8, (-0.9, 0.0), (0.15, 0.0));
+        points.extend(line(6, (0.15, 0.15), (0.0, 0.15)));
+        points.extend(line(6, (0.15, 0.9), (-0.15, 0.0)));
+        points.extend(line(10, (-0.675, 0.82), (0.0, -0.15)));
+        let n = points.len();
+        let fi = add_front(&mut fire, &points, &vec![Vec3::Z; n], false);
+        fire.untangle();
+        let dead = dead(&fire, fi);
+        assert_eq!(dead.len(), 4, "{dead:?}");
+        // One segment of the first stretch (x from -0.75 to -0.6) and one of the last.
+        assert!(dead[0] < 8 && dead[1] == dead[0] + 1, "{dead:?}");
+        assert!(dead[2] >= 20 && dead[3] == dead[2] + 1, "{dead:?}");
+    }
 }

@@ -94,6 +94,8 @@ use crate::wind::{UniformWind, WindSource};
 pub mod ignite;
 pub mod settings;
 pub mod snapshot;
+#[cfg(test)]
+pub(crate) mod testing;
 
 pub use crate::front::advance::{MAX_ADVANCE_SPACINGS, MAX_STEP_CROSSINGS, SELF_MERGE_STEPS};
 pub use ignite::{Ignition, IgnitionSite};
