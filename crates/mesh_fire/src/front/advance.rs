@@ -438,7 +438,7 @@ struct FrontLine {
     w: Vec3,
     /// Its lateral span.
     span: f32,
-    /// The time at the end of the step.
+    /// When the sample got to `p`: the end of the step, or earlier where it stopped short.
     t1: f32,
     /// Its front.
     front: FrontId,
@@ -536,14 +536,23 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
             cols.position[k] = p1;
             cols.direction[k] = d1;
             cols.speed[k] = v;
-            // Burn candidates: the vertices of every face the sample swept.
+            // Burn candidates: the vertices of every face the sample swept. A sample that
+            // stopped short (a boundary, a non-manifold edge) got to `p1` when it had traced
+            // its length, not at the end of the step: its line is dated then, or the rim
+            // ahead of it would burn up to a step late.
+            let stopped = adv.stop != TraceStop::Length;
+            let reached_at = if stopped && v > 0.0 && adv.length < reach {
+                (ctx.t0 + adv.length / v).min(ctx.t1)
+            } else {
+                ctx.t1
+            };
             let line = FrontLine {
                 p: p1,
                 d: d1,
                 v,
                 w,
                 span: ctx.span[i],
-                t1: ctx.t1,
+                t1: reached_at,
                 front: front.id,
                 claim_from: (ctx.t1 - CLAIM_STEPS * ctx.dt).max(front.ignited_at),
             };
@@ -564,7 +573,6 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
                 }
                 last_verts = verts;
             }
-            let stopped = adv.stop != TraceStop::Length;
             let end_verts = surface.face_verts(tangent.point.face);
             if stopped && v > 0.0 {
                 // Dying on a boundary: the front line still sweeps the boundary vertices

@@ -61,3 +61,107 @@ impl FireSim {
         1
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use crate::sim::testing::{H_MAX, add_front, burn_around, kill, line, plane, samples_of};
+
+    /// Two chain ends a dead sample apart rejoin while the ground between them is unburnt
+    /// (the gap is refilled), and stay apart, the dead sample between them, once it burnt.
+    #[test]
+    fn chain_ends_rejoin_over_unburnt_ground_only() {
+        for burnt in [false, true] {
+            let mut fire = plane(40, 4.0);
+            let fi = add_front(
+                &mut fire,
+                &line(9, (-0.6, 0.0), (0.15, 0.0)),
+                &[Vec3::Z; 9],
+                false,
+            );
+            kill(&mut fire, fi, 4);
+            if burnt {
+                // Another front burnt the ground at the dead sample.
+                burn_around(&mut fire, (0.0, 0.0), 0.12, 7, Vec3::NEG_Z);
+            }
+            fire.resample();
+            let after = samples_of(&fire, fi);
+            let dead = after.iter().filter(|s| !s.2).count();
+            if burnt {
+                assert_eq!(dead, 1, "{after:?}");
+            } else {
+                assert_eq!(dead, 0, "{after:?}");
+                // 0.3 between the ends, h_max 0.2: one sample is inserted between them.
+                assert_eq!(after.len(), 9, "{after:?}");
+                assert!(after.windows(2).all(|w| (w[1].0 - w[0].0).abs() <= H_MAX));
+            }
+        }
+    }
+
+    /// A chain end that has moved more than a spacing from its dead neighbour grows a new
+    /// sample into the unburnt ground on that side (Huygens: the shadow behind an obstacle
+    /// fills); with that ground burnt it grows none.
+    #[test]
+    fn a_chain_end_grows_into_unburnt_shadow() {
+        for burnt in [false, true] {
+            let mut fire = plane(40, 4.0);
+            // Live samples along x heading +z; the last one, dead, lags 0.5 to the side.
+            let mut points = line(5, (-0.6, 0.0), (0.15, 0.0));
+            points.push((0.5, -0.3));
+            let fi = add_front(&mut fire, &points, &[Vec3::Z; 6], false);
+            kill(&mut fire, fi, 5);
+            if burnt {
+                burn_around(&mut fire, (0.15, 0.0), 0.2, 7, Vec3::Z);
+            }
+            fire.resample();
+            let after = samples_of(&fire, fi);
+            let live = after.iter().filter(|s| s.2).count();
+            if burnt {
+                assert_eq!(live, 5, "{after:?}");
+            } else {
+                assert_eq!(live, 6, "{after:?}");
+                // 3/4 of a spacing to the side of the end at x = 0, toward the dead sample.
+                let grown = after[5];
+                assert!(
+                    (grown.0 - 0.75 * H_MAX).abs() < 0.02 && grown.1.abs() < 0.02,
+                    "{grown:?}"
+                );
+            }
+        }
+    }
+
+    /// A sample reaching the plane's edge stops and dies there, and its front line still
+    /// sweeps the boundary vertices ahead of it: they burn at about the time the line
+    /// reaches them, and no vertex past its span does.
+    #[test]
+    fn a_chain_end_at_a_boundary_dies_there_and_burns_the_rim() {
+        let mut fire = plane(20, 2.0);
+        // One sample heading +z, 0.03 below the rim at z = 1 (x = 0 is a vertex column).
+        let fi = add_front(
+            &mut fire,
+            &line(3, (-0.1, 0.97), (0.1, 0.0)),
+            &[Vec3::Z; 3],
+            false,
+        );
+        for _ in 0..4 {
+            fire.step();
+        }
+        assert_eq!(fire.fronts[fi].live, 0, "{:?}", samples_of(&fire, fi));
+        let rim: Vec<u32> = (0..fire.vertex_pos.len() as u32)
+            .filter(|&v| (fire.vertex_pos[v as usize].z - 1.0).abs() < 1e-6)
+            .collect();
+        let burnt: Vec<(f32, f32)> = rim
+            .iter()
+            .filter_map(|&v| Some((fire.vertex_pos[v as usize].x, fire.arrival_time(v)?)))
+            .collect();
+        // The rim vertices at x = -0.1, 0 and 0.1, each at 0.03 / speed.
+        for x in [-0.1, 0.0, 0.1] {
+            let t = burnt.iter().find(|b| (b.0 - x).abs() < 1e-4).map(|b| b.1);
+            assert!(
+                t.is_some_and(|t| (t - 0.03).abs() < 0.01),
+                "x {x}: {burnt:?}"
+            );
+        }
+    }
+}
