@@ -184,8 +184,45 @@ impl FireSim {
 mod tests {
     use std::sync::Arc;
 
+    use glam::Vec3;
+
+    use super::ENCLOSED_CLUSTER;
+    use crate::sim::testing::plane;
     use crate::sim::{FireSim, FireSimSettings, IgnitionSite};
     use crate::surface::Surface;
+
+    /// Unburnt ground enclosed by burnt ground: a small cluster is filled from its burnt
+    /// neighbours (their time plus the edge over the speed); a large one is left to the
+    /// fronts and the relaxation.
+    #[test]
+    fn small_enclosed_pockets_are_filled_from_their_neighbours() {
+        // (ring's inner and outer radius, enclosed vertices expected)
+        for (inner, outer, filled) in [(0.05, 0.15, 1), (0.25, 0.35, 0)] {
+            let mut fire = plane(40, 4.0);
+            let centre = (0..fire.vertex_pos.len() as u32)
+                .find(|&v| fire.vertex_pos[v as usize].length() < 1e-6)
+                .unwrap();
+            for v in 0..fire.vertex_pos.len() as u32 {
+                let r = fire.vertex_pos[v as usize].length();
+                if r > inner && r <= outer {
+                    fire.burn_vertex(v, 1.0, 0, Vec3::X, Vec3::ZERO);
+                    fire.mark_faces_around(v);
+                }
+            }
+            fire.time = 2.0;
+            fire.collect_enclosed(centre, ENCLOSED_CLUSTER);
+            assert_eq!(fire.enclosed.len(), filled);
+            fire.fill_enclosed();
+            fire.commit();
+            if filled == 1 {
+                // The nearest burnt neighbours are one 0.1 edge away, at speed 1.
+                let t = fire.arrival_time(centre).unwrap();
+                assert!((t - 1.1).abs() < 1e-5, "{t}");
+            } else {
+                assert_eq!(fire.arrival_time(centre), None);
+            }
+        }
+    }
 
     /// The unburnt-corner counts kept as vertices burn equal a recount from the burn
     /// state, step after step, through merging fronts and pockets.

@@ -601,7 +601,38 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::testing::{add_front, burn_around_at, line, plane, samples_of};
     use rand::{Rng, SeedableRng};
+
+    /// Where fronts meet (module docs of `sim`, step 3): a sample moving into burnt ground
+    /// dies when another front burnt it, when an arm of its own front burnt it heading the
+    /// other way, or when its own front burnt it long ago; it lives on in ground its own
+    /// front burnt just now heading its way (it is merely behind its neighbours).
+    #[test]
+    fn samples_die_on_ground_another_front_or_arm_burnt() {
+        // (burnt by, heading, at time, the middle sample survives)
+        for (by_other, heading, time, lives) in [
+            (true, Vec3::Z, 1.0, false),
+            (false, Vec3::Z, 1.0, true),
+            (false, Vec3::NEG_Z, 1.0, false),
+            (false, Vec3::Z, 0.0, false),
+        ] {
+            let mut fire = plane(40, 4.0);
+            let fi = add_front(
+                &mut fire,
+                &line(5, (-0.3, 0.0), (0.15, 0.0)),
+                &[Vec3::Z; 5],
+                false,
+            );
+            // The front is old enough for its arms to meet.
+            fire.time = 1.0;
+            let front = if by_other { 7 } else { fire.fronts[fi].id };
+            burn_around_at(&mut fire, (0.0, 0.05), 0.35, time, front, heading);
+            fire.advance_fronts();
+            let middle = samples_of(&fire, fi)[2];
+            assert_eq!(middle.2, lives, "{by_other} {heading} {time}: {middle:?}");
+        }
+    }
 
     /// The shell test answers exactly what the square root would, near the boundary, far
     /// from it, and at extreme scales.

@@ -252,3 +252,112 @@ impl FireSim {
         inserted
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use crate::sim::testing::{H_MAX, add_front, kill, line, plane, samples_of};
+
+    /// A gap wider than `h_max` is split into pieces of at most `h_max` (samples on the
+    /// chord of a straight front), and a sample closer than `h_min` to the one before it
+    /// goes; nothing else changes.
+    #[test]
+    fn wide_gaps_are_filled_and_close_samples_merge() {
+        let mut fire = plane(40, 4.0);
+        let (h_min, h_max) = fire.spacing();
+        assert_eq!(h_max, H_MAX);
+        let mut points = line(4, (-0.9, 0.0), (0.15, 0.0));
+        // A 0.5 gap after x = -0.45, then a sample 0.02 after x = 0.2.
+        points.extend(line(3, (0.05, 0.0), (0.15, 0.0)));
+        points.push((0.37, 0.0));
+        points.extend(line(3, (0.5, 0.0), (0.15, 0.0)));
+        let fi = add_front(&mut fire, &points, &vec![Vec3::Z; points.len()], false);
+        let ids: Vec<u32> = samples_of(&fire, fi).iter().map(|s| s.3).collect();
+        fire.resample();
+        let after = samples_of(&fire, fi);
+        let xs: Vec<f32> = after.iter().map(|s| s.0).collect();
+        // ceil(0.5 / 0.2) = 3 pieces: two new samples, at a third and two thirds.
+        let new: Vec<f32> = after
+            .iter()
+            .filter(|s| !ids.contains(&s.3))
+            .map(|s| s.0)
+            .collect();
+        assert_eq!(new.len(), 2, "{xs:?}");
+        assert!(
+            (new[0] + 0.45 - 0.5 / 3.0).abs() < 1e-3 && (new[1] + 0.45 - 1.0 / 3.0).abs() < 1e-3
+        );
+        // The sample 0.02 after its predecessor (below h_min) is gone.
+        assert!(0.02 < h_min);
+        assert!(!after.iter().any(|s| s.3 == ids[7]), "{xs:?}");
+        assert_eq!(after.len(), ids.len() + 2 - 1);
+        assert!(
+            xs.windows(2)
+                .all(|w| w[1] - w[0] <= h_max && w[1] - w[0] >= h_min),
+            "{xs:?}"
+        );
+    }
+
+    /// Merging close samples never takes a front below its initial sample count.
+    #[test]
+    fn merging_keeps_the_initial_samples() {
+        let mut fire = plane(40, 4.0);
+        fire.settings.initial_samples = 4;
+        let fi = add_front(
+            &mut fire,
+            &line(5, (0.0, 0.0), (0.01, 0.0)),
+            &[Vec3::Z; 5],
+            false,
+        );
+        fire.resample();
+        assert_eq!(fire.fronts[fi].live, 4);
+    }
+
+    /// A closed loop whose seam (the pool's first sample) is dead rejoins across
+    /// it over unburnt ground and stays a closed loop with no gap wider than `h_max`; two
+    /// samples at the seam closer than `h_min` merge into one.
+    #[test]
+    fn a_closed_loops_seam_rejoins_and_merges() {
+        let circle = |n: usize, r: f32| -> (Vec<(f32, f32)>, Vec<Vec3>) {
+            (0..n)
+                .map(|k| {
+                    let a = std::f32::consts::TAU * k as f32 / n as f32;
+                    ((r * a.cos(), r * a.sin()), Vec3::new(a.cos(), 0.0, a.sin()))
+                })
+                .unzip()
+        };
+        let gaps = |s: &[(f32, f32, bool, u32)]| -> Vec<f32> {
+            (0..s.len())
+                .map(|k| {
+                    let (a, b) = (s[k], s[(k + 1) % s.len()]);
+                    ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt()
+                })
+                .collect()
+        };
+        // Dead across the seam.
+        let mut fire = plane(40, 4.0);
+        let (points, dirs) = circle(20, 0.6);
+        let fi = add_front(&mut fire, &points, &dirs, true);
+        // (The ends either side are 0.37 apart, within the reconnection reach.)
+        kill(&mut fire, fi, 0);
+        fire.resample();
+        let after = samples_of(&fire, fi);
+        assert!(fire.fronts[fi].closed);
+        assert!(after.iter().all(|s| s.2), "{after:?}");
+        assert!(
+            gaps(&after).iter().all(|&g| g <= H_MAX),
+            "{:?}",
+            gaps(&after)
+        );
+        // A near-duplicate at the seam: the loop's last sample sits on its first.
+        let mut fire = plane(40, 4.0);
+        let (mut points, mut dirs) = circle(20, 0.6);
+        points.push((0.6, 0.005));
+        dirs.push(Vec3::X);
+        let fi = add_front(&mut fire, &points, &dirs, true);
+        fire.resample();
+        assert_eq!(fire.fronts[fi].live, 20);
+        let g = gaps(&samples_of(&fire, fi));
+        assert!(g.iter().all(|&g| g >= fire.spacing().0), "{g:?}");
+    }
+}

@@ -91,17 +91,23 @@ pub(crate) fn samples_of(fire: &FireSim, fi: usize) -> Vec<(f32, f32, bool, u32)
 
 /// Burns the vertices within `radius` of `(x, z)` at time 0 (and the faces they complete),
 /// by front `front`, heading `dir`.
-pub(crate) fn burn_around(
+pub(crate) fn burn_around(fire: &mut FireSim, at: (f32, f32), radius: f32, front: u32, dir: Vec3) {
+    burn_around_at(fire, at, radius, 0.0, front, dir);
+}
+
+/// [`burn_around`] at time `time`.
+pub(crate) fn burn_around_at(
     fire: &mut FireSim,
     (x, z): (f32, f32),
     radius: f32,
+    time: f32,
     front: u32,
     dir: Vec3,
 ) {
     let c = Vec3::new(x, 0.0, z);
     for v in 0..fire.vertex_pos.len() as u32 {
         if fire.vertex_pos[v as usize].distance(c) <= radius && !fire.burn.is_burnt(v) {
-            fire.burn_vertex(v, 0.0, front, dir, Vec3::ZERO);
+            fire.burn_vertex(v, time, front, dir, Vec3::ZERO);
             fire.mark_faces_around(v);
         }
     }
