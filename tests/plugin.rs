@@ -52,7 +52,10 @@ fn app(settings: FireSettings) -> App {
         AssetPlugin::default(),
         bevy::mesh::MeshPlugin,
         TransformPlugin,
-        MeshFirePlugin { settings },
+        MeshFirePlugin {
+            settings,
+            ..default()
+        },
     ))
     // Every update is exactly one fixed tick (after the first, which only starts the clock).
     .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
@@ -1324,4 +1327,216 @@ fn a_long_game_stays_bounded_and_finite() {
     assert!(started >= 12, "fires lit: {started}");
     let index_bodies = FireSave::capture(app.world_mut()).entities().count();
     assert_eq!(index_bodies, entities.len());
+}
+
+/// An app like [`app`] whose fixed clock runs at `hz`, with the fire in `schedule`.
+fn app_in(
+    schedule: impl bevy::ecs::schedule::ScheduleLabel,
+    hz: f64,
+    settings: FireSettings,
+) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins.set(two_compute_threads()),
+        AssetPlugin::default(),
+        bevy::mesh::MeshPlugin,
+        TransformPlugin,
+        MeshFirePlugin::new(schedule).with_settings(settings),
+    ))
+    .insert_resource(Time::<Fixed>::from_hz(hz))
+    .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    app.update();
+    app
+}
+
+/// Every vertex's arrival time on `e` (`None` while unburnt).
+fn arrivals(app: &mut App, e: Entity) -> Vec<Option<f32>> {
+    let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+    let fires = param.get(app.world()).unwrap();
+    let (sim, _) = fires.get(e).unwrap();
+    (0..sim.surface().vertex_count() as u32)
+        .map(|v| sim.arrival_time(v))
+        .collect()
+}
+
+fn fire_clock(app: &App) -> Duration {
+    app.world().resource::<Time<Fire>>().elapsed()
+}
+
+/// The plugin leaves the game's fixed rate alone (a physics engine at 50 Hz or 120 Hz
+/// keeps it), runs in the schedule it is given, and the burn after 3 s of game time is the
+/// same at both rates within the accuracy rule (a few percent of the distance, at most an
+/// edge).
+#[test]
+fn the_fire_runs_at_the_games_rate_and_burns_alike_at_50_and_120_hz() {
+    let settings = FireSettings {
+        speed: 0.5,
+        flame_threads: 2,
+        ..default()
+    };
+    let mut runs = Vec::new();
+    for (hz, in_post_update) in [(50.0, false), (120.0, true)] {
+        let mut app = if in_post_update {
+            app_in(FixedPostUpdate, hz, settings.clone())
+        } else {
+            app_in(FixedUpdate, hz, settings.clone())
+        };
+        let mesh = sphere(&mut app, 3);
+        let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
+        let clock = fire_clock(&app);
+        for _ in 0..(3.0 * hz) as usize {
+            app.update();
+        }
+        let timestep = app.world().resource::<Time<Fixed>>().timestep();
+        assert_eq!(
+            timestep,
+            Duration::from_secs_f64(1.0 / hz),
+            "the game's rate"
+        );
+        let ran = (fire_clock(&app) - clock).as_secs_f64();
+        assert!(
+            (ran - 3.0).abs() < 1e-6,
+            "{hz} Hz: the fire clock ran {ran} s"
+        );
+        runs.push((arrivals(&mut app, e), state(&app, e).burnt_fraction()));
+    }
+    let ((a, fa), (b, fb)) = (&runs[0], &runs[1]);
+    assert!(*fa > 0.3 && *fa < 0.9, "partly burnt after 3 s: {fa}");
+    assert!(
+        (fa - fb).abs() < 0.03,
+        "burnt {fa} at 50 Hz, {fb} at 120 Hz"
+    );
+    // Icosphere(3): edges about 0.15 long; at speed 0.5 that is 0.3 s.
+    let worst = a
+        .iter()
+        .zip(b)
+        .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs()))
+        .fold(0.0f32, f32::max);
+    assert!(worst < 0.3, "arrival times differ by up to {worst} s");
+}
+
+/// Pausing the fire clock freezes fronts and flames (and the fire clock); unpausing lets
+/// them go on. The game's own clocks run on meanwhile.
+#[test]
+fn pausing_the_fire_clock_freezes_fronts_and_flames() {
+    let mut app = app(quick());
+    let mesh = sphere(&mut app, 3);
+    let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
+    for _ in 0..20 {
+        app.update();
+    }
+    let particles = |app: &App| {
+        app.world()
+            .resource::<FireFlames>()
+            .particles()
+            .position
+            .clone()
+    };
+    assert!(!particles(&app).is_empty(), "flames rise");
+    app.world_mut().resource_mut::<Time<Fire>>().pause();
+    app.update();
+    let (before, flames, clock) = (state(&app, e), particles(&app), fire_clock(&app));
+    let fixed = app.world().resource::<Time<Fixed>>().elapsed();
+    for _ in 0..30 {
+        app.update();
+    }
+    assert_eq!(state(&app, e), before);
+    assert_eq!(particles(&app), flames);
+    assert_eq!(fire_clock(&app), clock);
+    assert!(app.world().resource::<Time<Fixed>>().elapsed() > fixed);
+    app.world_mut().resource_mut::<Time<Fire>>().unpause();
+    for _ in 0..10 {
+        app.update();
+    }
+    assert!(fire_clock(&app) > clock);
+    assert!(state(&app, e).burnt_fraction() > before.burnt_fraction());
+    assert_ne!(particles(&app), flames);
+}
+
+/// A fire clock at twice the speed burns in half the game time what one at normal speed
+/// burns; negative and NaN speeds are ignored.
+#[test]
+fn a_fire_clock_at_twice_the_speed_burns_twice_as_fast() {
+    let settings = FireSettings {
+        speed: 0.5,
+        flame_threads: 2,
+        ..default()
+    };
+    let mut burnt = Vec::new();
+    for (speed, updates) in [(1.0, 160), (2.0, 80)] {
+        let mut app = app(settings.clone());
+        {
+            let mut fire = app.world_mut().resource_mut::<Time<Fire>>();
+            fire.set_relative_speed(speed);
+            fire.set_relative_speed(-1.0);
+            fire.set_relative_speed(f64::NAN);
+            assert_eq!(fire.relative_speed(), speed);
+        }
+        let mesh = sphere(&mut app, 3);
+        let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
+        let clock = fire_clock(&app);
+        for _ in 0..updates {
+            app.update();
+        }
+        // 160 ticks of 1/64 s: 2.5 s of fire time either way.
+        assert_eq!(fire_clock(&app) - clock, Duration::from_secs_f64(2.5));
+        burnt.push(state(&app, e).burnt_fraction());
+    }
+    assert!(burnt[0] > 0.3, "{burnt:?}");
+    assert!((burnt[0] - burnt[1]).abs() < 0.03, "{burnt:?}");
+}
+
+/// A fire in `Update` follows the frame times, and a frame longer than the fronts' spacing
+/// allows is split into substeps: the burn matches one in `FixedUpdate`.
+#[test]
+fn a_fire_in_update_substeps_long_frames() {
+    let settings = FireSettings {
+        speed: 0.5,
+        flame_threads: 2,
+        ..default()
+    };
+    let mut runs = Vec::new();
+    for long_frames in [false, true] {
+        let mut app = if long_frames {
+            let mut app = app_in(Update, 64.0, settings.clone());
+            // Frames of 0.25 s: longer than the fronts' step on this sphere allows.
+            app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+                250,
+            )));
+            app.world_mut()
+                .resource_mut::<Time<Virtual>>()
+                .set_max_delta(Duration::from_secs(1));
+            app
+        } else {
+            app_in(FixedUpdate, 64.0, settings.clone())
+        };
+        let mesh = sphere(&mut app, 3);
+        let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
+        let clock = fire_clock(&app);
+        while (fire_clock(&app) - clock).as_secs_f64() < 2.5 - 1e-9 {
+            app.update();
+            // Every front step within the core's accuracy rule, however long the frame.
+            let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+            let fires = param.get(app.world()).unwrap();
+            let (sim, _) = fires.get(e).unwrap();
+            assert!(
+                sim.dt() <= sim.spacing_dt() * (1.0 + 1e-6),
+                "{} > {}",
+                sim.dt(),
+                sim.spacing_dt()
+            );
+        }
+        runs.push((arrivals(&mut app, e), state(&app, e).burnt_fraction()));
+    }
+    let ((a, fa), (b, fb)) = (&runs[0], &runs[1]);
+    assert!(
+        (fa - fb).abs() < 0.03,
+        "burnt {fa} in fixed ticks, {fb} in long frames"
+    );
+    let worst = a
+        .iter()
+        .zip(b)
+        .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs()))
+        .fold(0.0f32, f32::max);
+    assert!(worst < 0.3, "arrival times differ by up to {worst} s");
 }

@@ -153,6 +153,7 @@ impl Scene {
                     async_build_triangles: usize::MAX,
                     ..default()
                 },
+                ..default()
             },
         ))
         .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))

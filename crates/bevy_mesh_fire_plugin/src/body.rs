@@ -39,8 +39,9 @@ pub(crate) struct FireBody {
     pub shown_steps: u64,
     /// Colours need one more write (the fire just went out, or was relit).
     pub colors_dirty: bool,
-    /// Fixed ticks since the fronts last stepped (see [`FireSettings::max_front_step`]),
-    /// and the seconds they add up to (the timestep may change between them).
+    /// Runs of the fire schedule since the fronts last stepped (see
+    /// [`FireSettings::max_front_step`]),
+    /// and the fire seconds they add up to (runs may differ in length).
     pub front_ticks: u32,
     pub front_secs: f64,
     /// Whether the fronts step this tick (decided in `SampleWind`).
@@ -214,7 +215,8 @@ pub(crate) fn sim_settings(
         k_wind: flammable.k_wind.unwrap_or(settings.k_wind),
         k_slope: flammable.k_slope.unwrap_or(settings.k_slope),
         gravity: to_local * settings.gravity,
-        dt: Some(settings.timestep.as_secs_f32()),
+        // (Set before every front step, from the fire time the step covers.)
+        dt: None,
         h_max: None,
         h_min_fraction: settings.min_spacing_fraction,
         swallow_tail_angle: settings.swallow_tail_angle,

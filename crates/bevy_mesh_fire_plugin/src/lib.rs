@@ -28,10 +28,13 @@
 //! assert!(app.world().get::<Burning>(ball).is_some());
 //! ```
 //!
-//! # Schedule
+//! # Schedule and clock
 //! In `PreUpdate`, [`FireSystems::PrepareSurfaces`] builds surfaces for new flammable
-//! entities and rebuilds changed ones. In `FixedUpdate`, one system per stage, chained in
-//! this order: [`FireSystems::SampleWind`], [`FireSystems::AdvanceFronts`],
+//! entities and rebuilds changed ones. In the fire schedule (`FixedUpdate` unless the game
+//! picks another with [`MeshFirePlugin::new`]), once per run, at the rate the game set:
+//! [`FireSystems::AdvanceClock`] advances the fire's own clock [`Time<Fire>`] (which the
+//! game can pause or speed up, see [`FireTime`]; the plugin never changes `Time<Fixed>`),
+//! then one system per stage, chained in this order: [`FireSystems::SampleWind`], [`FireSystems::AdvanceFronts`],
 //! [`FireSystems::MarkBurnt`], [`FireSystems::PruneSwallowTails`],
 //! [`FireSystems::Resample`], [`FireSystems::EmitFlames`], [`FireSystems::SimulateFlames`],
 //! [`FireSystems::RemoteIgnition`]. The burn is committed before the fronts are resampled
@@ -40,9 +43,11 @@
 //! colours and draws the debug fronts. Front stages run over all entities in parallel on
 //! the compute task pool.
 //!
-//! Flames move every tick; an entity's fronts step once every few ticks, as many as its
-//! sample spacing allows within [`FireSettings::max_front_step`] (on the other ticks the
-//! front stages skip it), and each step advances exactly the ticks it gathered.
+//! Flames move every run; an entity's fronts step once every few runs, as many as its
+//! sample spacing allows within [`FireSettings::max_front_step`] (on the other runs the
+//! front stages skip it), and each step advances exactly the fire time it gathered; a run
+//! longer than the spacing allows substeps the fronts. While [`Time<Fire>`] is paused the
+//! fire stages do not run at all.
 //!
 //! # Frames
 //! Fronts live in each mesh's local frame, so moving, rotating (and scaling) a burning
@@ -66,6 +71,7 @@
 
 mod access;
 mod body;
+mod clock;
 mod components;
 mod events;
 mod save;
@@ -80,6 +86,7 @@ use bevy::prelude::*;
 pub use mesh_fire;
 
 pub use access::{FireSimulations, to_bevy_mesh};
+pub use clock::{Fire, FireTime};
 pub use components::{
     Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, IgniteOnClick, SurfaceStatus,
 };
@@ -92,10 +99,10 @@ pub use wind::{Wind, WindGust, WindSource, WindTurbulence, WindVortex};
 /// Everything a game needs: `use bevy_mesh_fire_plugin::prelude::*;`.
 pub mod prelude {
     pub use crate::{
-        Burning, Extinguish, FireFlames, FireJumped, FireOut, FireSave, FireSaveError,
-        FireSettings, FireSimulations, FireStarted, FireState, FireSystems, Flammable, Fuel,
-        FullyBurnt, Ignite, IgniteOnClick, IgnitionPoint, MeshFirePlugin, SurfaceStatus, Wind,
-        WindGust, WindSource, WindTurbulence, WindVortex,
+        Burning, Extinguish, Fire, FireFlames, FireJumped, FireOut, FireSave, FireSaveError,
+        FireSettings, FireSimulations, FireStarted, FireState, FireSystems, FireTime, Flammable,
+        Fuel, FullyBurnt, Ignite, IgniteOnClick, IgnitionPoint, MeshFirePlugin, SurfaceStatus,
+        Wind, WindGust, WindSource, WindTurbulence, WindVortex,
     };
 }
 
@@ -111,11 +118,15 @@ pub mod prelude {
 ///     }
 /// }
 /// App::new().add_systems(FixedUpdate, react_to_burn.after(FireSystems::MarkBurnt));
+/// // (In the schedule the plugin was given: `FixedUpdate` by default.)
 /// ```
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash, Reflect)]
 pub enum FireSystems {
     /// `PreUpdate`: build surfaces of new flammable entities, rebuild changed ones.
     PrepareSurfaces,
+    /// First in the fire schedule: [`Time<Fire>`] advances by the schedule's delta times its
+    /// speed. The stages after it run only when it moved (not while paused).
+    AdvanceClock,
     /// Gather the world wind and sample it at every front sample.
     SampleWind,
     /// Move every front sample along its straightest geodesic.
@@ -152,14 +163,20 @@ pub enum FireSystems {
 ///
 /// Needs `Assets<Mesh>` (`AssetPlugin` + `bevy::mesh::MeshPlugin`, both in
 /// `DefaultPlugins`) and transforms (`TransformPlugin`). The [`FireSettings`] given here are
-/// inserted unless the app already has one; its `timestep` sets `Time<Fixed>`.
+/// inserted unless the app already has one. The fire runs in `FixedUpdate` at the game's
+/// fixed rate unless [`MeshFirePlugin::new`] names another schedule; it keeps its own clock,
+/// [`Time<Fire>`], and leaves the game's clocks alone.
 ///
 /// ```
 /// use bevy::prelude::*;
 /// use bevy_mesh_fire_plugin::{FireSettings, MeshFirePlugin};
 ///
-/// let plugin = MeshFirePlugin { settings: FireSettings { speed: 0.2, ..default() } };
-/// # let _ = plugin;
+/// // A game whose physics runs at 50 Hz: the fire runs beside it, after it.
+/// let mut app = App::new();
+/// app.insert_resource(Time::<Fixed>::from_hz(50.0));
+/// app.add_plugins(
+///     MeshFirePlugin::new(FixedPostUpdate).with_settings(FireSettings { speed: 0.2, ..default() }),
+/// );
 /// ```
 ///
 /// Bevy runs systems on its compute pool only; on 2 cores it gives that pool one thread, so
@@ -189,10 +206,35 @@ pub enum FireSystems {
 ///     MeshFirePlugin::default(),
 /// ));
 /// ```
-#[derive(Default, Clone, Debug)]
+#[derive(Clone, Debug)]
 pub struct MeshFirePlugin {
     /// The initial settings.
     pub settings: FireSettings,
+    /// The schedule the fire runs in, once per run (`FixedUpdate` by default).
+    pub schedule: bevy::ecs::intern::Interned<dyn bevy::ecs::schedule::ScheduleLabel>,
+}
+
+impl Default for MeshFirePlugin {
+    fn default() -> Self {
+        Self::new(FixedUpdate)
+    }
+}
+
+impl MeshFirePlugin {
+    /// The plugin running the fire in `schedule` (`FixedUpdate`, `FixedPostUpdate`,
+    /// `Update` or a schedule of the game's own), with default settings.
+    pub fn new(schedule: impl bevy::ecs::schedule::ScheduleLabel) -> Self {
+        Self {
+            settings: FireSettings::default(),
+            schedule: schedule.intern(),
+        }
+    }
+
+    /// The same plugin with these initial settings.
+    pub fn with_settings(mut self, settings: FireSettings) -> Self {
+        self.settings = settings;
+        self
+    }
 }
 
 impl Plugin for MeshFirePlugin {
@@ -201,7 +243,8 @@ impl Plugin for MeshFirePlugin {
             app.insert_resource(self.settings.clone());
         }
         let settings = app.world().resource::<FireSettings>().clone();
-        app.insert_resource(Time::<Fixed>::from_duration(settings.timestep))
+        let schedule = self.schedule;
+        app.init_resource::<Time<Fire>>()
             .init_resource::<Wind>()
             .init_resource::<wind::WorldWind>()
             .init_resource::<body::BodyIndex>()
@@ -209,6 +252,7 @@ impl Plugin for MeshFirePlugin {
             .init_resource::<systems::FrontsStepping>()
             .insert_resource(systems::FireFlames::new(&settings))
             .register_type::<FireSettings>()
+            .register_type::<Time<Fire>>()
             .register_type::<Wind>()
             .register_type::<FireFlames>()
             .register_type::<Flammable>()
@@ -225,8 +269,9 @@ impl Plugin for MeshFirePlugin {
             .register_type::<FullyBurnt>()
             .register_type::<FireOut>()
             .configure_sets(
-                FixedUpdate,
+                schedule,
                 (
+                    FireSystems::AdvanceClock,
                     FireSystems::SampleWind,
                     FireSystems::AdvanceFronts,
                     FireSystems::MarkBurnt,
@@ -239,24 +284,36 @@ impl Plugin for MeshFirePlugin {
                     .chain(),
             )
             .configure_sets(
-                FixedUpdate,
+                schedule,
+                (
+                    FireSystems::SampleWind,
+                    FireSystems::AdvanceFronts,
+                    FireSystems::MarkBurnt,
+                    FireSystems::PruneSwallowTails,
+                    FireSystems::Resample,
+                    FireSystems::MoveFlames,
+                    FireSystems::EmitFlames,
+                    FireSystems::SimulateFlames,
+                    FireSystems::RemoteIgnition,
+                )
+                    .distributive_run_if(clock::fire_clock_moved),
+            )
+            .configure_sets(
+                schedule,
                 FireSystems::MoveFlames
                     .after(FireSystems::SampleWind)
                     .before(FireSystems::EmitFlames),
             )
             .add_systems(
                 PreUpdate,
-                (
-                    apply_settings,
-                    body::queue_surface_builds,
-                    body::prepare_surfaces,
-                )
+                (body::queue_surface_builds, body::prepare_surfaces)
                     .chain()
                     .in_set(FireSystems::PrepareSurfaces),
             )
             .add_systems(
-                FixedUpdate,
+                schedule,
                 (
+                    clock::advance_fire_clock.in_set(FireSystems::AdvanceClock),
                     (wind::gather_wind, systems::sample_wind)
                         .chain()
                         .in_set(FireSystems::SampleWind),
@@ -285,15 +342,5 @@ impl Plugin for MeshFirePlugin {
             .add_observer(systems::on_click)
             .add_observer(body::on_flammable_removed)
             .add_observer(body::on_body_removed);
-    }
-}
-
-/// Keeps `Time<Fixed>` on [`FireSettings::timestep`].
-fn apply_settings(settings: Res<FireSettings>, mut fixed: ResMut<Time<Fixed>>) {
-    if settings.is_changed()
-        && fixed.timestep() != settings.timestep
-        && !settings.timestep.is_zero()
-    {
-        fixed.set_timestep(settings.timestep);
     }
 }

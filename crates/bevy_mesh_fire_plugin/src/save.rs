@@ -8,13 +8,14 @@ use mesh_fire::snapshot::{FireSnapshot, FlamesSnapshot, RestoreError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::Fire;
 use crate::body::FireBody;
 use crate::components::{Burning, FireState, SurfaceStatus};
 use crate::systems::FireFlames;
 use crate::wind::WorldWind;
 
 /// Layout version of [`FireSave`]; saves of another version are refused.
-pub const FIRE_SAVE_FORMAT: u32 = 3;
+pub const FIRE_SAVE_FORMAT: u32 = 4;
 
 /// All fire state of a `World`, for save games.
 ///
@@ -50,8 +51,8 @@ pub const FIRE_SAVE_FORMAT: u32 = 3;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FireSave {
     format: u32,
-    /// The fire clock (seconds of fixed ticks) the wind is sampled on.
-    clock: f64,
+    /// The fire clock ([`Time<Fire>`](crate::Fire)'s elapsed time) the wind is sampled on.
+    clock: std::time::Duration,
     flames: FlamesSnapshot,
     bodies: Vec<SavedBody>,
 }
@@ -126,7 +127,9 @@ impl FireSave {
             .collect();
         // Query order is not a save format.
         bodies.sort_by_key(|b| b.id);
-        let clock = world.get_resource::<WorldWind>().map_or(0.0, |w| w.clock);
+        let clock = world
+            .get_resource::<Time<Fire>>()
+            .map_or(std::time::Duration::ZERO, Time::elapsed);
         let flames = world
             .get_resource::<FireFlames>()
             .map(|f| f.flames.snapshot())
@@ -233,9 +236,11 @@ impl FireSave {
             let _ = current.flames.restore(&flames);
             current.count_origins();
         }
+        if let Some(mut fire_time) = world.get_resource_mut::<Time<Fire>>() {
+            crate::clock::set_fire_clock(&mut fire_time, self.clock);
+        }
         if let Some(mut wind) = world.get_resource_mut::<WorldWind>() {
-            wind.clock = self.clock;
-            wind.time = self.clock as f32;
+            wind.time = self.clock.as_secs_f64() as f32;
         }
         // Live particles per entity, as the next tick's bookkeeping will count them.
         let counts: Vec<(Entity, u32)> = {

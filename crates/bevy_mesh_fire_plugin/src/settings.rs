@@ -6,7 +6,7 @@ use bevy::prelude::*;
 
 /// Plugin-wide fire settings (a resource). Lengths are in world units, times in seconds.
 ///
-/// Fields marked *live* take effect on the next fixed tick; the others apply when a
+/// Fields marked *live* take effect on the next run of the fire schedule; the others apply when a
 /// flammable surface is (re)built (spawn, mesh change).
 ///
 /// ```
@@ -20,16 +20,13 @@ use bevy::prelude::*;
 #[derive(Resource, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Resource, Default, Clone, Debug)]
 pub struct FireSettings {
-    /// *Live.* The fixed timestep the fire runs at (sets `Time<Fixed>`): flames move every
-    /// tick; fronts advance in steps of whole ticks (see
-    /// [`max_front_step`](Self::max_front_step)), so every fire keeps exactly in time.
-    pub timestep: Duration,
-    /// *Live.* Longest front step. Each entity's fronts advance once every few fixed ticks,
-    /// as many as keep a step within both this and the sample spacing (a sample at base
-    /// speed moves at most half a spacing per step, the core's accuracy rule: see
+    /// *Live.* Longest front step. Each entity's fronts advance once every few runs of the
+    /// fire schedule, by exactly the fire time those runs gathered, as many runs as keep a
+    /// step within both this and the sample spacing (a sample at base speed moves at most
+    /// half a spacing per step, the core's accuracy rule: see
     /// `mesh_fire::FireSim::spacing_dt`). A slow fire on a fine mesh then costs a fraction
-    /// of a front step per tick instead of a whole one; burn colours change once per step.
-    /// [`Duration::ZERO`] (or the timestep) steps fronts every tick.
+    /// of a front step per run instead of a whole one; burn colours change once per step.
+    /// [`Duration::ZERO`] steps fronts every run. Flames move every run.
     pub max_front_step: Duration,
     /// *Live.* Default base front speed (world units per second) for [`crate::Flammable`]s
     /// that do not set their own.
@@ -90,7 +87,6 @@ pub struct FireSettings {
 impl Default for FireSettings {
     fn default() -> Self {
         Self {
-            timestep: Duration::from_secs_f64(1.0 / 64.0),
             max_front_step: Duration::from_secs_f64(1.0 / 8.0),
             speed: 0.5,
             k_wind: 0.5,
@@ -142,38 +138,49 @@ impl FireSettings {
         Some((fronts, flames))
     }
 
-    /// Fixed ticks per front step for a fire whose spacing allows steps of `spacing_dt`
-    /// seconds (`mesh_fire::FireSim::spacing_dt`): the most whole ticks within both it and
-    /// [`max_front_step`](Self::max_front_step), at least one.
+    /// Whether a fire whose fronts have gathered `gathered` seconds of fire time since they
+    /// last stepped steps now, after a run of `tick` seconds (included in `gathered`), and
+    /// in how many equal substeps: `None` while one more run like this one still fits in a
+    /// step of at most [`max_front_step`](Self::max_front_step) and `spacing_dt`
+    /// (`mesh_fire::FireSim::spacing_dt`); otherwise the fewest substeps of at most
+    /// `spacing_dt` each (one, unless a single run was longer than that).
     ///
     /// ```
     /// use std::time::Duration;
     /// use bevy_mesh_fire_plugin::FireSettings;
     /// let settings = FireSettings {
-    ///     timestep: Duration::from_secs_f64(1.0 / 64.0),
     ///     max_front_step: Duration::from_secs_f64(1.0 / 8.0),
     ///     ..Default::default()
     /// };
-    /// assert_eq!(settings.ticks_per_front_step(0.7), 8); // slow: capped at 1/8 s
-    /// assert_eq!(settings.ticks_per_front_step(0.05), 3); // faster: 3/64 s ≤ 0.05 s
-    /// assert_eq!(settings.ticks_per_front_step(0.001), 1); // never less than a tick
-    /// let every_tick = FireSettings { max_front_step: Duration::ZERO, ..settings };
-    /// assert_eq!(every_tick.ticks_per_front_step(0.7), 1);
+    /// let tick = 1.0 / 64.0;
+    /// // Slow fire: steps after 8 runs of 1/64 s (capped at 1/8 s).
+    /// assert_eq!(settings.front_substeps(7.0 * tick, tick, 0.7), None);
+    /// assert_eq!(settings.front_substeps(8.0 * tick, tick, 0.7), Some(1));
+    /// // Faster: 3/64 s ≤ 0.05 s.
+    /// assert_eq!(settings.front_substeps(3.0 * tick, tick, 0.05), Some(1));
+    /// // One run of 0.1 s on a fire whose spacing allows 0.03 s: four substeps.
+    /// assert_eq!(settings.front_substeps(0.1, 0.1, 0.03), Some(4));
+    /// let every_run = FireSettings { max_front_step: Duration::ZERO, ..settings };
+    /// assert_eq!(every_run.front_substeps(tick, tick, 0.7), Some(1));
     /// ```
-    pub fn ticks_per_front_step(&self, spacing_dt: f32) -> u32 {
-        let tick = self.timestep.as_secs_f64();
-        let longest = self.max_front_step.as_secs_f64().min(f64::from(spacing_dt));
-        if !(tick > 0.0 && longest.is_finite()) {
-            return 1;
+    pub fn front_substeps(&self, gathered: f64, tick: f64, spacing_dt: f32) -> Option<u32> {
+        let spacing = f64::from(spacing_dt);
+        let longest = self.max_front_step.as_secs_f64().min(spacing);
+        // (A hair of slack: 1/8 s is exactly 8 runs of 1/64 s, whatever the rounding.)
+        let slack = 1.0 + 1e-9;
+        if longest.is_finite() && tick > 0.0 && gathered + tick <= longest * slack {
+            return None;
         }
-        // (A hair of slack: 1/8 s is exactly 8 ticks of 1/64 s, whatever the rounding.)
-        ((longest / tick + 1e-9).floor() as u32).clamp(1, MAX_TICKS_PER_FRONT_STEP)
+        if !(spacing.is_finite() && spacing > 0.0 && gathered.is_finite()) {
+            return Some(1);
+        }
+        Some(((gathered / (spacing * slack)).ceil() as u32).clamp(1, MAX_SUBSTEPS))
     }
 }
 
-/// At most this many ticks per front step (a minute of ticks at 1/64 s, far past any
-/// sensible [`FireSettings::max_front_step`]).
-const MAX_TICKS_PER_FRONT_STEP: u32 = 64 * 60;
+/// At most this many front substeps in one run (a run seconds long on a fast fire is
+/// under-resolved rather than frozen for seconds).
+const MAX_SUBSTEPS: u32 = 64;
 
 /// The machine's cores, at most 8: the default for the flame and front thread counts.
 fn default_threads() -> usize {

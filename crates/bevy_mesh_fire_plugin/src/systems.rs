@@ -1,4 +1,4 @@
-//! The fixed-step fire systems, one per [`crate::FireSystems`] stage, and the gameplay
+//! The fire systems, one per [`crate::FireSystems`] stage, and the gameplay
 //! observers ([`Ignite`], [`Extinguish`], clicks).
 //!
 //! Fronts live in each mesh's local frame (so moving entities carry their fire); wind,
@@ -10,6 +10,7 @@ use mesh_fire::{
     SurfacePoint,
 };
 
+use crate::Fire;
 use crate::body::{BodyIndex, FireBody, FlameGrid, PendingIgnitions};
 use crate::components::{Burning, FireState, Flammable, IgniteOnClick};
 use crate::events::{
@@ -228,15 +229,18 @@ fn placement(
     }
 }
 
-/// `SampleWind`: live settings, local gravity, and the world wind at every sample.
+/// `SampleWind`: live settings, local gravity, and the world wind at every sample. A run
+/// longer than a body's spacing allows steps its fronts in substeps: all but the last here,
+/// the last through the front stages.
 pub(crate) fn sample_wind(
     settings: Res<FireSettings>,
+    fire_time: Res<Time<Fire>>,
     wind: Res<WorldWind>,
     mut clock: ResMut<FrontsClock>,
     mut stepping: ResMut<FrontsStepping>,
     mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform)>,
 ) {
-    let tick = settings.timestep.as_secs_f64();
+    let tick = fire_time.delta_secs_f64();
     let front_threads =
         side_by_side_threads(&settings).map_or(settings.front_threads, |(fronts, _)| fronts);
     bodies.par_iter_mut().for_each(|(mut body, flammable, at)| {
@@ -254,21 +258,31 @@ pub(crate) fn sample_wind(
             // Rejected values keep the old ones; the flammable's docs say which are valid.
             let _ = sim.set_spread(speed, k_wind, k_slope);
         }
-        // Fronts step once enough ticks have gathered, by exactly the ticks gathered.
+        // Fronts step once enough runs have gathered, by exactly the time gathered.
         body.front_ticks = body.front_ticks.saturating_add(1);
         body.front_secs += tick;
-        body.steps_now = body.front_ticks >= settings.ticks_per_front_step(sim.spacing_dt());
-        if !body.steps_now {
+        let substeps = settings.front_substeps(body.front_secs, tick, sim.spacing_dt());
+        body.steps_now = substeps.is_some();
+        let Some(substeps) = substeps else {
             return;
-        }
-        let dt = body.front_secs as f32;
+        };
+        let dt = (body.front_secs / f64::from(substeps)) as f32;
         (body.front_ticks, body.front_secs) = (0, 0.0);
         if sim.dt() != dt {
             let _ = sim.set_dt(dt);
         }
         sim.set_threads(front_threads);
+        let local = LocalWind::new(&wind.field, to_world(at), wind.time);
+        for _ in 1..substeps {
+            if sim.live_samples() > 0 {
+                sim.sample_wind_from(&local, wind.time);
+            }
+            sim.advance_fronts();
+            sim.mark_burnt();
+            sim.prune_swallow_tails();
+            sim.resample();
+        }
         if sim.live_samples() > 0 {
-            let local = LocalWind::new(&wind.field, to_world(at), wind.time);
             sim.sample_wind_from(&local, wind.time);
         }
     });
@@ -382,6 +396,7 @@ fn placed_grids<'a>(
 /// and placement, so it runs beside the front stages.
 pub(crate) fn move_flames(
     settings: Res<FireSettings>,
+    fire_time: Res<Time<Fire>>,
     wind: Res<WorldWind>,
     stepping: Res<FrontsStepping>,
     mut flames: ResMut<FireFlames>,
@@ -399,7 +414,7 @@ pub(crate) fn move_flames(
         &placed,
         &wind.field,
         wind.time,
-        settings.timestep.as_secs_f32(),
+        fire_time.delta_secs(),
         // Nothing to move beside when no fronts step: `SimulateFlames` moves them all, on
         // every flame thread.
         if stepping.0 {
@@ -429,7 +444,7 @@ fn apply_flame_settings(flames: &mut Flames, wanted: FlameSettings) {
 
 /// `EmitFlames`.
 pub(crate) fn emit_flames(
-    settings: Res<FireSettings>,
+    fire_time: Res<Time<Fire>>,
     clock: Res<FrontsClock>,
     stepping: Res<FrontsStepping>,
     mut flames: ResMut<FireFlames>,
@@ -440,15 +455,14 @@ pub(crate) fn emit_flames(
         flames.balance.fronts_took((b - a).as_secs_f64());
     }
     let targets = targets(bodies.iter_mut());
-    flames
-        .flames
-        .emit(&targets, settings.timestep.as_secs_f32());
+    flames.flames.emit(&targets, fire_time.delta_secs());
 }
 
 /// `SimulateFlames`: moves the particles emitted (or spawned) since `MoveFlames`, drops the
 /// dead and counts the living per emitting entity.
 pub(crate) fn simulate_flames(
     settings: Res<FireSettings>,
+    fire_time: Res<Time<Fire>>,
     wind: Res<WorldWind>,
     mut flames: ResMut<FireFlames>,
     grids: Query<(&FlameGrid, &GlobalTransform)>,
@@ -465,12 +479,9 @@ pub(crate) fn simulate_flames(
     }
     let placed = placed_grids(grids.iter());
     let flames = &mut *flames;
-    flames.flames.finish_motion(
-        &placed,
-        &wind.field,
-        wind.time,
-        settings.timestep.as_secs_f32(),
-    );
+    flames
+        .flames
+        .finish_motion(&placed, &wind.field, wind.time, fire_time.delta_secs());
     flames.count_origins();
 }
 

@@ -8,6 +8,8 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use mesh_fire::{Turbulence, TurbulenceSettings, WindField, WindPrimitive};
 
+use crate::Fire;
+
 /// The world's large-scale wind and its small-scale turbulence (a resource).
 ///
 /// ```
@@ -182,26 +184,21 @@ impl Default for WindGust {
 pub(crate) struct WorldWind {
     pub field: WindField,
     built_turbulence: Option<WindTurbulence>,
-    /// The fire clock: seconds of fixed ticks so far (saved with the fire, so a loaded game
-    /// feels the same gusts and turbulence).
-    pub clock: f64,
-    /// `clock` as the field samples it.
+    /// The fire clock ([`Time<Fire>`](crate::Fire)) as the field samples it.
     pub time: f32,
 }
 
 /// Gathers [`Wind`] and every emitter into [`WorldWind`] (no allocation once grown).
 pub(crate) fn gather_wind(
     wind: Res<Wind>,
-    time: Res<Time>,
+    fire_time: Res<Time<Fire>>,
     mut world_wind: ResMut<WorldWind>,
     vortices: Query<(&WindVortex, &GlobalTransform)>,
     sources: Query<(&WindSource, &GlobalTransform)>,
     gusts: Query<(&WindGust, &GlobalTransform)>,
 ) {
     let world_wind = &mut *world_wind;
-    // `Time` is `Time<Fixed>` here: one timestep per tick.
-    world_wind.clock += time.delta_secs_f64();
-    world_wind.time = world_wind.clock as f32;
+    world_wind.time = fire_time.elapsed_secs_f64() as f32;
     if world_wind.built_turbulence != wind.turbulence {
         match wind.turbulence {
             Some(t) => {
