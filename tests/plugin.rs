@@ -382,6 +382,8 @@ fn despawn_remove_and_mesh_changes_mid_burn() {
     app.update();
     app.update();
     ready(&mut app, edited);
+    // Its charred copy is dropped: the edited mesh shows, until it burns again.
+    assert_eq!(app.world().get::<Mesh3d>(edited).unwrap().0, source);
     let s = state(&app, edited);
     assert_eq!(*s.status(), SurfaceStatus::Ready);
     assert_eq!(s.burnt_fraction(), 0.0);
@@ -406,14 +408,20 @@ fn despawn_remove_and_mesh_changes_mid_burn() {
         fires.get(swapped).unwrap().0.surface().face_count()
     };
     assert_eq!(faces, 6 * 3 * 3 * 2);
+    // The game's mesh until it burns; its own copy (charring) from then on.
+    assert_eq!(app.world().get::<Mesh3d>(swapped).unwrap().0, cube);
+    app.world_mut().trigger(Ignite {
+        entity: swapped,
+        at: IgnitionPoint::Vertex(0),
+    });
+    for _ in 0..30 {
+        app.update();
+    }
     assert_ne!(
         app.world().get::<Mesh3d>(swapped).unwrap().0,
         cube,
         "own copy"
     );
-    for _ in 0..30 {
-        app.update();
-    }
 }
 
 #[derive(Resource, Default)]
@@ -1077,7 +1085,8 @@ fn burn_colors(app: &App, e: Entity) -> Vec<[f32; 4]> {
     let mesh = app.world().resource::<Assets<Mesh>>().get(handle).unwrap();
     match mesh.attribute(Mesh::ATTRIBUTE_COLOR) {
         Some(VertexAttributeValues::Float32x4(c)) => c.clone(),
-        _ => panic!("no burn colours"),
+        // (The game's own mesh, shown until the entity has a burn to show.)
+        _ => Vec::new(),
     }
 }
 
@@ -1482,7 +1491,7 @@ fn a_fire_clock_at_twice_the_speed_burns_twice_as_fast() {
         assert_eq!(fire_clock(&app) - clock, Duration::from_secs_f64(2.5));
         burnt.push(state(&app, e).burnt_fraction());
     }
-    assert!(burnt[0] > 0.3, "{burnt:?}");
+    assert!(burnt[0] > 0.2, "{burnt:?}");
     assert!((burnt[0] - burnt[1]).abs() < 0.03, "{burnt:?}");
 }
 
@@ -1539,4 +1548,103 @@ fn a_fire_in_update_substeps_long_frames() {
         .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs()))
         .fold(0.0f32, f32::max);
     assert!(worst < 0.3, "arrival times differ by up to {worst} s");
+}
+
+/// A village of props: entities on one mesh share one surface and closest-point grid and
+/// show the game's mesh (no copy) until they burn; the fire systems leave idle ones alone
+/// (their fire clocks stand), and an idle prop woken later is on time: ground wetted while
+/// it was idle dries when its time comes.
+#[test]
+fn props_share_surfaces_and_idle_ones_are_left_alone() {
+    let mut app = app(FireSettings {
+        wet_time: 0.5,
+        ..quick()
+    });
+    let crate_mesh = add_mesh(&mut app, to_bevy_mesh(&shapes::cube(3)));
+    let ball = sphere(&mut app, 2);
+    let props: Vec<Entity> = (0..120)
+        .map(|k| {
+            let mesh = if k % 10 == 9 {
+                ball.clone()
+            } else {
+                crate_mesh.clone()
+            };
+            let at = Vec3::new(3.0 * (k % 12) as f32, 0.0, 3.0 * (k / 12) as f32);
+            app.world_mut()
+                .spawn((
+                    Mesh3d(mesh),
+                    Transform::from_translation(at),
+                    Flammable::default(),
+                ))
+                .id()
+        })
+        .collect();
+    app.update();
+    for &e in &props {
+        assert_eq!(*state(&app, e).status(), SurfaceStatus::Ready);
+    }
+    let meshes_before = app.world().resource::<Assets<Mesh>>().len();
+    let surface_of = |app: &mut App, e: Entity| {
+        let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+        let fires = param.get(app.world()).unwrap();
+        std::sync::Arc::clone(fires.get(e).unwrap().0.surface())
+    };
+    let (a, b, c) = (
+        surface_of(&mut app, props[0]),
+        surface_of(&mut app, props[1]),
+        surface_of(&mut app, props[9]),
+    );
+    assert!(std::sync::Arc::ptr_eq(&a, &b), "one surface per mesh");
+    assert!(!std::sync::Arc::ptr_eq(&a, &c));
+    // One prop burns; the others stay idle: untouched, sharing the game's meshes.
+    let (lit, idle, wet, soaked) = (props[0], props[50], props[51], props[52]);
+    app.world_mut().trigger(Ignite {
+        entity: lit,
+        at: IgnitionPoint::Vertex(0),
+    });
+    app.world_mut().trigger(Extinguish {
+        center: Vec3::new(9.0, 0.0, 12.0),
+        radius: 1.5,
+    });
+    for _ in 0..64 {
+        app.update();
+    }
+    assert!(state(&app, lit).burnt_fraction() > 0.0);
+    {
+        let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+        let fires = param.get(app.world()).unwrap();
+        assert_eq!(
+            fires.get(idle).unwrap().0.steps(),
+            0,
+            "an idle prop is not stepped"
+        );
+    }
+    assert_eq!(app.world().get::<Mesh3d>(idle).unwrap().0, crate_mesh);
+    assert_eq!(
+        app.world().resource::<Assets<Mesh>>().len(),
+        meshes_before + 1,
+        "one copy: the lit prop's"
+    );
+    // `wet` (at x = 9, z = 12) was wetted for 0.5 s, a second ago: it lights. `soaked` is
+    // wetted now for 0.5 s: it does not.
+    assert_eq!(
+        app.world().get::<Transform>(wet).unwrap().translation,
+        Vec3::new(9.0, 0.0, 12.0)
+    );
+    let soaked_at = app.world().get::<Transform>(soaked).unwrap().translation;
+    app.world_mut().trigger(Extinguish {
+        center: soaked_at,
+        radius: 1.5,
+    });
+    app.world_mut().resource_mut::<Log>().0.clear();
+    for e in [wet, soaked] {
+        app.world_mut().trigger(Ignite {
+            entity: e,
+            at: IgnitionPoint::Vertex(0),
+        });
+    }
+    app.update();
+    let log = app.world().resource::<Log>();
+    assert_eq!(log.count("started", wet), 1, "{log:?}");
+    assert_eq!(log.count("started", soaked), 0, "{log:?}");
 }

@@ -22,10 +22,16 @@ pub(crate) struct FireBody {
     pub id: u32,
     /// The mesh asset the surface was built from (the game's).
     pub source: Handle<Mesh>,
-    /// The entity's own copy of it, whose vertex colours show the burn (in `Mesh3d`).
-    pub burn_mesh: Handle<Mesh>,
+    /// The entity's own copy of it, whose vertex colours show the burn (in `Mesh3d`): made
+    /// when the entity first burns, so props that never burn share the game's mesh.
+    pub burn_mesh: Option<Handle<Mesh>>,
+    /// The surface and closest-point grid, shared with every entity on the same mesh (held
+    /// here: [`SharedSurfaces`] keeps only weak references, so it dies with its last user).
+    #[allow(dead_code)]
+    pub shared: Arc<SharedSurface>,
     pub sim: FireSim,
-    /// Vertex colours of the source mesh (white when it has none), input order.
+    /// Vertex colours of the source mesh (white when it has none), input order; read when
+    /// the burn mesh is made.
     pub base_colors: Vec<[f32; 4]>,
     /// Whether the entity is fully burnt ([`crate::FullyBurnt`] sent or about to be).
     pub fully_burnt: bool,
@@ -46,6 +52,38 @@ pub(crate) struct FireBody {
     pub front_secs: f64,
     /// Whether the fronts step this tick (decided in `SampleWind`).
     pub steps_now: bool,
+    /// The fire clock ([`Time<Fire>`](crate::Fire), seconds) when the body went idle (not
+    /// [`Burning`]: the fire systems leave it alone); `None` while it burns. Its simulation's
+    /// clock is caught up from here when something wakes it or reads it.
+    pub idle_since: Option<f64>,
+}
+
+impl FireBody {
+    /// Catches an idle body's simulation clock up with the fire clock `now` (nothing else
+    /// changes on an idle fire), so that wet ground dries and burnt ground burns out on
+    /// time; a burning body's is its own.
+    pub(crate) fn catch_up(&mut self, now: f64) {
+        if let Some(since) = self.idle_since
+            && self.sim.fast_forward(now - since)
+        {
+            self.idle_since = Some(now);
+        }
+    }
+
+    /// Wakes the body (something may light it): caught up, and counted as burning from the
+    /// next run on until [`FireBody::sleep`].
+    pub(crate) fn wake(&mut self, now: f64) {
+        self.catch_up(now);
+        self.idle_since = None;
+        (self.front_ticks, self.front_secs) = (0, 0.0);
+    }
+
+    /// Puts a body that is not burning back to sleep at fire clock `now`.
+    pub(crate) fn sleep(&mut self, now: f64) {
+        if !self.burning && self.idle_since.is_none() {
+            self.idle_since = Some(now);
+        }
+    }
 }
 
 /// A body's closest-point grid and id: what flame particles read of it. Kept apart from
@@ -58,11 +96,56 @@ pub(crate) struct FlameGrid {
     pub grid: Arc<ClosestPointGrid>,
 }
 
-/// A surface being prepared: waiting for the mesh asset, or built on a task.
+/// A surface being prepared: waiting for the mesh asset (or for another entity's build of
+/// the same mesh), or built on a task.
 #[derive(Component)]
 pub(crate) struct SurfaceBuild {
     pub source: Handle<Mesh>,
     pub task: Option<Task<Result<Built, String>>>,
+    /// The shared surface this build makes for every entity on its mesh (its task builds
+    /// it), if it does.
+    pub builds_shared: Option<SurfaceKey>,
+}
+
+impl SurfaceBuild {
+    pub(crate) fn of(source: Handle<Mesh>) -> Self {
+        Self {
+            source,
+            task: None,
+            builds_shared: None,
+        }
+    }
+}
+
+/// A surface and closest-point grid: what every entity using one mesh asset shares.
+pub(crate) struct SharedSurface {
+    pub surface: Arc<Surface>,
+    pub grid: Arc<ClosestPointGrid>,
+}
+
+/// What a shared surface is built from: the mesh asset and the grid's resolution cap.
+pub(crate) type SurfaceKey = (AssetId<Mesh>, u32);
+
+/// The shared surfaces by mesh asset (looked up, never iterated: no order to depend on).
+/// Entities hold them; an entry dies with its last user.
+#[derive(Resource, Default)]
+pub(crate) struct SharedSurfaces {
+    entries: HashMap<SurfaceKey, SharedEntry>,
+}
+
+enum SharedEntry {
+    /// An entity's task is building it: others on the same mesh wait.
+    Building,
+    Ready(std::sync::Weak<SharedSurface>),
+    /// The mesh cannot burn, and why (until the asset changes).
+    Failed(String),
+}
+
+impl SharedSurfaces {
+    /// Forgets what was built from `mesh` (its asset changed).
+    pub(crate) fn forget(&mut self, mesh: AssetId<Mesh>) {
+        self.entries.retain(|k, _| k.0 != mesh);
+    }
 }
 
 /// Ignitions that arrived before the surface was ready; applied once it is.
@@ -88,13 +171,13 @@ impl BodyIndex {
 /// A built surface and fire, ready to install.
 pub(crate) struct Built {
     sim: FireSim,
-    grid: Arc<ClosestPointGrid>,
+    shared: Arc<SharedSurface>,
 }
 
 /// Everything a build needs, copied out of the ECS so it can run on another thread.
 struct BuildInput {
-    positions: Vec<Vec3>,
-    indices: Vec<u32>,
+    /// The shared surface, or the triangles to build it from.
+    surface: Result<Arc<SharedSurface>, (Vec<Vec3>, Vec<u32>)>,
     /// Per input vertex; `None` for uniform fuel 1.
     fuel: Option<Vec<f32>>,
     sim: FireSimSettings,
@@ -178,13 +261,19 @@ fn read_fuel(mesh: &Mesh, positions: &[Vec3], fuel: &Fuel) -> Result<Option<Vec<
 }
 
 fn build_fire(input: BuildInput) -> Result<Built, String> {
-    let surface = Surface::new(&input.positions, &input.indices).map_err(|e| e.to_string())?;
+    let shared = match input.surface {
+        Ok(shared) => shared,
+        Err((positions, indices)) => {
+            let surface = Arc::new(Surface::new(&positions, &indices).map_err(|e| e.to_string())?);
+            let grid = Arc::new(ClosestPointGrid::build(&surface, input.grid));
+            Arc::new(SharedSurface { surface, grid })
+        }
+    };
+    let surface = &shared.surface;
     let [lo, hi] = surface.bounds();
     let h_max = (input.spacing * surface.mean_edge_length()).min((hi - lo).length() / 20.0);
-    let surface = Arc::new(surface);
-    let grid = Arc::new(ClosestPointGrid::build(&surface, input.grid));
     let mut sim = FireSim::new(
-        Arc::clone(&surface),
+        Arc::clone(surface),
         FireSimSettings {
             h_max: (h_max > 0.0).then_some(h_max),
             ..input.sim
@@ -201,7 +290,7 @@ fn build_fire(input: BuildInput) -> Result<Built, String> {
         }
         sim.set_fuel(&welded).map_err(|e| e.to_string())?;
     }
-    Ok(Built { sim, grid })
+    Ok(Built { sim, shared })
 }
 
 /// Core settings of a new fire on `flammable`.
@@ -232,14 +321,14 @@ pub(crate) fn sim_settings(
 pub(crate) fn queue_surface_builds(
     mut commands: Commands,
     mut mesh_events: MessageReader<AssetEvent<Mesh>>,
+    mut shared: ResMut<SharedSurfaces>,
     new: Query<(Entity, &Mesh3d), (With<Flammable>, Without<FireBody>, Without<SurfaceBuild>)>,
     mut bodies: Query<(Entity, &FireBody, &Mesh3d, &mut FireState)>,
 ) {
     for (entity, mesh) in &new {
-        commands.entity(entity).insert(SurfaceBuild {
-            source: mesh.0.clone(),
-            task: None,
-        });
+        commands
+            .entity(entity)
+            .insert(SurfaceBuild::of(mesh.0.clone()));
     }
     let modified: Vec<AssetId<Mesh>> = mesh_events
         .read()
@@ -248,8 +337,12 @@ pub(crate) fn queue_surface_builds(
             _ => None,
         })
         .collect();
+    for &id in &modified {
+        shared.forget(id);
+    }
     for (entity, body, mesh, mut state) in &mut bodies {
-        let swapped = mesh.0.id() != body.burn_mesh.id();
+        let shown = body.burn_mesh.as_ref().unwrap_or(&body.source);
+        let swapped = mesh.0.id() != shown.id();
         if swapped || modified.contains(&body.source.id()) {
             let source = if swapped {
                 mesh.0.clone()
@@ -257,22 +350,26 @@ pub(crate) fn queue_surface_builds(
                 body.source.clone()
             };
             *state = FireState::default();
+            // (The game's mesh shows again: the fire starts over, its copy is dropped.)
             commands
                 .entity(entity)
                 .remove::<(FireBody, FlameGrid, Burning)>()
-                .insert(SurfaceBuild { source, task: None });
+                .insert((SurfaceBuild::of(source.clone()), Mesh3d(source)));
         }
     }
 }
 
 /// Starts surface builds (at once for small meshes, on the async compute pool for large
-/// ones), polls running ones and installs the results.
+/// ones), polls running ones and installs the results. Entities on a mesh whose shared
+/// surface is built (or being built by another entity) only make their own fire on it.
 #[allow(clippy::type_complexity)] // Bevy queries
 pub(crate) fn prepare_surfaces(
     mut commands: Commands,
     settings: Res<FireSettings>,
-    mut meshes: ResMut<Assets<Mesh>>,
+    fire_time: Res<Time<crate::Fire>>,
+    meshes: Res<Assets<Mesh>>,
     mut index: ResMut<BodyIndex>,
+    mut cache: ResMut<SharedSurfaces>,
     mut builds: Query<(
         Entity,
         &mut SurfaceBuild,
@@ -283,22 +380,58 @@ pub(crate) fn prepare_surfaces(
     )>,
 ) {
     for (entity, mut build, flammable, at, mut state, pending) in &mut builds {
+        let key = (build.source.id(), settings.grid_resolution);
         let result = if let Some(task) = build.task.as_mut() {
             let Some(result) = check_ready(task) else {
                 continue;
             };
             build.task = None;
+            if build.builds_shared.take().is_some() {
+                let entry = match &result {
+                    Ok(built) => SharedEntry::Ready(Arc::downgrade(&built.shared)),
+                    Err(e) => SharedEntry::Failed(e.clone()),
+                };
+                cache.entries.insert(key, entry);
+            }
             result
         } else {
             let Some(mesh) = meshes.get(&build.source) else {
                 state.status = SurfaceStatus::WaitingForMesh;
                 continue;
             };
-            let input = read_triangles(mesh).and_then(|(positions, indices)| {
-                let fuel = read_fuel(mesh, &positions, &flammable.fuel)?;
-                Ok(BuildInput {
-                    positions,
-                    indices,
+            let surface = match cache.entries.get(&key) {
+                Some(SharedEntry::Ready(weak)) => weak.upgrade(),
+                Some(SharedEntry::Building) => {
+                    state.status = SurfaceStatus::Building;
+                    continue;
+                }
+                Some(SharedEntry::Failed(reason)) => {
+                    let reason = reason.clone();
+                    fail(&mut commands, entity, &mut state, reason);
+                    continue;
+                }
+                None => None,
+            };
+            let input = match surface {
+                Some(shared) => {
+                    let triangles = shared.surface.face_count();
+                    // (Uniform fuel, the common case, reads nothing of the mesh.)
+                    let fuel = match &flammable.fuel {
+                        Fuel::Uniform(f) if *f == 1.0 => Ok(None),
+                        fuel => read_triangles(mesh)
+                            .and_then(|(positions, _)| read_fuel(mesh, &positions, fuel)),
+                    };
+                    fuel.map(|fuel| (Ok(shared), fuel, triangles))
+                }
+                None => read_triangles(mesh).and_then(|(positions, indices)| {
+                    let fuel = read_fuel(mesh, &positions, &flammable.fuel)?;
+                    let triangles = indices.len() / 3;
+                    Ok((Err((positions, indices)), fuel, triangles))
+                }),
+            }
+            .map(|(surface, fuel, triangles)| {
+                let input = BuildInput {
+                    surface,
                     fuel,
                     sim: sim_settings(&settings, flammable, at.rotation().inverse()),
                     spacing: settings.spacing,
@@ -306,32 +439,56 @@ pub(crate) fn prepare_surfaces(
                         resolution: settings.grid_resolution,
                         ..CptSettings::default()
                     },
-                })
+                };
+                (input, triangles)
             });
             match input {
-                Err(e) => Err(e),
-                Ok(input) if input.indices.len() / 3 > settings.async_build_triangles => {
+                Err(e) => {
+                    // Broken geometry fails every entity on the mesh alike; broken fuel
+                    // is this entity's own.
+                    if !matches!(cache.entries.get(&key), Some(SharedEntry::Ready(_))) {
+                        cache.entries.insert(key, SharedEntry::Failed(e.clone()));
+                    }
+                    Err(e)
+                }
+                Ok((input, triangles)) if triangles > settings.async_build_triangles => {
                     state.status = SurfaceStatus::Building;
+                    if input.surface.is_err() {
+                        cache.entries.insert(key, SharedEntry::Building);
+                        build.builds_shared = Some(key);
+                    }
                     build.task =
                         Some(AsyncComputeTaskPool::get().spawn(async move { build_fire(input) }));
                     continue;
                 }
                 // Small: at once, on this thread.
-                Ok(input) => build_fire(BuildInput {
-                    grid: CptSettings {
-                        threads: 1,
-                        ..input.grid
-                    },
-                    ..input
-                }),
+                Ok((input, _)) => {
+                    let builds_shared = input.surface.is_err();
+                    let result = build_fire(BuildInput {
+                        grid: CptSettings {
+                            threads: 1,
+                            ..input.grid
+                        },
+                        ..input
+                    });
+                    if builds_shared {
+                        let entry = match &result {
+                            Ok(built) => SharedEntry::Ready(Arc::downgrade(&built.shared)),
+                            Err(e) => SharedEntry::Failed(e.clone()),
+                        };
+                        cache.entries.insert(key, entry);
+                    }
+                    result
+                }
             }
         };
         match result {
             Ok(built) => {
                 let source = build.source.clone();
                 install(
+                    fire_time.elapsed_secs_f64(),
                     &mut commands,
-                    &mut meshes,
+                    &meshes,
                     &mut index,
                     entity,
                     source,
@@ -342,6 +499,23 @@ pub(crate) fn prepare_surfaces(
             }
             Err(e) => fail(&mut commands, entity, &mut state, e),
         }
+    }
+}
+
+/// A build that was making a shared surface went away unfinished (its entity despawned or
+/// stopped being flammable): others on the mesh build it themselves.
+pub(crate) fn on_build_removed(
+    remove: On<Remove, SurfaceBuild>,
+    builds: Query<&SurfaceBuild>,
+    mut cache: ResMut<SharedSurfaces>,
+) {
+    if let Ok(SurfaceBuild {
+        builds_shared: Some(key),
+        ..
+    }) = builds.get(remove.entity)
+        && matches!(cache.entries.get(key), Some(SharedEntry::Building))
+    {
+        cache.entries.remove(key);
     }
 }
 
@@ -356,8 +530,9 @@ fn fail(commands: &mut Commands, entity: Entity, state: &mut FireState, reason: 
 
 #[allow(clippy::too_many_arguments)]
 fn install(
+    now: f64,
     commands: &mut Commands,
-    meshes: &mut Assets<Mesh>,
+    meshes: &Assets<Mesh>,
     index: &mut BodyIndex,
     entity: Entity,
     source: Handle<Mesh>,
@@ -367,20 +542,14 @@ fn install(
 ) {
     let Some(mesh) = meshes.get(&source) else {
         // The asset went away while building; try again when it is back.
-        commands
-            .entity(entity)
-            .insert(SurfaceBuild { source, task: None });
+        commands.entity(entity).insert(SurfaceBuild::of(source));
         return;
     };
-    // The entity's own copy, so entities sharing a mesh char independently.
-    let mut copy = mesh.clone();
     let vertices = built.sim.surface().input_vertex_map().len();
-    let base_colors = match copy.try_attribute(Mesh::ATTRIBUTE_COLOR) {
+    let base_colors = match mesh.try_attribute(Mesh::ATTRIBUTE_COLOR) {
         Ok(VertexAttributeValues::Float32x4(c)) if c.len() == vertices => c.clone(),
         _ => vec![[1.0; 4]; vertices],
     };
-    copy.insert_attribute(Mesh::ATTRIBUTE_COLOR, base_colors.clone());
-    let burn_mesh = meshes.add(copy);
     let id = index.allocate(entity);
     *state = FireState {
         status: SurfaceStatus::Ready,
@@ -388,10 +557,12 @@ fn install(
     };
     let mut sim = built.sim;
     sim.set_job_pool(Some(Arc::new(crate::systems::ComputePoolJobs)));
+    let grid = Arc::clone(&built.shared.grid);
     let body = FireBody {
         id,
         source,
-        burn_mesh: burn_mesh.clone(),
+        burn_mesh: None,
+        shared: built.shared,
         sim,
         base_colors,
         fully_burnt: false,
@@ -403,6 +574,7 @@ fn install(
         front_ticks: 0,
         front_secs: 0.0,
         steps_now: false,
+        idle_since: Some(now),
     };
     let pending = pending
         .map(|mut p| std::mem::take(&mut p.0))
@@ -410,14 +582,7 @@ fn install(
     commands
         .entity(entity)
         .remove::<(SurfaceBuild, PendingIgnitions)>()
-        .insert((
-            body,
-            FlameGrid {
-                id,
-                grid: built.grid,
-            },
-            Mesh3d(burn_mesh),
-        ));
+        .insert((body, FlameGrid { id, grid }));
     for at in pending {
         commands.trigger(crate::events::Ignite { entity, at });
     }

@@ -214,9 +214,11 @@ impl FireState {
         self.front_count
     }
 
-    /// Simulated seconds since the surface was built, as of the fronts' latest step: it
-    /// moves once per front step (every few ticks, see `FireSettings::max_front_step`), by
-    /// the ticks gathered.
+    /// Simulated seconds of this entity's fire since its surface was built, as of its
+    /// fronts' latest step: it moves while the entity burns, once per front step (every few
+    /// runs, see `FireSettings::max_front_step`), by the fire time gathered. An entity that
+    /// is not burning costs nothing per run, and its time stands until something wakes it
+    /// (an ignition, a flame, an extinguish), when it catches up with the fire clock.
     pub fn time(&self) -> f32 {
         self.time
     }

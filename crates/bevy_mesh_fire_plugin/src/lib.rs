@@ -248,6 +248,7 @@ impl Plugin for MeshFirePlugin {
             .init_resource::<Wind>()
             .init_resource::<wind::WorldWind>()
             .init_resource::<body::BodyIndex>()
+            .init_resource::<body::SharedSurfaces>()
             .init_resource::<systems::FrontsClock>()
             .init_resource::<systems::FrontsStepping>()
             .insert_resource(systems::FireFlames::new(&settings))
@@ -341,6 +342,7 @@ impl Plugin for MeshFirePlugin {
             .add_observer(systems::on_extinguish)
             .add_observer(systems::on_click)
             .add_observer(body::on_flammable_removed)
-            .add_observer(body::on_body_removed);
+            .add_observer(body::on_body_removed)
+            .add_observer(body::on_build_removed);
     }
 }

@@ -68,9 +68,13 @@ struct SavedBody {
     scanned_fronts: u64,
     burning: bool,
     burnt_fraction: f32,
-    /// Fixed ticks since its fronts last stepped, and their seconds.
+    /// Runs since its fronts last stepped, and their fire seconds.
     front_ticks: u32,
     front_secs: f64,
+    /// The fire clock when it went idle (its fire's clock lags by the time since).
+    idle_since: Option<f64>,
+    /// Its [`FireState::time`] (an idle entity's lags its caught-up fire).
+    shown_time: f32,
     fire: FireSnapshot,
 }
 
@@ -110,6 +114,9 @@ impl FireSave {
     /// Captures the fire state of every flammable entity with a built surface, the flame
     /// particles and the fire clock.
     pub fn capture(world: &mut World) -> Self {
+        let clock = world
+            .get_resource::<Time<Fire>>()
+            .map_or(std::time::Duration::ZERO, Time::elapsed);
         let mut query = world.query::<(Entity, &FireBody, &FireState)>();
         let mut bodies: Vec<SavedBody> = query
             .iter(world)
@@ -122,14 +129,13 @@ impl FireSave {
                 burnt_fraction: state.burnt_fraction,
                 front_ticks: body.front_ticks,
                 front_secs: body.front_secs,
+                idle_since: body.idle_since,
+                shown_time: state.time(),
                 fire: body.sim.snapshot(),
             })
             .collect();
         // Query order is not a save format.
         bodies.sort_by_key(|b| b.id);
-        let clock = world
-            .get_resource::<Time<Fire>>()
-            .map_or(std::time::Duration::ZERO, Time::elapsed);
         let flames = world
             .get_resource::<FireFlames>()
             .map(|f| f.flames.snapshot())
@@ -203,8 +209,12 @@ impl FireSave {
             body.burning = saved.burning;
             body.front_ticks = saved.front_ticks;
             body.front_secs = saved.front_secs;
-            // Repaint the burn colours from the restored state.
-            body.colors_dirty = true;
+            body.idle_since = saved.idle_since;
+            // Repaint the burn colours from the restored state (an entity with nothing
+            // burnt or scorched keeps showing the game's mesh).
+            body.colors_dirty = body.burn_mesh.is_some()
+                || saved.burning
+                || body.sim.burn().level.iter().any(|&l| l > 0.0);
             body.shown_steps = u64::MAX;
             let sim = &body.sim;
             let state = FireState {
@@ -213,7 +223,7 @@ impl FireSave {
                 live_samples: sim.live_samples() as u32,
                 live_particles: 0,
                 front_count: sim.front_count() as u32,
-                time: sim.time(),
+                time: saved.shown_time,
             };
             let burning = saved.burning;
             let mut e = world.entity_mut(entity);

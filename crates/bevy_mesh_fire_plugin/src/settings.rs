@@ -60,7 +60,8 @@ pub struct FireSettings {
     pub remote_ignition: bool,
     /// *Live.* Seconds extinguished ground stays wet (cannot burn).
     pub wet_time: f32,
-    /// Cells of the closest-point grid along the longest side of a mesh's bounding box.
+    /// Cells of the closest-point grid along the longest side of a mesh's bounding box. One
+    /// grid serves every entity on the same mesh.
     pub grid_resolution: u32,
     /// Meshes with more triangles than this are built on the async compute pool (off the
     /// main thread); smaller ones at once.

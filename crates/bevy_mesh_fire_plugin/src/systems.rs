@@ -238,7 +238,7 @@ pub(crate) fn sample_wind(
     wind: Res<WorldWind>,
     mut clock: ResMut<FrontsClock>,
     mut stepping: ResMut<FrontsStepping>,
-    mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform)>,
+    mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform), With<Burning>>,
 ) {
     let tick = fire_time.delta_secs_f64();
     let front_threads =
@@ -291,8 +291,11 @@ pub(crate) fn sample_wind(
     clock.ended = None;
 }
 
+/// Bodies the front stages step: burning ones (idle ones cost nothing per run).
+type Stepped<'w, 's> = Query<'w, 's, &'static mut FireBody, With<Burning>>;
+
 /// `AdvanceFronts`.
-pub(crate) fn advance_fronts(mut bodies: Query<&mut FireBody>) {
+pub(crate) fn advance_fronts(mut bodies: Stepped) {
     bodies.par_iter_mut().for_each(|mut body| {
         if body.steps_now {
             body.sim.advance_fronts();
@@ -303,7 +306,7 @@ pub(crate) fn advance_fronts(mut bodies: Query<&mut FireBody>) {
 /// `MarkBurnt`: commits the burn, then updates [`FireState`]; a fully burnt entity's
 /// [`FullyBurnt`] is sent at the end of the tick ([`update_burning`]). (No commands here: a
 /// sync point after this stage would stall the flame motion running beside the fronts.)
-pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState)>) {
+pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState), With<Burning>>) {
     bodies.par_iter_mut().for_each(|(mut body, _)| {
         if body.steps_now {
             body.sim.mark_burnt();
@@ -335,7 +338,7 @@ pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState)>) {
 }
 
 /// `PruneSwallowTails`.
-pub(crate) fn prune_swallow_tails(mut bodies: Query<&mut FireBody>) {
+pub(crate) fn prune_swallow_tails(mut bodies: Stepped) {
     bodies.par_iter_mut().for_each(|mut body| {
         if body.steps_now {
             body.sim.prune_swallow_tails();
@@ -344,7 +347,7 @@ pub(crate) fn prune_swallow_tails(mut bodies: Query<&mut FireBody>) {
 }
 
 /// `Resample`.
-pub(crate) fn resample(mut bodies: Query<&mut FireBody>, mut clock: ResMut<FrontsClock>) {
+pub(crate) fn resample(mut bodies: Stepped, mut clock: ResMut<FrontsClock>) {
     bodies.par_iter_mut().for_each(|mut body| {
         if body.steps_now {
             body.sim.resample();
@@ -391,6 +394,19 @@ fn placed_grids<'a>(
     placed
 }
 
+/// [`placed_grids`] while particles fly (none to collide otherwise: a world of idle props
+/// costs nothing per run).
+fn grids_if_particles<'a>(
+    flames: &FireFlames,
+    grids: impl Iterator<Item = (&'a FlameGrid, &'a GlobalTransform)>,
+) -> Vec<PlacedGrid<'a>> {
+    if flames.particles().position.is_empty() {
+        Vec::new()
+    } else {
+        placed_grids(grids)
+    }
+}
+
 /// `MoveFlames`: live flame settings, then the particles alive at the start of the tick
 /// move (their dead stay in the pool until `SimulateFlames`). Reads only the bodies' grids
 /// and placement, so it runs beside the front stages.
@@ -407,7 +423,7 @@ pub(crate) fn move_flames(
         wanted.threads = threads;
     }
     apply_flame_settings(&mut flames.flames, wanted);
-    let placed = placed_grids(grids.iter());
+    let placed = grids_if_particles(&flames, grids.iter());
     let flames = &mut *flames;
     let started = bevy::platform::time::Instant::now();
     flames.flames.move_first_particles(
@@ -448,7 +464,7 @@ pub(crate) fn emit_flames(
     clock: Res<FrontsClock>,
     stepping: Res<FrontsStepping>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<Targeted>,
+    mut bodies: Query<Targeted, With<Burning>>,
 ) {
     // (Only a tick whose fronts stepped says how long they take.)
     if let (true, Some(a), Some(b)) = (stepping.0, clock.started, clock.ended) {
@@ -477,7 +493,7 @@ pub(crate) fn simulate_flames(
         };
         flames.flames.set_settings(all);
     }
-    let placed = placed_grids(grids.iter());
+    let placed = grids_if_particles(&flames, grids.iter());
     let flames = &mut *flames;
     flames
         .flames
@@ -490,19 +506,37 @@ pub(crate) fn simulate_flames(
 pub(crate) fn remote_ignition(
     mut commands: Commands,
     settings: Res<FireSettings>,
+    fire_time: Res<Time<Fire>>,
     index: Res<BodyIndex>,
     mut flames: ResMut<FireFlames>,
     mut bodies: Query<Targeted>,
 ) {
-    if !settings.remote_ignition {
+    if !settings.remote_ignition || flames.particles().position.is_empty() {
         return;
+    }
+    // Idle targets, caught up: a particle may light them now.
+    let now = fire_time.elapsed_secs_f64();
+    for (mut body, _, _) in &mut bodies {
+        if body.idle_since.is_some() {
+            body.catch_up(now);
+        }
     }
     let mut targets = targets(bodies.iter_mut());
     let ids: Vec<u32> = targets.iter().map(|t| t.id).collect();
-    for lit in flames.flames.ignite_touched(&mut targets) {
+    let lit = flames.flames.ignite_touched(&mut targets);
+    drop(targets);
+    for lit in lit {
         let Some(&to) = ids.get(lit.target).and_then(|id| index.entities.get(id)) else {
             continue;
         };
+        if let Ok((mut body, _, _)) = bodies.get_mut(to)
+            && !body.burning
+        {
+            body.wake(now);
+            body.burning = true;
+            body.colors_dirty = true;
+            commands.entity(to).insert(Burning);
+        }
         commands.trigger(FireStarted {
             entity: to,
             front_id: lit.front,
@@ -521,7 +555,8 @@ pub(crate) fn remote_ignition(
 pub(crate) fn update_burning(
     mut commands: Commands,
     flames: Res<FireFlames>,
-    mut bodies: Query<(Entity, &mut FireBody, &mut FireState)>,
+    fire_time: Res<Time<Fire>>,
+    mut bodies: Query<(Entity, &mut FireBody, &mut FireState), With<Burning>>,
 ) {
     for (entity, mut body, mut state) in &mut bodies {
         if std::mem::take(&mut body.announce_fully_burnt) {
@@ -531,8 +566,10 @@ pub(crate) fn update_burning(
         state.live_particles = particles;
         let sim = &body.sim;
         let now = sim.time();
+        // (Work in flight counts as burning: an idle fire must have nothing left to do.)
         let burning = sim.live_samples() > 0
             || particles > 0
+            || !sim.is_finished()
             || sim
                 .burning_vertices()
                 .iter()
@@ -545,6 +582,7 @@ pub(crate) fn update_burning(
             } else {
                 commands.entity(entity).remove::<Burning>();
                 commands.trigger(FireOut { entity });
+                body.sleep(fire_time.elapsed_secs_f64());
             }
         }
     }
@@ -593,6 +631,7 @@ fn ignite_body(
 pub(crate) fn on_ignite(
     ignite: On<Ignite>,
     mut commands: Commands,
+    fire_time: Res<Time<Fire>>,
     mut bodies: Query<Placed>,
     flammable: Query<(), With<Flammable>>,
     mut pending: Query<&mut PendingIgnitions>,
@@ -614,9 +653,19 @@ pub(crate) fn on_ignite(
         }
         return;
     };
-    match ignite_body(&mut body, ignite.at, placement(transform, global, parent)) {
+    let now = fire_time.elapsed_secs_f64();
+    body.wake(now);
+    let lit = ignite_body(&mut body, ignite.at, placement(transform, global, parent));
+    if !matches!(lit, Ok(Ignition::Started(_))) {
+        body.sleep(now);
+    }
+    match lit {
         Ok(Ignition::Started(front_id)) => {
             body.colors_dirty = true;
+            if !body.burning {
+                body.burning = true;
+                commands.entity(entity).insert(Burning);
+            }
             commands.trigger(FireStarted {
                 entity,
                 front_id,
@@ -637,6 +686,7 @@ pub(crate) fn on_ignite(
 pub(crate) fn on_extinguish(
     extinguish: On<Extinguish>,
     settings: Res<FireSettings>,
+    fire_time: Res<Time<Fire>>,
     mut flames: ResMut<FireFlames>,
     mut bodies: Query<Placed>,
 ) {
@@ -650,6 +700,7 @@ pub(crate) fn on_extinguish(
         let (scale, _, _) = to_world.to_scale_rotation_translation();
         let local = to_world.inverse().transform_point3(center);
         let local_radius = radius / scale.min_element().max(f32::MIN_POSITIVE);
+        body.catch_up(fire_time.elapsed_secs_f64());
         body.sim.extinguish(local, local_radius, settings.wet_time);
         body.colors_dirty = true;
     }

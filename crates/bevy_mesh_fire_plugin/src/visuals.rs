@@ -1,6 +1,7 @@
 //! Burn visuals (`FireSystems::SyncVisuals`, in `PostUpdate`).
 //!
-//! Burnt ground darkens through **vertex colours** of each flammable entity's own mesh copy:
+//! Burnt ground darkens through **vertex colours** of each flammable entity's own mesh copy
+//! (made when it first burns; props that never burn keep sharing the game's mesh):
 //! `StandardMaterial` (and most materials) multiply their base colour by
 //! `Mesh::ATTRIBUTE_COLOR`, so charring works with the game's own materials, needs no
 //! shader and no render-side code, and can be tested headless. The price: the mesh is
@@ -18,18 +19,35 @@ use crate::body::FireBody;
 use crate::components::Flammable;
 use crate::settings::FireSettings;
 
-/// Writes the burn into each burning entity's vertex colours (only when it changed).
+/// Writes the burn into each burning entity's vertex colours (only when it changed). An
+/// entity's own copy of its mesh is made the first time it has a burn to show: until then
+/// it draws the game's mesh, shared with every prop that uses it.
 pub(crate) fn sync_burn_colors(
+    mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
-    mut bodies: Query<(&mut FireBody, &Flammable)>,
+    mut bodies: Query<(Entity, &mut FireBody, &Flammable)>,
 ) {
-    for (mut body, flammable) in &mut bodies {
+    for (entity, mut body, flammable) in &mut bodies {
         let body = &mut *body;
         let steps = body.sim.steps();
         if steps == body.shown_steps || !(body.burning || body.colors_dirty) {
             continue;
         }
-        let Some(mut mesh) = meshes.get_mut(&body.burn_mesh) else {
+        let handle = match &body.burn_mesh {
+            Some(handle) => handle.clone(),
+            None => {
+                let Some(source) = meshes.get(&body.source) else {
+                    continue;
+                };
+                let mut copy = source.clone();
+                copy.insert_attribute(Mesh::ATTRIBUTE_COLOR, body.base_colors.clone());
+                let handle = meshes.add(copy);
+                commands.entity(entity).insert(Mesh3d(handle.clone()));
+                body.burn_mesh = Some(handle.clone());
+                handle
+            }
+        };
+        let Some(mut mesh) = meshes.get_mut(&handle) else {
             continue;
         };
         let Ok(VertexAttributeValues::Float32x4(colors)) =

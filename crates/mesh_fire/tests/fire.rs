@@ -803,3 +803,46 @@ fn the_relaxation_alone_burns_everything_at_about_its_distance() {
     // (Measured: mean 0.017, max 0.097.)
     assert!(mean < 0.02 && max < 0.15, "mean {mean}, max {max}");
 }
+
+/// Fast-forwarding a fire with nothing in flight is stepping it: the same burn state, wet
+/// ground drying on time; a fire with live fronts is not fast-forwarded.
+#[test]
+fn fast_forwarding_an_idle_fire_is_stepping_it() {
+    let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(3)).unwrap());
+    let settings = FireSimSettings {
+        dt: Some(0.05),
+        ..FireSimSettings::default()
+    };
+    let mut stepped = FireSim::new(Arc::clone(&surface), settings.clone()).unwrap();
+    let mut skipped = FireSim::new(Arc::clone(&surface), settings).unwrap();
+    for fire in [&mut stepped, &mut skipped] {
+        fire.ignite(IgnitionSite::Vertex(0)).unwrap();
+        assert!(!fire.fast_forward(1.0), "fronts in flight");
+        while !fire.is_finished() {
+            fire.step();
+        }
+        // Wet the far side for a second.
+        fire.extinguish(Vec3::new(0.0, -1.0, 0.0), 0.5, 1.0);
+    }
+    for _ in 0..40 {
+        stepped.step();
+    }
+    assert!(skipped.fast_forward(40.0 * 0.05));
+    assert!((stepped.time() - skipped.time()).abs() < 1e-5);
+    assert_eq!(stepped.burn(), skipped.burn());
+    assert!(!skipped.fast_forward(f64::NAN) && !skipped.fast_forward(-1.0));
+    // Wet ground on an idle fire dries when its time comes, not before.
+    let mut idle = FireSim::new(surface, FireSimSettings::default()).unwrap();
+    let wet = Vec3::new(0.0, -1.0, 0.0);
+    idle.extinguish(wet, 0.5, 1.0);
+    assert!(idle.fast_forward(0.5));
+    assert_eq!(
+        idle.ignite(IgnitionSite::Point(wet)).unwrap(),
+        Ignition::NotFlammable
+    );
+    assert!(idle.fast_forward(0.6));
+    assert!(matches!(
+        idle.ignite(IgnitionSite::Point(wet)).unwrap(),
+        Ignition::Started(_)
+    ));
+}

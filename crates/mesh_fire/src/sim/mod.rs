@@ -514,6 +514,30 @@ impl FireSim {
             && !self.relax.has_pending()
     }
 
+    /// Moves the clock of a fire with nothing in flight ([`FireSim::is_finished`]) on by
+    /// `seconds` without stepping it: what stepping would do there, for the cost of an add.
+    /// A host that leaves idle simulations alone (props that are not burning) keeps their
+    /// clocks with this when it wakes them, so that wet ground dries and burnt ground burns
+    /// out on time. Returns whether the clock moved (not while something is in flight, nor
+    /// for a negative or non-finite `seconds`).
+    ///
+    /// ```
+    /// # use std::sync::Arc;
+    /// # use mesh_fire::{shapes, FireSim, FireSimSettings, Surface};
+    /// let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(2)).unwrap());
+    /// let mut fire = FireSim::new(surface, FireSimSettings::default()).unwrap();
+    /// assert!(fire.fast_forward(2.5));
+    /// assert_eq!(fire.time(), 2.5);
+    /// ```
+    pub fn fast_forward(&mut self, seconds: f64) -> bool {
+        let idle = self.is_finished() && self.death_seeds.is_empty();
+        let ok = idle && seconds.is_finite() && seconds >= 0.0;
+        if ok {
+            self.time += seconds;
+        }
+        ok
+    }
+
     /// Vertices that a front could still reach from the ignitions so far (connected through
     /// flammable vertices) but that have not burnt yet.
     pub fn unburnt_reachable(&self) -> usize {
