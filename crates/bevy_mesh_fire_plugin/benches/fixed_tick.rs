@@ -15,6 +15,10 @@
 //!
 //! The app gives Bevy's compute pool two threads (see [`compute_threads`]).
 //!
+//! Then a village of 1,000 idle props and one large mesh: how long until every surface is
+//! `Ready`, and what a fixed tick costs with nothing burning, against the same app without
+//! the plugin (`idle_village_1000_props_tick` vs `village_without_the_plugin_tick`).
+//!
 //! `cargo bench -p bevy_mesh_fire_plugin --bench fixed_tick`
 
 use std::time::{Duration, Instant};
@@ -356,5 +360,91 @@ fn fixed_tick(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, fixed_tick);
+/// A village: 1,000 small flammable props on a grid (980 crates of one 432-triangle mesh,
+/// 20 balls of four 320-triangle meshes) and one 81,920-triangle sphere, nothing burning.
+/// `with_fire: false` spawns the same entities without the plugin (the app's own cost).
+fn village(with_fire: bool) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin::default(),
+        bevy::mesh::MeshPlugin,
+        TransformPlugin,
+    ))
+    .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    if with_fire {
+        app.add_plugins(MeshFirePlugin::default());
+    }
+    let mut add = |mesh: bevy_mesh_fire_plugin::mesh_fire::TriangleMesh| {
+        app.world_mut()
+            .resource_mut::<Assets<Mesh>>()
+            .add(to_bevy_mesh(&mesh))
+    };
+    let crate_mesh = add(shapes::cube(6));
+    let balls: Vec<Handle<Mesh>> = (0..4)
+        .map(|k| {
+            let mut ball = shapes::icosphere(2);
+            ball.positions.iter_mut().for_each(|p| *p *= 0.4 + 0.05 * k as f32);
+            add(ball)
+        })
+        .collect();
+    let large = add(shapes::icosphere(6));
+    for k in 0..1000 {
+        let mesh = if k % 50 < 49 {
+            crate_mesh.clone()
+        } else {
+            balls[(k / 50) % 4].clone()
+        };
+        let at = Vec3::new(1.5 * (k % 32) as f32, 0.0, 1.5 * (k / 32) as f32);
+        let mut e = app
+            .world_mut()
+            .spawn((Mesh3d(mesh), Transform::from_translation(at)));
+        if with_fire {
+            e.insert(Flammable::default());
+        }
+    }
+    let mut e = app
+        .world_mut()
+        .spawn((Mesh3d(large), Transform::from_xyz(-20.0, 0.0, 0.0)));
+    if with_fire {
+        e.insert(Flammable::default());
+    }
+    app
+}
+
+/// Every surface of the village `Ready` (wall clock from the first update), then one
+/// fixed tick with nothing burning, against the same app without the plugin.
+fn idle_props(c: &mut Criterion) {
+    let mut app = village(true);
+    let started = Instant::now();
+    let mut updates = 0;
+    loop {
+        app.update();
+        updates += 1;
+        let world = app.world_mut();
+        let mut states = world.query::<&FireState>();
+        let ready = states
+            .iter(world)
+            .filter(|s| *s.status() == SurfaceStatus::Ready)
+            .count();
+        if ready == 1001 {
+            break;
+        }
+        assert!(updates < 100_000, "only {ready} of 1001 surfaces built");
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    println!(
+        "village: 1,001 surfaces ready {:.3} s after spawning ({updates} updates)",
+        started.elapsed().as_secs_f64()
+    );
+    let mut plain = village(false);
+    let mut group = c.benchmark_group("plugin");
+    group.bench_function("idle_village_1000_props_tick", |b| b.iter(|| app.update()));
+    group.bench_function("village_without_the_plugin_tick", |b| {
+        b.iter(|| plain.update())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, fixed_tick, idle_props);
 criterion_main!(benches);
