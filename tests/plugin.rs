@@ -482,15 +482,20 @@ fn flame_motion_starts_in_move_flames_and_ends_in_simulate_flames() {
                 let f = flames.flames_mut();
                 let entry = (f.is_moving(), f.moved_particles(), f.particles().len());
                 seen.between.push(entry);
-                seen.threads.push(f.settings().threads);
+                // (Ticks with nothing burning skip the fire stages: no settings applied.)
+                if f.particles().len() > 0 {
+                    seen.threads.push(f.settings().threads);
+                }
             })
             .after(FireSystems::MoveFlames)
             .before(FireSystems::EmitFlames),
             (|mut flames: ResMut<FireFlames>, mut seen: ResMut<MotionSeen>| {
                 let moving = flames.flames_mut().is_moving();
                 seen.after.push(moving);
-                seen.threads_after
-                    .push(flames.flames_mut().settings().threads);
+                if flames.particles().len() > 0 {
+                    seen.threads_after
+                        .push(flames.flames_mut().settings().threads);
+                }
             })
             .after(FireSystems::SimulateFlames),
         ),

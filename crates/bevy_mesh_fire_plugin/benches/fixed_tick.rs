@@ -384,7 +384,9 @@ fn village(with_fire: bool) -> App {
     let balls: Vec<Handle<Mesh>> = (0..4)
         .map(|k| {
             let mut ball = shapes::icosphere(2);
-            ball.positions.iter_mut().for_each(|p| *p *= 0.4 + 0.05 * k as f32);
+            ball.positions
+                .iter_mut()
+                .for_each(|p| *p *= 0.4 + 0.05 * k as f32);
             add(ball)
         })
         .collect();

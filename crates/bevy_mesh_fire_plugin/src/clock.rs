@@ -109,9 +109,14 @@ pub(crate) fn advance_fire_clock(time: Res<Time>, mut fire: ResMut<Time<Fire>>) 
     fire.advance_by(delta);
 }
 
-/// Whether the fire clock moved this run (the fire stages skip a paused run).
-pub(crate) fn fire_clock_moved(fire: Res<Time<Fire>>) -> bool {
-    !fire.delta().is_zero()
+/// Whether the fire stages run this time: the fire clock moved (not paused), and something
+/// burns or flames fly. A world of idle props costs the clock's advance and this test.
+pub(crate) fn fire_runs(
+    fire: Res<Time<Fire>>,
+    burning: Query<(), With<crate::Burning>>,
+    flames: Res<crate::FireFlames>,
+) -> bool {
+    !fire.delta().is_zero() && !(burning.is_empty() && flames.particles().position.is_empty())
 }
 
 /// Puts the fire clock at `elapsed` (a loaded save), keeping its pause and speed.

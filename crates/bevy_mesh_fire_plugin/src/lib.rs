@@ -125,7 +125,8 @@ pub enum FireSystems {
     /// `PreUpdate`: build surfaces of new flammable entities, rebuild changed ones.
     PrepareSurfaces,
     /// First in the fire schedule: [`Time<Fire>`] advances by the schedule's delta times its
-    /// speed. The stages after it run only when it moved (not while paused).
+    /// speed. The stages after it run only when it moved (not while paused) and something
+    /// burns or flames fly.
     AdvanceClock,
     /// Gather the world wind and sample it at every front sample.
     SampleWind,
@@ -297,7 +298,7 @@ impl Plugin for MeshFirePlugin {
                     FireSystems::SimulateFlames,
                     FireSystems::RemoteIgnition,
                 )
-                    .distributive_run_if(clock::fire_clock_moved),
+                    .distributive_run_if(clock::fire_runs),
             )
             .configure_sets(
                 schedule,

@@ -28,11 +28,12 @@ pub(crate) fn sync_burn_colors(
     mut bodies: Query<(Entity, &mut FireBody, &Flammable)>,
 ) {
     for (entity, mut body, flammable) in &mut bodies {
-        let body = &mut *body;
+        // (Read first: idle props are neither written nor marked changed.)
         let steps = body.sim.steps();
         if steps == body.shown_steps || !(body.burning || body.colors_dirty) {
             continue;
         }
+        let body = &mut *body;
         let handle = match &body.burn_mesh {
             Some(handle) => handle.clone(),
             None => {
