@@ -1653,3 +1653,31 @@ fn props_share_surfaces_and_idle_ones_are_left_alone() {
     assert_eq!(log.count("started", wet), 1, "{log:?}");
     assert_eq!(log.count("started", soaked), 0, "{log:?}");
 }
+
+/// Lighting a burning entity again and again (a spell every tick) does not hold its fronts
+/// back: they step on time, by the fire time gathered.
+#[test]
+fn relighting_every_tick_keeps_the_fronts_on_time() {
+    // Slow: its fronts step every 8 ticks (1/8 s).
+    let mut app = app(FireSettings {
+        speed: 0.1,
+        ..quick()
+    });
+    let mesh = sphere(&mut app, 3);
+    let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
+    let start = fire_clock(&app);
+    for k in 0..64u32 {
+        app.world_mut().trigger(Ignite {
+            entity: e,
+            at: IgnitionPoint::Vertex(10 * k + 5),
+        });
+        app.update();
+    }
+    let ran = (fire_clock(&app) - start).as_secs_f32();
+    let time = state(&app, e).time();
+    let step = FireSettings::default().max_front_step.as_secs_f32();
+    assert!(
+        time > ran - step - 0.05,
+        "fronts at {time} s after {ran} s of fire time"
+    );
+}

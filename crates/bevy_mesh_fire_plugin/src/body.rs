@@ -73,9 +73,12 @@ impl FireBody {
     /// Wakes the body (something may light it): caught up, and counted as burning from the
     /// next run on until [`FireBody::sleep`].
     pub(crate) fn wake(&mut self, now: f64) {
-        self.catch_up(now);
-        self.idle_since = None;
-        (self.front_ticks, self.front_secs) = (0, 0.0);
+        // (A burning body gathers on: its fronts' next step must not lose time.)
+        if self.idle_since.is_some() {
+            self.catch_up(now);
+            self.idle_since = None;
+            (self.front_ticks, self.front_secs) = (0, 0.0);
+        }
     }
 
     /// Puts a body that is not burning back to sleep at fire clock `now`.
