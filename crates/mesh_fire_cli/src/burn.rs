@@ -40,8 +40,10 @@ pub struct BurnOptions {
     pub seed: u64,
     /// Flame particles and remote ignition.
     pub flames: bool,
-    /// Threads.
+    /// Threads (results are the same for any count).
     pub threads: usize,
+    /// Report the simulation's wall-clock seconds (otherwise the output is deterministic).
+    pub timings: bool,
 }
 
 impl Default for BurnOptions {
@@ -60,6 +62,7 @@ impl Default for BurnOptions {
             seed: 0,
             flames: false,
             threads: 1,
+            timings: false,
         }
     }
 }
@@ -73,8 +76,9 @@ pub struct BurnStats {
     pub max_samples: usize,
     /// Simulated seconds.
     pub sim_seconds: f32,
-    /// Wall-clock seconds of the simulation loop.
-    pub wall_seconds: f64,
+    /// Wall-clock seconds of the simulation loop (only with `--timings`).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub wall_seconds: Option<f64>,
 }
 
 /// Output of a burn.
@@ -239,7 +243,7 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
             steps: fire.steps(),
             max_samples: fire.max_samples(),
             sim_seconds: fire.time(),
-            wall_seconds,
+            wall_seconds: options.timings.then_some(wall_seconds),
         },
     })
 }

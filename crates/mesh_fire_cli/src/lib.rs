@@ -1,8 +1,8 @@
 //! The `mesh-fire` command-line tool as a library: mesh loading, argument values and the
 //! subcommands, so integration tests and other tools can call them directly.
 //!
-//! The command-line contract is `shared/docs/cli-contract.md`; `main.rs` only parses
-//! arguments and turns every error into the one line `mesh-fire: error: …`.
+//! The command-line contract is `docs/cli.md` at the repository's root; `main.rs` only
+//! parses arguments and turns every error into the one line `mesh-fire: error: …`.
 
 pub mod burn;
 pub mod load;

@@ -73,9 +73,13 @@ struct BurnArgs {
     /// Enable flame particles and remote ignition.
     #[arg(long)]
     flames: bool,
-    /// Threads.
-    #[arg(long, default_value_t = 1)]
+    /// Threads (all cores by default; results are the same for any count).
+    #[arg(long, default_value_t = available_threads())]
     threads: usize,
+    /// Add the simulation's wall-clock seconds to the stats (otherwise two identical runs
+    /// write identical files).
+    #[arg(long)]
+    timings: bool,
 }
 
 #[derive(clap::Args)]
@@ -97,9 +101,17 @@ struct TraceArgs {
     /// Output JSON file.
     #[arg(long)]
     out: PathBuf,
-    /// Threads for --batch.
-    #[arg(long, default_value_t = 1)]
+    /// Threads for --batch (all cores by default; the traces are the same for any count).
+    #[arg(long, default_value_t = available_threads())]
     threads: usize,
+    /// Add the tracing's wall-clock seconds to a batch's output.
+    #[arg(long)]
+    timings: bool,
+}
+
+/// The machine's cores (the default thread count).
+fn available_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
 }
 
 /// Runs a command; warnings are returned so that they are printed only on success (a
@@ -123,6 +135,7 @@ fn run(cli: Cli) -> Result<Vec<String>> {
                 seed: args.seed,
                 flames: args.flames,
                 threads: args.threads,
+                timings: args.timings,
             };
             let surface = load_surface(&args.mesh, warn)?;
             let out = burn::burn(std::sync::Arc::new(surface), &options)?;
@@ -132,7 +145,7 @@ fn run(cli: Cli) -> Result<Vec<String>> {
             if let Some(batch) = &args.batch {
                 let starts = trace::read_starts(batch)?;
                 let surface = load_surface(&args.mesh, warn)?;
-                let out = trace::batch(&surface, &starts, args.threads)?;
+                let out = trace::batch(&surface, &starts, args.threads, args.timings)?;
                 write_json(&args.out, &out)?;
             } else {
                 let (Some(from), Some(dir), Some(length)) = (args.from, args.dir, args.length)

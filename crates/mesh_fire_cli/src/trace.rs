@@ -70,8 +70,10 @@ pub struct BatchJson {
     pub traces: Vec<BatchTraceJson>,
     /// Threads used for tracing.
     pub threads: usize,
-    /// Seconds spent tracing (not parsing, building or I/O).
-    pub wall_seconds: f64,
+    /// Seconds spent tracing (not parsing, building or I/O); only when asked for, so that
+    /// output files are deterministic otherwise.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub wall_seconds: Option<f64>,
 }
 
 fn end_json(surface: &Surface, tangent: &SurfaceTangent) -> EndJson {
@@ -116,7 +118,12 @@ pub fn read_starts(path: &Path) -> Result<Vec<BatchStart>> {
 }
 
 /// Traces every start on `threads` threads; only the tracing is timed.
-pub fn batch(surface: &Surface, starts: &[BatchStart], threads: usize) -> Result<BatchJson> {
+pub fn batch(
+    surface: &Surface,
+    starts: &[BatchStart],
+    threads: usize,
+    timings: bool,
+) -> Result<BatchJson> {
     if threads == 0 {
         bail!("--threads must be at least 1");
     }
@@ -169,6 +176,6 @@ pub fn batch(surface: &Surface, starts: &[BatchStart], threads: usize) -> Result
     Ok(BatchJson {
         traces,
         threads,
-        wall_seconds,
+        wall_seconds: timings.then_some(wall_seconds),
     })
 }

@@ -1,4 +1,4 @@
-//! The `mesh-fire` binary against its contract (shared/docs/cli-contract.md).
+//! The `mesh-fire` binary against its contract (`docs/cli.md`).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -142,6 +142,7 @@ fn batch_traces_and_threads_agree() {
             out.to_str().unwrap(),
             "--threads",
             threads,
+            "--timings",
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let j = read_json(&out);
@@ -419,6 +420,7 @@ fn burn_json_shape_ids_and_distances() {
             "point:1,0,1",
             "--speed",
             "2",
+            "--timings",
         ],
     ));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -635,4 +637,26 @@ fn a_glb_naming_a_missing_accessor_is_an_error() {
     let bytes = include_bytes!("data/gltf_accessor_out_of_range.bin");
     let result = mesh_fire_cli::load::parse_bytes(bytes);
     assert!(result.is_err(), "{result:?}");
+}
+
+/// Without `--timings` two identical runs write identical files, whatever the thread count.
+#[test]
+fn outputs_are_deterministic_without_timings() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("grid.obj");
+    std::fs::write(&mesh, grid_obj(20)).unwrap();
+    let mut files = Vec::new();
+    for (k, threads) in ["1", "2", "2"].iter().enumerate() {
+        let out = dir.path().join(format!("burn{k}.json"));
+        let o = mesh_fire(&burn_args(
+            mesh.to_str().unwrap(),
+            out.to_str().unwrap(),
+            &["--ignite", "vertex:0", "--threads", threads],
+        ));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(!text.contains("wall_seconds"));
+        files.push(text);
+    }
+    assert!(files.windows(2).all(|w| w[0] == w[1]));
 }
