@@ -483,7 +483,7 @@ fn flame_motion_starts_in_move_flames_and_ends_in_simulate_flames() {
                 let entry = (f.is_moving(), f.moved_particles(), f.particles().len());
                 seen.between.push(entry);
                 // (Ticks with nothing burning skip the fire stages: no settings applied.)
-                if f.particles().len() > 0 {
+                if !f.particles().is_empty() {
                     seen.threads.push(f.settings().threads);
                 }
             })
@@ -492,7 +492,7 @@ fn flame_motion_starts_in_move_flames_and_ends_in_simulate_flames() {
             (|mut flames: ResMut<FireFlames>, mut seen: ResMut<MotionSeen>| {
                 let moving = flames.flames_mut().is_moving();
                 seen.after.push(moving);
-                if flames.particles().len() > 0 {
+                if !flames.particles().is_empty() {
                     seen.threads_after
                         .push(flames.flames_mut().settings().threads);
                 }

@@ -116,7 +116,7 @@ pub(crate) fn fire_runs(
     burning: Query<(), With<crate::Burning>>,
     flames: Res<crate::FireFlames>,
 ) -> bool {
-    !fire.delta().is_zero() && !(burning.is_empty() && flames.particles().position.is_empty())
+    !fire.delta().is_zero() && (!burning.is_empty() || !flames.particles().position.is_empty())
 }
 
 /// Puts the fire clock at `elapsed` (a loaded save), keeping its pause and speed.
