@@ -1414,19 +1414,28 @@ fn the_fire_runs_at_the_games_rate_and_burns_alike_at_50_and_120_hz() {
         );
         runs.push((arrivals(&mut app, e), state(&app, e).burnt_fraction()));
     }
-    let ((a, fa), (b, fb)) = (&runs[0], &runs[1]);
-    assert!(*fa > 0.3 && *fa < 0.9, "partly burnt after 3 s: {fa}");
     assert!(
-        (fa - fb).abs() < 0.03,
-        "burnt {fa} at 50 Hz, {fb} at 120 Hz"
+        runs[0].1 > 0.3 && runs[0].1 < 0.9,
+        "partly burnt after 3 s: {}",
+        runs[0].1
     );
-    // Icosphere(3): edges about 0.15 long; at speed 0.5 that is 0.3 s.
-    let worst = a
-        .iter()
-        .zip(b)
-        .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs()))
-        .fold(0.0f32, f32::max);
-    assert!(worst < 0.3, "arrival times differ by up to {worst} s");
+    assert_burns_alike(&runs[0], &runs[1], "at 50 Hz and at 120 Hz");
+}
+
+/// Two burns of the same sphere (arrival times, burnt fraction) agree within the accuracy
+/// rule: burnt fractions within 3%, arrival times within an edge's travel (icosphere(3):
+/// edges about 0.15 long, 0.3 s at speed 0.5).
+fn assert_burns_alike(a: &(Vec<Option<f32>>, f32), b: &(Vec<Option<f32>>, f32), what: &str) {
+    assert!((a.1 - b.1).abs() < 0.03, "burnt {} and {} {what}", a.1, b.1);
+    let worst =
+        a.0.iter()
+            .zip(&b.0)
+            .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs()))
+            .fold(0.0f32, f32::max);
+    assert!(
+        worst < 0.3,
+        "arrival times differ by up to {worst} s {what}"
+    );
 }
 
 /// Pausing the fire clock freezes fronts and flames (and the fire clock); unpausing lets
@@ -1542,17 +1551,7 @@ fn a_fire_in_update_substeps_long_frames() {
         }
         runs.push((arrivals(&mut app, e), state(&app, e).burnt_fraction()));
     }
-    let ((a, fa), (b, fb)) = (&runs[0], &runs[1]);
-    assert!(
-        (fa - fb).abs() < 0.03,
-        "burnt {fa} in fixed ticks, {fb} in long frames"
-    );
-    let worst = a
-        .iter()
-        .zip(b)
-        .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs()))
-        .fold(0.0f32, f32::max);
-    assert!(worst < 0.3, "arrival times differ by up to {worst} s");
+    assert_burns_alike(&runs[0], &runs[1], "in fixed ticks and in long frames");
 }
 
 /// A village of props: entities on one mesh share one surface and closest-point grid and
