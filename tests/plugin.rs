@@ -68,6 +68,15 @@ fn app(settings: FireSettings) -> App {
     app
 }
 
+/// The default speed (0.5): a sphere of radius 1 burns over a few seconds.
+fn half_speed() -> FireSettings {
+    FireSettings {
+        speed: 0.5,
+        flame_threads: 2,
+        ..default()
+    }
+}
+
 fn quick() -> FireSettings {
     FireSettings {
         speed: 2.0,
@@ -1383,11 +1392,7 @@ fn fire_clock(app: &App) -> Duration {
 /// edge).
 #[test]
 fn the_fire_runs_at_the_games_rate_and_burns_alike_at_50_and_120_hz() {
-    let settings = FireSettings {
-        speed: 0.5,
-        flame_threads: 2,
-        ..default()
-    };
+    let settings = half_speed();
     let mut runs = Vec::new();
     for (hz, in_post_update) in [(50.0, false), (120.0, true)] {
         let mut app = if in_post_update {
@@ -1480,11 +1485,7 @@ fn pausing_the_fire_clock_freezes_fronts_and_flames() {
 /// burns; negative and NaN speeds are ignored.
 #[test]
 fn a_fire_clock_at_twice_the_speed_burns_twice_as_fast() {
-    let settings = FireSettings {
-        speed: 0.5,
-        flame_threads: 2,
-        ..default()
-    };
+    let settings = half_speed();
     let mut burnt = Vec::new();
     for (speed, updates) in [(1.0, 160), (2.0, 80)] {
         let mut app = app(settings.clone());
@@ -1513,11 +1514,7 @@ fn a_fire_clock_at_twice_the_speed_burns_twice_as_fast() {
 /// allows is split into substeps: the burn matches one in `FixedUpdate`.
 #[test]
 fn a_fire_in_update_substeps_long_frames() {
-    let settings = FireSettings {
-        speed: 0.5,
-        flame_threads: 2,
-        ..default()
-    };
+    let settings = half_speed();
     let mut runs = Vec::new();
     for long_frames in [false, true] {
         let mut app = if long_frames {
