@@ -1677,3 +1677,49 @@ fn relighting_every_tick_keeps_the_fronts_on_time() {
         "fronts at {time} s after {ran} s of fire time"
     );
 }
+
+/// One entity's own broken settings fail it alone: another entity on the same mesh builds
+/// (the mesh's shared surface is not marked broken), while a broken mesh fails them all.
+#[test]
+fn a_broken_entity_does_not_fail_its_mesh() {
+    let mut app = app(quick());
+    let mesh = sphere(&mut app, 2);
+    let broken = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh.clone()),
+            Flammable {
+                speed: Some(0.0),
+                ..default()
+            },
+        ))
+        .id();
+    app.update();
+    assert!(matches!(
+        state(&app, broken).status(),
+        SurfaceStatus::Failed(_)
+    ));
+    let fine = app
+        .world_mut()
+        .spawn((Mesh3d(mesh), Flammable::default()))
+        .id();
+    app.update();
+    assert_eq!(*state(&app, fine).status(), SurfaceStatus::Ready);
+    // A line list cannot burn: every entity on it says so.
+    let lines = add_mesh(
+        &mut app,
+        Mesh::new(PrimitiveTopology::LineList, RenderAssetUsages::default())
+            .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, vec![[0.0f32; 3]; 4]),
+    );
+    let both: Vec<Entity> = (0..2)
+        .map(|_| {
+            app.world_mut()
+                .spawn((Mesh3d(lines.clone()), Flammable::default()))
+                .id()
+        })
+        .collect();
+    app.update();
+    for e in both {
+        assert!(matches!(state(&app, e).status(), SurfaceStatus::Failed(_)));
+    }
+}

@@ -104,7 +104,7 @@ pub(crate) struct FlameGrid {
 #[derive(Component)]
 pub(crate) struct SurfaceBuild {
     pub source: Handle<Mesh>,
-    pub task: Option<Task<Result<Built, String>>>,
+    pub task: Option<Task<Result<Built, BuildError>>>,
     /// The shared surface this build makes for every entity on its mesh (its task builds
     /// it), if it does.
     pub builds_shared: Option<SurfaceKey>,
@@ -263,11 +263,28 @@ fn read_fuel(mesh: &Mesh, positions: &[Vec3], fuel: &Fuel) -> Result<Option<Vec<
     Ok(Some(values))
 }
 
-fn build_fire(input: BuildInput) -> Result<Built, String> {
+/// Why a build failed: the mesh's surface (every entity on it fails alike) or this entity's
+/// fire (its settings or fuel).
+pub(crate) enum BuildError {
+    Surface(String),
+    Fire(String),
+}
+
+impl BuildError {
+    fn reason(self) -> String {
+        match self {
+            Self::Surface(e) | Self::Fire(e) => e,
+        }
+    }
+}
+
+fn build_fire(input: BuildInput) -> Result<Built, BuildError> {
     let shared = match input.surface {
         Ok(shared) => shared,
         Err((positions, indices)) => {
-            let surface = Arc::new(Surface::new(&positions, &indices).map_err(|e| e.to_string())?);
+            let surface = Surface::new(&positions, &indices)
+                .map_err(|e| BuildError::Surface(e.to_string()))?;
+            let surface = Arc::new(surface);
             let grid = Arc::new(ClosestPointGrid::build(&surface, input.grid));
             Arc::new(SharedSurface { surface, grid })
         }
@@ -282,7 +299,7 @@ fn build_fire(input: BuildInput) -> Result<Built, String> {
             ..input.sim
         },
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| BuildError::Fire(e.to_string()))?;
     if let Some(fuel) = input.fuel {
         // Welded vertices take the largest fuel of the input vertices they merge.
         let mut welded = vec![0.0f32; surface.vertex_count()];
@@ -291,7 +308,8 @@ fn build_fire(input: BuildInput) -> Result<Built, String> {
                 *slot = slot.max(f);
             }
         }
-        sim.set_fuel(&welded).map_err(|e| e.to_string())?;
+        sim.set_fuel(&welded)
+            .map_err(|e| BuildError::Fire(e.to_string()))?;
     }
     Ok(Built { sim, shared })
 }
@@ -390,13 +408,9 @@ pub(crate) fn prepare_surfaces(
             };
             build.task = None;
             if build.builds_shared.take().is_some() {
-                let entry = match &result {
-                    Ok(built) => SharedEntry::Ready(Arc::downgrade(&built.shared)),
-                    Err(e) => SharedEntry::Failed(e.clone()),
-                };
-                cache.entries.insert(key, entry);
+                settle_shared(&mut cache, key, &result);
             }
-            result
+            result.map_err(BuildError::reason)
         } else {
             let Some(mesh) = meshes.get(&build.source) else {
                 state.status = SurfaceStatus::WaitingForMesh;
@@ -426,11 +440,19 @@ pub(crate) fn prepare_surfaces(
                     };
                     fuel.map(|fuel| (Ok(shared), fuel, triangles))
                 }
-                None => read_triangles(mesh).and_then(|(positions, indices)| {
-                    let fuel = read_fuel(mesh, &positions, &flammable.fuel)?;
-                    let triangles = indices.len() / 3;
-                    Ok((Err((positions, indices)), fuel, triangles))
-                }),
+                None => match read_triangles(mesh) {
+                    // Broken geometry fails every entity on the mesh alike.
+                    Err(e) => {
+                        cache.entries.insert(key, SharedEntry::Failed(e.clone()));
+                        Err(e)
+                    }
+                    Ok((positions, indices)) => {
+                        read_fuel(mesh, &positions, &flammable.fuel).map(|fuel| {
+                            let triangles = indices.len() / 3;
+                            (Err((positions, indices)), fuel, triangles)
+                        })
+                    }
+                },
             }
             .map(|(surface, fuel, triangles)| {
                 let input = BuildInput {
@@ -446,14 +468,8 @@ pub(crate) fn prepare_surfaces(
                 (input, triangles)
             });
             match input {
-                Err(e) => {
-                    // Broken geometry fails every entity on the mesh alike; broken fuel
-                    // is this entity's own.
-                    if !matches!(cache.entries.get(&key), Some(SharedEntry::Ready(_))) {
-                        cache.entries.insert(key, SharedEntry::Failed(e.clone()));
-                    }
-                    Err(e)
-                }
+                // (Broken fuel is this entity's own.)
+                Err(e) => Err(e),
                 Ok((input, triangles)) if triangles > settings.async_build_triangles => {
                     state.status = SurfaceStatus::Building;
                     if input.surface.is_err() {
@@ -475,13 +491,9 @@ pub(crate) fn prepare_surfaces(
                         ..input
                     });
                     if builds_shared {
-                        let entry = match &result {
-                            Ok(built) => SharedEntry::Ready(Arc::downgrade(&built.shared)),
-                            Err(e) => SharedEntry::Failed(e.clone()),
-                        };
-                        cache.entries.insert(key, entry);
+                        settle_shared(&mut cache, key, &result);
                     }
-                    result
+                    result.map_err(BuildError::reason)
                 }
             }
         };
@@ -501,6 +513,25 @@ pub(crate) fn prepare_surfaces(
                 );
             }
             Err(e) => fail(&mut commands, entity, &mut state, e),
+        }
+    }
+}
+
+/// What a build that made (or tried to make) the shared surface of `key` leaves in the
+/// cache: the surface, the reason the mesh cannot burn, or nothing (this entity's own fire
+/// failed: the next entity on the mesh builds the surface itself).
+fn settle_shared(cache: &mut SharedSurfaces, key: SurfaceKey, result: &Result<Built, BuildError>) {
+    match result {
+        Ok(built) => {
+            cache
+                .entries
+                .insert(key, SharedEntry::Ready(Arc::downgrade(&built.shared)));
+        }
+        Err(BuildError::Surface(e)) => {
+            cache.entries.insert(key, SharedEntry::Failed(e.clone()));
+        }
+        Err(BuildError::Fire(_)) => {
+            cache.entries.remove(&key);
         }
     }
 }
