@@ -2,10 +2,10 @@
 //! sphere (radius 10) burning with ≥ 10,000 live front samples and a full pool of
 //! ≥ 100,000 flame particles. Target: ≤ 4 ms per tick on the 2-core reference machine.
 //! Criterion's figure is the mean tick (each of its samples times a run of ticks). After
-//! it, the whole ticks' mean, median and extremes are printed, and the split across the
-//! `FireSystems` stages (medians), apart for the ticks whose fronts stepped (every few
-//! ticks: `FireSettings::max_front_step`; `FIXED_TICK_FRONT_STEP=0` steps them every tick)
-//! and the others. `MoveFlames` runs beside the front stages, so it is listed apart
+//! it, the whole ticks' mean, median, 99th percentile and extremes are printed, and the
+//! split across the `FireSystems` stages (medians), apart for the ticks whose fronts
+//! stepped (every few ticks: `FireSettings::max_front_step`; `FIXED_TICK_FRONT_STEP=0`
+//! steps them every tick) and the others. `MoveFlames` runs beside the front stages, so it is listed apart
 //! (whatever of it outlasts them shows as waiting before `EmitFlames`).
 //!
 //! The load is held steady: after warming up to the load, the fire is saved
@@ -275,7 +275,8 @@ fn fixed_tick(c: &mut Criterion) {
     let mut scene = Scene::new();
     let mut group = c.benchmark_group("plugin");
     group.sample_size(20);
-    group.measurement_time(Duration::from_secs(8));
+    // (At least 2,000 measured ticks on the reference machine.)
+    group.measurement_time(Duration::from_secs(12));
     let mut lowest = (u32::MAX, usize::MAX);
     let mut loads: Vec<u32> = Vec::new();
     group.bench_function("fixed_tick_327k_faces_10k_samples_100k_particles", |b| {
@@ -315,10 +316,12 @@ fn fixed_tick(c: &mut Criterion) {
     );
     if let (Some(first), Some(last)) = (whole.first(), whole.last()) {
         let mean = whole.iter().sum::<Duration>() / whole.len() as u32;
+        let p99 = whole[(whole.len() * 99 / 100).min(whole.len() - 1)];
         println!(
-            "  whole tick: mean {:.3} ms, median {:.3} ms, fastest {:.3} ms, slowest {:.3} ms",
+            "  whole tick: mean {:.3} ms, median {:.3} ms, p99 {:.3} ms, fastest {:.3} ms, slowest {:.3} ms",
             ms(mean),
             ms(whole[whole.len() / 2]),
+            ms(p99),
             ms(*first),
             ms(*last)
         );
