@@ -46,8 +46,8 @@ pub(crate) struct FireBody {
     /// Colours need one more write (the fire just went out, or was relit).
     pub colors_dirty: bool,
     /// Runs of the fire schedule since the fronts last stepped (see
-    /// [`FireSettings::max_front_step`]),
-    /// and the fire seconds they add up to (runs may differ in length).
+    /// [`FireSettings::max_front_step`]), and the fire seconds they add up to (runs may
+    /// differ in length).
     pub front_ticks: u32,
     pub front_secs: f64,
     /// Whether the fronts step this tick (decided in `SampleWind`).

@@ -22,12 +22,14 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum LoadError {
     /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
+    // (The I/O error is part of the message, not a `source`: printed as a chain it would
+    // say its cause twice.)
+    #[error("cannot read {path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file is not valid in its format.
     #[error("{path}: invalid {format} file: {message}")]
@@ -71,9 +73,9 @@ impl Format {
 /// Loads a mesh file, choosing the format by extension (or by content when the extension
 /// is unknown).
 pub fn load_mesh(path: &Path) -> Result<TriangleMesh, LoadError> {
-    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+    let bytes = std::fs::read(path).map_err(|error| LoadError::Io {
         path: path.to_owned(),
-        source,
+        error,
     })?;
     let ext = path
         .extension()

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Mutex;
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
 use glam::Vec3;
 use mesh_fire_cli::spec::{PointSpec, parse_vec3};
@@ -116,6 +116,12 @@ fn available_threads() -> usize {
 
 /// Runs a command; warnings are returned so that they are printed only on success (a
 /// failed run prints exactly one line).
+/// A usage error found after parsing (arguments that only make sense together): exits 2,
+/// like clap's own.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct UsageError(&'static str);
+
 fn run(cli: Cli) -> Result<Vec<String>> {
     let mut warnings = Vec::new();
     let warn = |w: &str| warnings.push(format!("mesh-fire: warning: {w}"));
@@ -150,7 +156,10 @@ fn run(cli: Cli) -> Result<Vec<String>> {
             } else {
                 let (Some(from), Some(dir), Some(length)) = (args.from, args.dir, args.length)
                 else {
-                    bail!("a single trace needs --from, --dir and --length (or use --batch)");
+                    return Err(UsageError(
+                        "a single trace needs --from, --dir and --length (or use --batch)",
+                    )
+                    .into());
                 };
                 let surface = load_surface(&args.mesh, warn)?;
                 let out = trace::single(&surface, &from, dir, length)?;
@@ -208,7 +217,11 @@ fn main() -> ExitCode {
         }
         Ok(Err(e)) => {
             eprintln!("mesh-fire: error: {}", one_line(&format!("{e:#}")));
-            ExitCode::FAILURE
+            if e.is::<UsageError>() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
         Err(_) => {
             let msg = PANIC

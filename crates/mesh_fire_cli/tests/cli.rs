@@ -660,3 +660,38 @@ fn outputs_are_deterministic_without_timings() {
     }
     assert!(files.windows(2).all(|w| w[0] == w[1]));
 }
+
+/// Usage errors exit 2 (clap's and ours alike), bad input exits 1, and an error says its
+/// cause once.
+#[test]
+fn usage_errors_exit_2_and_causes_are_said_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.json");
+    let (good, out_s) = (assets().join("icosphere.obj"), out.to_str().unwrap());
+    let good = good.to_str().unwrap();
+    for args in [
+        vec!["trace", good, "--out", out_s],
+        vec!["trace", good],
+        vec!["burnish"],
+        vec![],
+    ] {
+        assert_eq!(mesh_fire(&args).status.code(), Some(2), "{args:?}");
+    }
+    let missing = dir.path().join("nope.obj");
+    let o = mesh_fire(&[
+        "burn",
+        missing.to_str().unwrap(),
+        "--ignite",
+        "vertex:0",
+        "--out",
+        out_s,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let cause = std::io::Error::from(std::io::ErrorKind::NotFound).to_string();
+    assert_eq!(
+        stderr.matches("(os error").count(),
+        1,
+        "{stderr:?} ({cause})"
+    );
+}
