@@ -25,8 +25,17 @@ pub fn load_surface(path: &Path, warn: impl FnOnce(&str)) -> Result<Surface> {
 }
 
 /// Writes `value` as JSON to `path` (only called once everything succeeded, so a failed
-/// run leaves no output file).
+/// run leaves no output file). The text goes to a temporary file beside it first, renamed
+/// over `path` once complete: a run killed while writing leaves the old file or none, never
+/// half of one.
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     let text = serde_json::to_string(value)?;
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = std::path::PathBuf::from(partial);
+    let written = std::fs::write(&partial, text).and_then(|()| std::fs::rename(&partial, path));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    written.with_context(|| format!("cannot write {}", path.display()))
 }

@@ -656,6 +656,17 @@ fn outputs_are_deterministic_without_timings() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let text = std::fs::read_to_string(&out).unwrap();
         assert!(!text.contains("wall_seconds"));
+        // Written whole, then renamed: no partial file is left beside it.
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert!(
+            names
+                .iter()
+                .all(|n| !n.to_string_lossy().ends_with(".partial")),
+            "{names:?}"
+        );
         files.push(text);
     }
     assert!(files.windows(2).all(|w| w[0] == w[1]));
