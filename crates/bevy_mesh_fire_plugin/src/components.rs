@@ -167,8 +167,8 @@ pub enum SurfaceStatus {
     Failed(String),
 }
 
-/// What the fire on an entity is doing; maintained by the plugin every fixed tick (read
-/// it, do not write it). Required by [`Flammable`].
+/// What the fire on an entity is doing; maintained by the plugin each run of the fire
+/// schedule while the entity burns (read it, do not write it). Required by [`Flammable`].
 ///
 /// ```
 /// use bevy_mesh_fire_plugin::{FireState, SurfaceStatus};

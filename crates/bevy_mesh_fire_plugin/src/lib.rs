@@ -55,9 +55,10 @@
 //! from one entity can light another ([`FireJumped`]).
 //!
 //! # Determinism
-//! Same build, same inputs (spawn order, events, fixed ticks) and seed give the same fire:
-//! the step is fixed, the core is deterministic, flame targets are processed in a stable
-//! order, and no step iterates a hash map.
+//! Same build, same inputs (spawn order, events, fixed ticks) and seed give the same fire
+//! when it runs in a fixed schedule (the default): the steps are fixed, the core is
+//! deterministic, flame targets are processed in a stable order, and no step iterates a
+//! hash map. In `Update` the fire follows the frame times.
 //!
 //! # Save games
 //! [`FireSave`] captures all fire state of a `World` (fronts, burn state, flame particles

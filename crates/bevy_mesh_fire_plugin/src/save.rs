@@ -32,7 +32,7 @@ pub const FIRE_SAVE_FORMAT: u32 = 4;
 /// The wind *settings* ([`crate::Wind`], emitters) are the game's, like its other
 /// components; the save holds the fire clock they are sampled on. Take and restore saves
 /// between frames (from an exclusive system or with `&mut World`), not between the fire
-/// systems of one fixed tick.
+/// systems of one run of the fire schedule.
 ///
 /// ```
 /// use bevy::prelude::*;

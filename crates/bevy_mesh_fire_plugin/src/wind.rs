@@ -1,7 +1,8 @@
 //! Wind: the global [`Wind`] resource (large-scale wind and turbulence) and positioned
 //! emitters ([`WindVortex`], [`WindSource`], [`WindGust`]) placed by their `Transform`.
-//! Each fixed tick the plugin gathers them into one world-space wind field (the paper's
-//! two-scale model) that pushes fronts and flame particles.
+//! Each run of the fire schedule the plugin gathers them into one world-space wind field
+//! (the paper's two-scale model), sampled at the fire clock's time, that pushes fronts and
+//! flame particles.
 
 use std::sync::Arc;
 
