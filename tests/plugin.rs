@@ -46,18 +46,26 @@ fn two_compute_threads() -> bevy::app::TaskPoolPlugin {
 }
 
 fn app(settings: FireSettings) -> App {
+    app_in(FixedUpdate, 64.0, settings)
+}
+
+/// The test app with the fire in `schedule` and the game's fixed clock at `hz`: headless,
+/// every update exactly one fixed tick (after the first, which only starts the clock), and
+/// every outgoing event logged.
+fn app_in(
+    schedule: impl bevy::ecs::schedule::ScheduleLabel,
+    hz: f64,
+    settings: FireSettings,
+) -> App {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins.set(two_compute_threads()),
         AssetPlugin::default(),
         bevy::mesh::MeshPlugin,
         TransformPlugin,
-        MeshFirePlugin {
-            settings,
-            ..default()
-        },
+        MeshFirePlugin::new(schedule).with_settings(settings),
     ))
-    // Every update is exactly one fixed tick (after the first, which only starts the clock).
+    .insert_resource(Time::<Fixed>::from_hz(hz))
     .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
     .init_resource::<Log>()
     .add_observer(|e: On<FireStarted>, mut log: ResMut<Log>| log.0.push(("started", e.entity)))
@@ -68,7 +76,6 @@ fn app(settings: FireSettings) -> App {
     app
 }
 
-/// The default speed (0.5): a sphere of radius 1 burns over a few seconds.
 fn half_speed() -> FireSettings {
     FireSettings {
         speed: 0.5,
@@ -1350,26 +1357,6 @@ fn a_long_game_stays_bounded_and_finite() {
     assert!(started >= 12, "fires lit: {started}");
     let index_bodies = FireSave::capture(app.world_mut()).entities().count();
     assert_eq!(index_bodies, entities.len());
-}
-
-/// An app like [`app`] whose fixed clock runs at `hz`, with the fire in `schedule`.
-fn app_in(
-    schedule: impl bevy::ecs::schedule::ScheduleLabel,
-    hz: f64,
-    settings: FireSettings,
-) -> App {
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins.set(two_compute_threads()),
-        AssetPlugin::default(),
-        bevy::mesh::MeshPlugin,
-        TransformPlugin,
-        MeshFirePlugin::new(schedule).with_settings(settings),
-    ))
-    .insert_resource(Time::<Fixed>::from_hz(hz))
-    .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
-    app.update();
-    app
 }
 
 /// Every vertex's arrival time on `e` (`None` while unburnt).
