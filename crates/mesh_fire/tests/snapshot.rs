@@ -87,7 +87,8 @@ impl World {
         self.flames.step(&mut self.fire, &self.grid, &self.wind, dt);
     }
 
-    /// A scripted game: lights, an extinguish, a relight.
+    /// A scripted game: lights, an extinguish, fuel repainted (burnt ground too: the
+    /// relaxation's pending offers are re-timed), a relight.
     fn play(&mut self, from: u32, to: u32) {
         for k in from..to {
             match k {
@@ -103,6 +104,12 @@ impl World {
                 40 => {
                     self.fire.extinguish(Vec3::new(-0.8, 0.0, -0.8), 0.4, 2.0);
                     self.flames.extinguish(Vec3::new(-0.8, 0.3, -0.8), 0.4);
+                }
+                54 => {
+                    let fuel: Vec<f32> = (0..self.fire.surface().vertex_count() as u32)
+                        .map(|v| 0.5 + 0.1 * (v % 7) as f32)
+                        .collect();
+                    self.fire.set_fuel(&fuel).unwrap();
                 }
                 70 => {
                     self.fire

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use crate::burn::pockets::{ENCLOSED_CLUSTER, POCKET_CLUSTER};
-use crate::burn::relax::{GRACE_SPACINGS, LATE_SPACINGS, RelaxContext};
+use crate::burn::relax::{GRACE_SPACINGS, LATE_SPACINGS, OFFER_SPACINGS, RelaxContext};
 use crate::front::{FrontId, NO_FRONT};
 use crate::sim::FireSim;
 use crate::surface::prefetch;
@@ -201,6 +201,7 @@ impl FireSim {
             law: self.speed_law(),
             uniform_fuel: self.uniform_fuel,
             grace: GRACE_SPACINGS * self.h_max,
+            offer_delay: OFFER_SPACINGS * self.h_max,
             unburnt_corners: &self.unburnt_corners,
         }
     }
@@ -211,8 +212,9 @@ impl FireSim {
     pub(crate) fn relax_arrivals(&mut self, newly: &mut Vec<u32>) -> u32 {
         let mut relax = std::mem::take(&mut self.relax);
         let now = self.time as f32;
-        relax.wait(newly);
-        relax.offer_waiting(&self.relax_context(), now);
+        let ctx = self.relax_context();
+        relax.wait(&ctx, newly);
+        relax.offer_waiting(&ctx, now);
         let mut count = 0;
         while let Some((y, e)) = relax.pop_due(&self.burn, now) {
             self.burn_vertex(y, e.time, e.front, e.direction, e.wind);

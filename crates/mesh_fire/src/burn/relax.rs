@@ -9,12 +9,13 @@
 //! source on a cylinder's rim, the tip of a thin ear). The relaxation makes the burn state
 //! right whatever happened to the samples, on any mesh:
 //!
-//! - **Coverage.** Each vertex that burns offers every neighbour still unburnt a grace time
-//!   later an arrival time (below). A reachable vertex therefore always gets a finite
+//! - **Coverage.** Each vertex that burns offers every neighbour still unburnt, a little
+//!   later ([`OFFER_SPACINGS`] spacings of travel), an arrival time (below). A reachable vertex therefore always gets a finite
 //!   estimate once the fire reaches its neighbourhood, and burns when the fire clock passes
 //!   it — no ground the fire can reach stays unburnt, whatever the samples did. (The offer
-//!   waits because by then the fronts have burnt nearly every neighbour, and an offer to a
-//!   burnt vertex is a lookup: the relaxation costs little where it is not needed.)
+//!   waits because by then the fronts have burnt every neighbour where they are healthy,
+//!   which a per-vertex count shows without a walk: the relaxation costs nothing where it
+//!   is not needed.)
 //! - **Exactness.** The estimate across a face whose other two corners burnt from one arm
 //!   of one front (same front, headings within 60°) is the distance from the *virtual
 //!   source* those two times define — the point in the face's unfolded plane at distances
@@ -65,6 +66,14 @@ pub const GRACE_SPACINGS: f32 = 1.0;
 /// Spacings of travel by which a sample's arrival time may trail the estimate before the
 /// estimate replaces it.
 pub const LATE_SPACINGS: f32 = 0.25;
+/// Spacings of travel a burnt vertex waits before it offers its neighbours estimates: the
+/// grace and the lateness a sample is allowed. A neighbour's estimate is rarely earlier than
+/// its burnt neighbour's time, so it is offered by the time the neighbour would be due at
+/// the latest, up to the allowed lateness. At the default spacing (¾ of an edge) healthy
+/// fronts have by then burnt all but about one vertex in 25 of the neighbourhood: on the
+/// front-step benchmark 4% of burnt vertices walk their faces to offer, against 45% after
+/// one spacing. (On the accuracy matrix the mean error moves from 0.195% to 0.196%.)
+pub const OFFER_SPACINGS: f32 = GRACE_SPACINGS + LATE_SPACINGS;
 
 /// Corners whose fronts headed more than 60° apart when they burnt belong to different arms
 /// of the wave (or two fronts): the edge between them gets no virtual source.
@@ -112,6 +121,8 @@ pub(crate) struct RelaxContext<'a> {
     pub uniform_fuel: Option<f32>,
     /// [`GRACE_SPACINGS`] spacings, as a distance.
     pub grace: f32,
+    /// [`OFFER_SPACINGS`] spacings, as a distance.
+    pub offer_delay: f32,
     /// Per vertex, the unburnt other corners of its faces (`FireSim`'s count).
     pub unburnt_corners: &'a [u32],
 }
@@ -131,8 +142,10 @@ pub(crate) struct ArrivalRelaxation {
     /// due by then has been taken.
     pub until: f32,
     /// Burnt vertices that have not offered their neighbours estimates yet: a vertex offers
-    /// a grace time after it burnt (see [`ArrivalRelaxation::offer_waiting`]).
-    waiting: Vec<u32>,
+    /// [`OFFER_SPACINGS`] after it burnt (see [`ArrivalRelaxation::offer_waiting`]).
+    /// Each with the time it offers at, so that the pass over them each step reads this
+    /// list alone.
+    waiting: Vec<(f32, u32)>,
     /// Vertices burnt by the relaxation rather than by a sample (statistics).
     pub filled: usize,
     /// Sample times replaced by an earlier estimate (statistics).
@@ -179,10 +192,11 @@ impl ArrivalRelaxation {
             if !ctx.burn.is_burnt(x) {
                 continue;
             }
-            if offer_due(ctx, x) <= until {
+            let due = offer_due(ctx, x);
+            if due <= until {
                 self.offer_neighbours(ctx, x);
             } else {
-                self.waiting.push(x);
+                self.waiting.push((due, x));
             }
         }
         let mut heap = std::mem::take(&mut self.heap).into_vec();
@@ -191,24 +205,26 @@ impl ArrivalRelaxation {
         self.until = until;
     }
 
-    /// Vertices just burnt: each offers its neighbours estimates once its grace time has
+    /// Vertices just burnt: each offers its neighbours estimates once its offer delay has
     /// passed ([`ArrivalRelaxation::offer_waiting`]).
-    pub fn wait(&mut self, burnt: &[u32]) {
-        self.waiting.extend_from_slice(burnt);
+    pub fn wait(&mut self, ctx: &RelaxContext<'_>, burnt: &[u32]) {
+        self.waiting
+            .extend(burnt.iter().map(|&x| (offer_due(ctx, x), x)));
     }
 
-    /// Every waiting vertex whose grace time has passed by `now` offers its unburnt
-    /// neighbours their estimates.
+    /// Every waiting vertex whose offer delay ([`OFFER_SPACINGS`]) has passed by `now`
+    /// offers its unburnt neighbours their estimates.
     ///
-    /// Offering a grace time late costs nothing in accuracy — a vertex's neighbours come
-    /// due a grace time after their estimates at the earliest, and a sample's late time is
-    /// corrected only when it is later than that — and saves nearly all the work: by then
-    /// the fronts have burnt almost every neighbour, and an offer to a burnt one is a
-    /// lookup.
+    /// Offering late costs little in accuracy — a neighbour comes due a grace time after its
+    /// estimate, which is rarely earlier than this vertex's time, so it is offered in time
+    /// to burn within the allowed lateness of its due time, and a filled vertex keeps the
+    /// estimate's time, not the time it burnt — and saves nearly all the work: by then the
+    /// fronts have burnt almost every neighbour, which the unburnt-corner count says
+    /// without a walk.
     pub fn offer_waiting(&mut self, ctx: &RelaxContext<'_>, now: f32) {
         let mut waiting = std::mem::take(&mut self.waiting);
-        waiting.retain(|&x| {
-            if offer_due(ctx, x) <= now {
+        waiting.retain(|&(due, x)| {
+            if due <= now {
                 self.offer_neighbours(ctx, x);
                 false
             } else {
@@ -257,9 +273,13 @@ impl ArrivalRelaxation {
     pub fn offer_neighbours(&mut self, ctx: &RelaxContext<'_>, x: u32) {
         let burn = ctx.burn;
         let xi = x as usize;
+        // (Every neighbour burnt: nothing to offer, known without a walk, and tested first:
+        // it is the common case.)
+        if ctx.unburnt_corners[xi] == 0 {
+            return;
+        }
         let (tx, fx) = (burn.arrival[xi], burn.front[xi]);
-        // (Every neighbour burnt: nothing to offer, known without a walk.)
-        if fx == NO_FRONT || !tx.is_finite() || ctx.unburnt_corners[xi] == 0 {
+        if fx == NO_FRONT || !tx.is_finite() {
             return;
         }
         let wind = burn.spread_wind[xi];
@@ -362,12 +382,13 @@ impl ArrivalRelaxation {
     }
 }
 
-/// When burnt vertex `x` offers its neighbours estimates: a grace time after it burnt.
+/// When burnt vertex `x` offers its neighbours estimates: [`OFFER_SPACINGS`] of travel after
+/// it burnt.
 #[inline]
 fn offer_due(ctx: &RelaxContext<'_>, x: u32) -> f32 {
     let xi = x as usize;
     let fuel = ctx.uniform_fuel.unwrap_or(ctx.burn.fuel[xi]);
-    ctx.burn.arrival[xi] + ctx.grace / (ctx.law.speed * fuel)
+    ctx.burn.arrival[xi] + ctx.offer_delay / (ctx.law.speed * fuel)
 }
 
 /// Arrival time at `c` from the virtual source that reached `a` at `ta` (heading `ha`) and

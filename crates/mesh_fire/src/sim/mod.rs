@@ -333,7 +333,7 @@ impl FireSim {
         self.dt
     }
 
-    /// Largest and smallest sample spacing in force.
+    /// Smallest and largest sample spacing in force (`h_min`, `h_max`).
     pub fn spacing(&self) -> (f32, f32) {
         (self.h_min, self.h_max)
     }
@@ -456,6 +456,11 @@ impl FireSim {
             .first()
             .copied()
             .filter(|&f0| fuel.iter().all(|&f| f == f0));
+        // The relaxation's estimates and offer times depend on the fuel: recompute them from
+        // the burn state, as a restore does, so that a saved game continues bit-identically.
+        let mut relax = std::mem::take(&mut self.relax);
+        relax.rebuild(&self.relax_context(), relax.until);
+        self.relax = relax;
         Ok(())
     }
 

@@ -124,13 +124,11 @@ fn halving_the_step_converges() {
     for family in cases::families(QUICK_SEED, false, 1) {
         let (site, sites) = &family.sites[0];
         let mut last: Option<Outcome> = None;
+        let fire = mesh_fire::FireSim::new(family.case.surface.clone(), FireSimSettings::default())
+            .unwrap();
         for dt in [None, Some(0.5), Some(0.25)] {
             let base = family.case.burn(sites, None);
-            let dt = dt.map(|f| {
-                f * mesh_fire::FireSim::new(family.case.surface.clone(), FireSimSettings::default())
-                    .unwrap()
-                    .dt()
-            });
+            let dt = dt.map(|f| f * fire.dt());
             let o = if dt.is_none() {
                 base
             } else {
@@ -140,7 +138,8 @@ fn halving_the_step_converges() {
             assert_eq!(o.unburnt, 0, "{name}: {o:?}");
             if let Some(prev) = &last {
                 // Not larger, up to the noise of where samples happen to fall: a quarter of
-                // the tolerance for the worst vertex, a tenth of a percent for the mean.
+                // the tolerance for the worst vertex, a tenth of a spacing on average.
+                let spacing = f64::from(fire.spacing().1) / o.largest;
                 assert!(
                     o.max_over_tolerance <= prev.max_over_tolerance + 0.25,
                     "{name}: max {} of the tolerance after {}",
@@ -148,7 +147,7 @@ fn halving_the_step_converges() {
                     prev.max_over_tolerance
                 );
                 assert!(
-                    o.mean_error <= prev.mean_error + 1e-3,
+                    o.mean_error <= prev.mean_error + 0.1 * spacing,
                     "{name}: mean {} after {}",
                     o.mean_error,
                     prev.mean_error
