@@ -8,8 +8,8 @@
 //!
 //! Headless (no window, software rendering is fine): `MESH_FIRE_SCREENSHOT=out.png` renders
 //! the scene offscreen, saves a screenshot after `MESH_FIRE_FRAMES` frames (default 240)
-//! and exits. Flame particles are drawn as gizmo streaks here; the instanced flame renderer
-//! is its own crate.
+//! and exits. Flames, smoke and the fire's light come from the plugin's flame renderer
+//! (feature `render`, on in `demo`).
 
 use std::time::Duration;
 
@@ -22,7 +22,7 @@ use bevy::render::render_resource::{TextureFormat, TextureUsages};
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
-use bevy_mesh_fire::mesh_fire::{flame_colour, shapes};
+use bevy_mesh_fire::mesh_fire::shapes;
 use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
 
@@ -88,7 +88,7 @@ fn main() {
         })
         .insert_resource(ClearColor(Color::srgb(0.55, 0.65, 0.8)))
         .add_systems(Startup, setup)
-        .add_systems(Update, (keys, draw_flames))
+        .add_systems(Update, keys)
         .add_observer(|e: On<FireJumped>| info!("fire jumped from {} to {}", e.from, e.to))
         .add_observer(|e: On<FullyBurnt>| info!("{} is ash", e.entity))
         .run();
@@ -220,22 +220,6 @@ fn keys(
                 at: IgnitionPoint::World(Vec3::new(-4.0, 0.0, -3.5)),
             });
         }
-    }
-}
-
-/// Flame particles as short streaks along their velocity, coloured by temperature.
-fn draw_flames(flames: Res<FireFlames>, mut gizmos: Gizmos) {
-    let p = flames.particles();
-    // A stride keeps the gizmo count modest; the instanced renderer draws them all.
-    let stride = (p.len() / 20_000).max(1);
-    for i in (0..p.len()).step_by(stride) {
-        let [r, g, b] = flame_colour(p.temperature[i]);
-        let tip = p.position[i] + p.velocity[i].clamp_length_max(1.0) * 0.08 + Vec3::Y * p.size[i];
-        gizmos.line(
-            p.position[i],
-            tip,
-            Color::linear_rgba(r, g, b, p.mass[i].clamp(0.0, 1.0)),
-        );
     }
 }
 

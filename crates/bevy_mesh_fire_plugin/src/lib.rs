@@ -75,6 +75,8 @@ mod body;
 mod clock;
 mod components;
 mod events;
+#[cfg(feature = "render")]
+pub mod render;
 mod save;
 mod settings;
 mod systems;
@@ -99,6 +101,8 @@ pub use wind::{Wind, WindGust, WindSource, WindTurbulence, WindVortex};
 
 /// Everything a game needs: `use bevy_mesh_fire_plugin::prelude::*;`.
 pub mod prelude {
+    #[cfg(feature = "render")]
+    pub use crate::render::FlameRenderSettings;
     pub use crate::{
         Burning, Extinguish, Fire, FireFlames, FireJumped, FireOut, FireSave, FireSaveError,
         FireSettings, FireSimulations, FireStarted, FireState, FireSystems, FireTime, Flammable,
@@ -346,5 +350,17 @@ impl Plugin for MeshFirePlugin {
             .add_observer(body::on_flammable_removed)
             .add_observer(body::on_body_removed)
             .add_observer(body::on_build_removed);
+        #[cfg(feature = "render")]
+        app.add_plugins(render::FlameRenderPlugin {
+            fixed_schedule: {
+                use bevy::ecs::schedule::ScheduleLabel;
+                [
+                    FixedPreUpdate.intern(),
+                    FixedUpdate.intern(),
+                    FixedPostUpdate.intern(),
+                ]
+                .contains(&schedule)
+            },
+        });
     }
 }

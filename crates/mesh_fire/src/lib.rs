@@ -89,6 +89,7 @@
 
 pub mod burn;
 pub mod cpt;
+pub mod flame_view;
 pub mod flames;
 pub mod front;
 pub mod geodesic;

@@ -1,0 +1,107 @@
+// Flames and smoke: one camera-facing billboard per live particle, all in one draw.
+// Vertex i of the mesh carries (corner.x, corner.y, particle index); the particle comes
+// from the storage buffer the CPU fills each frame (render/pack.rs).
+#import bevy_pbr::{mesh_view_bindings::view, view_transformations::position_world_to_clip}
+#ifdef TONEMAP_IN_SHADER
+#import bevy_core_pipeline::tonemapping::tone_mapping
+#endif
+
+struct Particle {
+    // World position, billboard size.
+    pos_size: vec4<f32>,
+    // Temperature (1 hottest), mass (opacity), age in seconds, padding.
+    heat: vec4<f32>,
+}
+
+struct Pool {
+    count: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    items: array<Particle>,
+}
+
+struct Look {
+    // x: emissive intensity of the flames; y: how much smoke billboards grow as they cool.
+    glow: vec4<f32>,
+    // rgb: smoke colour; a: smoke opacity.
+    smoke: vec4<f32>,
+}
+
+@group(#{MATERIAL_BIND_GROUP}) @binding(0) var<storage, read> pool: Pool;
+@group(#{MATERIAL_BIND_GROUP}) @binding(1) var<uniform> look: Look;
+
+struct Vertex {
+    @location(0) position: vec3<f32>,
+}
+
+struct Billboard {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) corner: vec2<f32>,
+    @location(1) heat: vec4<f32>,
+}
+
+@vertex
+fn vertex(v: Vertex) -> Billboard {
+    var out: Billboard;
+    let i = u32(v.position.z);
+    if i >= pool.count {
+        // Past the live particles: every corner at one point outside the clip volume.
+        out.clip = vec4<f32>(0.0, 0.0, -2.0, 1.0);
+        out.corner = vec2<f32>(0.0);
+        out.heat = vec4<f32>(0.0);
+        return out;
+    }
+    let p = pool.items[i];
+    let t = clamp(p.heat.x, 0.0, 1.0);
+    // Smoke billows: a particle's billboard grows as it cools.
+    let size = p.pos_size.w * (1.0 + look.glow.y * (1.0 - t));
+    let right = view.world_from_view[0].xyz;
+    let up = view.world_from_view[1].xyz;
+    let world = p.pos_size.xyz + (right * v.position.x + up * v.position.y) * size;
+    out.clip = position_world_to_clip(world);
+    out.corner = v.position.xy;
+    out.heat = p.heat;
+    return out;
+}
+
+// The colour ramp of `mesh_fire::flame_colour`: smoke, dark red, orange-red, orange,
+// white-yellow at temperatures 0, 1/4, 1/2, 3/4, 1.
+fn flame_colour(t: f32) -> vec3<f32> {
+    let c0 = vec3<f32>(0.08, 0.07, 0.07);
+    let c1 = vec3<f32>(0.45, 0.05, 0.02);
+    let c2 = vec3<f32>(0.95, 0.25, 0.03);
+    let c3 = vec3<f32>(1.0, 0.6, 0.1);
+    let c4 = vec3<f32>(1.0, 0.95, 0.7);
+    let x = clamp(t, 0.0, 1.0) * 4.0;
+    if x < 1.0 {
+        return mix(c0, c1, x);
+    } else if x < 2.0 {
+        return mix(c1, c2, x - 1.0);
+    } else if x < 3.0 {
+        return mix(c2, c3, x - 2.0);
+    }
+    return mix(c3, c4, x - 3.0);
+}
+
+@fragment
+fn fragment(in: Billboard) -> @location(0) vec4<f32> {
+    let r2 = dot(in.corner, in.corner);
+    if r2 >= 1.0 {
+        discard;
+    }
+    // A soft round blob, no hard quad edge.
+    let falloff = (1.0 - r2) * (1.0 - r2);
+    let t = clamp(in.heat.x, 0.0, 1.0);
+    let mass = clamp(in.heat.y, 0.0, 1.0);
+    // Hot particles glow (added light, alpha 0 in premultiplied blending); cool ones are
+    // smoke that hides what is behind it (alpha > 0).
+    let hot = smoothstep(0.2, 0.6, t);
+    let glow = flame_colour(t) * look.glow.x * hot * mass * falloff;
+    let smoke = look.smoke.a * (1.0 - hot) * mass * falloff;
+    var colour = vec4<f32>(glow + look.smoke.rgb * smoke, smoke);
+#ifdef TONEMAP_IN_SHADER
+    colour = tone_mapping(colour, view.color_grading);
+#endif
+    return colour;
+}

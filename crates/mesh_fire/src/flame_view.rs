@@ -1,0 +1,227 @@
+//! What drawing the flames needs from the particle pool, for any engine's renderer:
+//! the live particles packed as GPU records ([`pack_particles`], one 32-byte record each,
+//! into a buffer reused every frame) and the hottest clusters of flames, where a few point
+//! lights make the fire light its surroundings ([`hottest_clusters`]).
+//!
+//! The Bevy plugin's flame renderer draws from these; both are plain data transforms, so
+//! they are tested and benchmarked here, without a GPU.
+
+use glam::{IVec3, Vec3};
+
+use crate::flames::FlameParticles;
+
+/// Bytes before the particle records: the live count, padded to 16 (the records' alignment).
+pub const HEADER_BYTES: usize = 16;
+/// Bytes per particle record: position and size, then temperature, mass and age (and
+/// padding to the shader's 16-byte alignment).
+pub const PARTICLE_BYTES: usize = 32;
+
+/// Writes the header and one record per live particle (up to `capacity`) into `out`, which
+/// keeps its allocation between frames. Positions are carried `ahead` seconds along their
+/// velocity: the time the frame is past the last fire tick, so flames simulated at 64 Hz
+/// move smoothly at any frame rate. Returns how many particles were packed; past
+/// `capacity` the rest are left out (the oldest, which the pool keeps first, stay).
+pub fn pack_particles(p: &FlameParticles, ahead: f32, capacity: usize, out: &mut Vec<u8>) -> usize {
+    let n = p.len().min(capacity);
+    // Sized once, then written in place: no per-value capacity checks in the loop.
+    out.clear();
+    out.resize(HEADER_BYTES + n * PARTICLE_BYTES, 0);
+    let (header, records) = out.split_at_mut(HEADER_BYTES);
+    header[..4].copy_from_slice(&(n as u32).to_le_bytes());
+    let ahead = if ahead.is_finite() {
+        ahead.max(0.0)
+    } else {
+        0.0
+    };
+    let columns = p.position[..n]
+        .iter()
+        .zip(&p.velocity[..n])
+        .zip(&p.size[..n])
+        .zip(&p.temperature[..n])
+        .zip(&p.mass[..n])
+        .zip(&p.age[..n]);
+    for (record, (((((&at, &v), &size), &t), &m), &age)) in
+        records.chunks_exact_mut(PARTICLE_BYTES).zip(columns)
+    {
+        let at = at + v * ahead;
+        let values = [at.x, at.y, at.z, size, t, m, age, 0.0];
+        for (bytes, value) in record.chunks_exact_mut(4).zip(values) {
+            bytes.copy_from_slice(&value.to_le_bytes());
+        }
+    }
+    n
+}
+
+/// The most particles one frame's clustering reads (every k-th of the pool past it, each
+/// standing for k): the lights follow the flames' mass, not each particle.
+pub const CLUSTER_SAMPLE: usize = 4096;
+/// Particles cooler than this give no light.
+pub const MIN_LIGHT_TEMPERATURE: f32 = 0.3;
+
+/// Working memory of [`hottest_clusters`], kept between frames.
+#[derive(Clone, Debug, Default)]
+pub struct ClusterScratch(Vec<(IVec3, f32, Vec3, f32)>);
+
+/// One light's worth of flames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightCluster {
+    /// Heat-weighted centre of the cluster's particles.
+    pub position: Vec3,
+    /// Summed temperature × mass (what the light's intensity follows).
+    pub heat: f32,
+    /// Heat-weighted mean temperature (what its colour follows).
+    pub temperature: f32,
+}
+
+/// The `max` hottest clusters of flames on a grid of `cell`-sized cubes, hottest first (ties
+/// in grid order, so the result never depends on anything but the pool). `scratch` and
+/// `out` keep their allocations between frames.
+pub fn hottest_clusters(
+    p: &FlameParticles,
+    cell: f32,
+    max: usize,
+    scratch: &mut ClusterScratch,
+    out: &mut Vec<LightCluster>,
+) {
+    let scratch = &mut scratch.0;
+    scratch.clear();
+    out.clear();
+    if max == 0 || cell.is_nan() || cell <= 0.0 || p.is_empty() {
+        return;
+    }
+    let stride = p.len().div_ceil(CLUSTER_SAMPLE).max(1);
+    for i in (0..p.len()).step_by(stride) {
+        let (t, m, at) = (p.temperature[i], p.mass[i], p.position[i]);
+        if t.is_nan() || t < MIN_LIGHT_TEMPERATURE || !at.is_finite() {
+            continue;
+        }
+        let w = t * m.max(0.0) * stride as f32;
+        scratch.push(((at / cell).floor().as_ivec3(), w, at * w, t * w));
+    }
+    scratch.sort_unstable_by_key(|e| (e.0.x, e.0.y, e.0.z));
+    let mut k = 0;
+    while k < scratch.len() {
+        let key = scratch[k].0;
+        let (mut heat, mut at, mut temp) = (0.0, Vec3::ZERO, 0.0);
+        while k < scratch.len() && scratch[k].0 == key {
+            heat += scratch[k].1;
+            at += scratch[k].2;
+            temp += scratch[k].3;
+            k += 1;
+        }
+        if heat > 0.0 {
+            out.push(LightCluster {
+                position: at / heat,
+                heat,
+                temperature: temp / heat,
+            });
+        }
+    }
+    // Hottest first; the sort is stable, so equal heats keep grid order.
+    out.sort_by(|a, b| b.heat.total_cmp(&a.heat));
+    out.truncate(max);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pool(n: usize) -> FlameParticles {
+        let mut p = FlameParticles::default();
+        for i in 0..n {
+            p.position.push(Vec3::new(i as f32, 1.0, 2.0));
+            p.velocity.push(Vec3::Y);
+            p.temperature.push(0.9);
+            p.mass.push(0.5);
+            p.size.push(0.1);
+            p.age.push(0.25);
+            p.free.push(false);
+            p.origin.push(0);
+        }
+        p
+    }
+
+    fn f32_at(bytes: &[u8], k: usize) -> f32 {
+        f32::from_le_bytes(bytes[k * 4..k * 4 + 4].try_into().unwrap())
+    }
+
+    #[test]
+    fn records_carry_position_ahead_and_the_look_inputs() {
+        let mut out = Vec::new();
+        let n = pack_particles(&pool(3), 0.5, 10, &mut out);
+        assert_eq!(n, 3);
+        assert_eq!(out.len(), HEADER_BYTES + 3 * PARTICLE_BYTES);
+        assert_eq!(u32::from_le_bytes(out[..4].try_into().unwrap()), 3);
+        let rec = &out[HEADER_BYTES + PARTICLE_BYTES..];
+        // x, y + 0.5 s of upward velocity, z, size, temperature, mass, age.
+        let want = [1.0, 1.5, 2.0, 0.1, 0.9, 0.5, 0.25];
+        for (k, w) in want.into_iter().enumerate() {
+            assert_eq!(f32_at(rec, k), w, "field {k}");
+        }
+    }
+
+    #[test]
+    fn past_capacity_the_rest_is_left_out_and_the_buffer_is_reused() {
+        let mut out = Vec::new();
+        assert_eq!(pack_particles(&pool(50), 0.0, 20, &mut out), 20);
+        assert_eq!(out.len(), HEADER_BYTES + 20 * PARTICLE_BYTES);
+        let (ptr, cap) = (out.as_ptr(), out.capacity());
+        assert_eq!(pack_particles(&pool(5), f32::NAN, 20, &mut out), 5);
+        assert_eq!((out.as_ptr(), out.capacity()), (ptr, cap), "reallocated");
+        // A non-finite lead is no lead.
+        assert_eq!(f32_at(&out[HEADER_BYTES..], 1), 1.0);
+    }
+
+    fn add(p: &mut FlameParticles, at: Vec3, temperature: f32) {
+        p.position.push(at);
+        p.velocity.push(Vec3::ZERO);
+        p.temperature.push(temperature);
+        p.mass.push(1.0);
+        p.size.push(0.1);
+        p.age.push(0.0);
+        p.free.push(false);
+        p.origin.push(0);
+    }
+
+    #[test]
+    fn lights_sit_at_the_hottest_clusters_hottest_first() {
+        let mut p = FlameParticles::default();
+        // A big fire at x = 10, a small one at x = -10, smoke (cold) at the origin.
+        for k in 0..30 {
+            add(&mut p, Vec3::new(10.0 + 0.01 * k as f32, 0.5, 0.5), 0.9);
+        }
+        for _ in 0..5 {
+            add(&mut p, Vec3::new(-10.5, 0.5, 0.5), 0.8);
+        }
+        for _ in 0..100 {
+            add(&mut p, Vec3::new(0.5, 0.5, 0.5), 0.1);
+        }
+        let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
+        hottest_clusters(&p, 2.0, 8, &mut scratch, &mut out);
+        assert_eq!(out.len(), 2, "{out:?}");
+        assert!(out[0].position.distance(Vec3::new(10.145, 0.5, 0.5)) < 1e-3);
+        assert!((out[0].heat - 27.0).abs() < 1e-3 && (out[0].temperature - 0.9).abs() < 1e-5);
+        assert!(out[1].position.distance(Vec3::new(-10.5, 0.5, 0.5)) < 1e-4);
+        hottest_clusters(&p, 2.0, 1, &mut scratch, &mut out);
+        assert_eq!(out.len(), 1);
+        assert!(out[0].position.x > 9.0);
+    }
+
+    #[test]
+    fn a_large_pool_is_sampled_and_keeps_its_heat() {
+        let mut p = FlameParticles::default();
+        for k in 0..40_000 {
+            add(
+                &mut p,
+                Vec3::new(0.5 + (k % 7) as f32 * 0.01, 0.5, 0.5),
+                0.5,
+            );
+        }
+        let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
+        hottest_clusters(&p, 1.0, 4, &mut scratch, &mut out);
+        assert!(scratch.0.len() <= CLUSTER_SAMPLE);
+        assert_eq!(out.len(), 1);
+        // 40,000 particles of heat 0.5, read one in ten, each standing for ten.
+        assert!((out[0].heat - 20_000.0).abs() < 1.0, "{out:?}");
+    }
+}

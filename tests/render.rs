@@ -1,0 +1,241 @@
+//! Render test (feature `demo`): a flammable plane seen from above, rendered offscreen
+//! before and after it is lit, pixels read back. Needs a Vulkan adapter (in CI the software
+//! driver, lavapipe); without one the test prints SKIPPED and checks nothing.
+//!
+//! `cargo test --features demo --test render -- --nocapture`; the pictures are saved as
+//! `render-before.png` and `render-after.png` under the target dir's test scratch folder.
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use bevy::app::{AppExit, ScheduleRunnerPlugin};
+use bevy::camera::{RenderTarget, ScalingMode};
+use bevy::prelude::*;
+use bevy::render::RenderPlugin;
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+use bevy_mesh_fire::mesh_fire::shapes;
+use bevy_mesh_fire::prelude::*;
+use bevy_mesh_fire::to_bevy_mesh;
+
+const W: u32 = 240;
+const H: u32 = 180;
+/// The orthographic view covers this many metres across (x) and down (z).
+const VIEW: (f32, f32) = (8.0, 6.0);
+const SHOT_BEFORE: u32 = 6;
+const IGNITE_AT: u32 = 8;
+const SHOT_AFTER: u32 = 80;
+
+#[derive(Resource, Clone, Default)]
+struct Shots(Arc<Mutex<Vec<Vec<u8>>>>);
+
+#[derive(Resource)]
+struct Target(Handle<Image>);
+
+#[derive(Component)]
+struct Ground;
+
+fn vulkan_available() -> bool {
+    ["/usr/share/vulkan/icd.d", "/etc/vulkan/icd.d"]
+        .iter()
+        .filter_map(|d| std::fs::read_dir(d).ok())
+        .flatten()
+        .any(|e| e.is_ok())
+}
+
+fn setup(
+    mut commands: Commands,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut images: ResMut<Assets<Image>>,
+) {
+    let plane = shapes::heightfield(64, 48, 8.0, |_, _| 0.0);
+    commands.spawn((
+        Ground,
+        Mesh3d(meshes.add(to_bevy_mesh(&plane))),
+        MeshMaterial3d(materials.add(StandardMaterial {
+            base_color: Color::srgb(0.55, 0.55, 0.55),
+            perceptual_roughness: 1.0,
+            ..default()
+        })),
+        Flammable {
+            burn_time: 30.0,
+            ..default()
+        },
+    ));
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 1_500.0,
+            ..default()
+        },
+        Transform::from_xyz(1.0, 8.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    let mut image = Image::new_target_texture(W, H, TextureFormat::Rgba8UnormSrgb, None);
+    image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+    let target = images.add(image);
+    // Straight down, screen up = -z: pixel (px, py) sees world (x, z) linearly.
+    commands.spawn((
+        Camera3d::default(),
+        Projection::Orthographic(OrthographicProjection {
+            scaling_mode: ScalingMode::Fixed {
+                width: VIEW.0,
+                height: VIEW.1,
+            },
+            ..OrthographicProjection::default_3d()
+        }),
+        RenderTarget::Image(target.clone().into()),
+        Transform::from_xyz(0.0, 10.0, 0.0).looking_at(Vec3::ZERO, Vec3::NEG_Z),
+    ));
+    commands.insert_resource(Target(target));
+}
+
+fn script(
+    mut commands: Commands,
+    mut frame: Local<u32>,
+    target: Res<Target>,
+    shots: Res<Shots>,
+    ground: Query<Entity, With<Ground>>,
+) {
+    *frame += 1;
+    let shoot = |commands: &mut Commands, name: &str, last: bool| {
+        let path = format!("{}/render-{name}.png", env!("CARGO_TARGET_TMPDIR"));
+        let shots = shots.clone();
+        let mut shot = commands.spawn(Screenshot::image(target.0.clone()));
+        shot.observe(save_to_disk(path)).observe(
+            move |captured: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
+                let rgba = captured
+                    .image
+                    .clone()
+                    .try_into_dynamic()
+                    .map(|i| i.to_rgba8());
+                if let (Ok(rgba), Ok(mut all)) = (rgba, shots.0.lock()) {
+                    all.push(rgba.into_raw());
+                    if last {
+                        exit.write(AppExit::Success);
+                    }
+                }
+            },
+        );
+    };
+    match *frame {
+        SHOT_BEFORE => shoot(&mut commands, "before", false),
+        IGNITE_AT => {
+            if let Ok(ground) = ground.single() {
+                commands.trigger(Ignite {
+                    entity: ground,
+                    at: IgnitionPoint::World(Vec3::ZERO),
+                });
+            }
+        }
+        SHOT_AFTER => shoot(&mut commands, "after", true),
+        _ => {}
+    }
+}
+
+/// The pixels whose ground point lies between `r0` and `r1` metres from the origin.
+fn ring(r0: f32, r1: f32) -> Vec<usize> {
+    (0..W * H)
+        .filter(|&k| {
+            let (px, py) = ((k % W) as f32 + 0.5, (k / W) as f32 + 0.5);
+            let x = (px / W as f32 - 0.5) * VIEW.0;
+            let z = (py / H as f32 - 0.5) * VIEW.1;
+            let r = (x * x + z * z).sqrt();
+            (r0..r1).contains(&r)
+        })
+        .map(|k| k as usize)
+        .collect()
+}
+
+fn mean_luma(img: &[u8], pixels: &[usize]) -> f32 {
+    let sum: f32 = pixels
+        .iter()
+        .map(|&k| {
+            let p = &img[4 * k..4 * k + 3];
+            0.2126 * f32::from(p[0]) + 0.7152 * f32::from(p[1]) + 0.0722 * f32::from(p[2])
+        })
+        .sum();
+    sum / pixels.len().max(1) as f32
+}
+
+/// Bright, saturated orange-to-yellow: what flames look like and grey ground never does.
+fn fire_coloured(p: &[u8]) -> bool {
+    let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+    r > 150 && r > g && g > b && r - b > 90
+}
+
+#[test]
+fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundings() {
+    if !vulkan_available() {
+        println!("SKIPPED: no Vulkan driver (install mesa-vulkan-drivers for lavapipe)");
+        return;
+    }
+    let shots = Shots::default();
+    App::new()
+        .add_plugins(
+            DefaultPlugins
+                .set(WindowPlugin {
+                    primary_window: None,
+                    exit_condition: ExitCondition::DontExit,
+                    ..default()
+                })
+                .set(RenderPlugin {
+                    synchronous_pipeline_compilation: true,
+                    ..default()
+                })
+                .disable::<WinitPlugin>(),
+        )
+        .add_plugins(ScheduleRunnerPlugin::run_loop(Duration::ZERO))
+        // One fixed tick per frame: the picture does not depend on the renderer's speed.
+        .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+            Duration::from_secs_f64(1.0 / 64.0),
+        ))
+        .insert_resource(GlobalAmbientLight::NONE)
+        .insert_resource(ClearColor(Color::BLACK))
+        .insert_resource(shots.clone())
+        .add_plugins(MeshFirePlugin::default())
+        .insert_resource(FireSettings {
+            speed: 1.0,
+            ..default()
+        })
+        .add_systems(Startup, setup)
+        .add_systems(Update, script)
+        .run();
+    let shots = shots.0.lock().unwrap();
+    assert_eq!(shots.len(), 2, "both screenshots taken");
+    let (before, after) = (&shots[0], &shots[1]);
+    let fire = |img: &[u8]| img.chunks(4).filter(|p| fire_coloured(p)).count();
+    let (fire_before, fire_after) = (fire(before), fire(after));
+    println!("fire-coloured pixels: before {fire_before}, after {fire_after}");
+    assert_eq!(fire_before, 0, "fire before ignition");
+    // At speed 1 for ~1.1 s the burn is about 1 m across: flames over it.
+    let burning = ring(0.0, 0.9);
+    let over_fire = burning
+        .iter()
+        .filter(|&&k| fire_coloured(&after[4 * k..4 * k + 4]))
+        .count();
+    assert!(
+        over_fire * 10 > burning.len(),
+        "fire-coloured pixels over the burn: {over_fire} of {}",
+        burning.len()
+    );
+    // Ground far from the fire keeps its colour (the corners, beyond the lights' range).
+    let far: Vec<usize> = (0..(W * H) as usize)
+        .filter(|&k| {
+            let (px, py) = (k as u32 % W, k as u32 / W);
+            (px < 12 || px >= W - 12) && (py < 12 || py >= H - 12)
+        })
+        .collect();
+    let (far_before, far_after) = (mean_luma(before, &far), mean_luma(after, &far));
+    println!("far ground luma: before {far_before:.1}, after {far_after:.1}");
+    assert!((far_before - far_after).abs() < 4.0, "far ground changed");
+    // The fire's light brightens the unburnt ground around it.
+    let around = ring(1.5, 2.3);
+    let (around_before, around_after) = (mean_luma(before, &around), mean_luma(after, &around));
+    println!("ground 1.5-2.3 m from the fire: before {around_before:.1}, after {around_after:.1}");
+    assert!(
+        around_after > around_before + 5.0,
+        "the fire does not light the ground beside it"
+    );
+}
