@@ -1039,6 +1039,7 @@ fn public_types_are_registered_for_reflection() {
         ("Ignite", TypeId::of::<Ignite>()),
         ("FullyBurnt", TypeId::of::<FullyBurnt>()),
         ("FireFlames", TypeId::of::<FireFlames>()),
+        ("FireFront", TypeId::of::<FireFront>()),
     ] {
         assert!(registry.get(id).is_some(), "{name} is not registered");
     }
@@ -1709,4 +1710,96 @@ fn a_broken_entity_does_not_fail_its_mesh() {
     for e in both {
         assert!(matches!(state(&app, e).status(), SurfaceStatus::Failed(_)));
     }
+}
+
+/// A game's marker on every front (the fronts-as-entities test).
+#[derive(Component)]
+struct Crackle;
+
+#[derive(Resource, Default)]
+struct StartedFronts(Vec<Entity>);
+
+#[test]
+fn fronts_are_child_entities_that_games_can_tag_and_that_despawn_with_their_front() {
+    let mut app = app(FireSettings {
+        remote_ignition: false,
+        flame_density: 0.0,
+        ..quick()
+    });
+    app.init_resource::<StartedFronts>()
+        .add_observer(|e: On<FireStarted>, mut fronts: ResMut<StartedFronts>| {
+            fronts.0.push(e.front);
+        })
+        .add_systems(
+            Update,
+            |new: Query<Entity, Added<FireFront>>, mut commands: Commands| {
+                for front in &new {
+                    commands.entity(front).insert(Crackle);
+                }
+            },
+        );
+    let plane = add_mesh(
+        &mut app,
+        to_bevy_mesh(&shapes::heightfield(40, 40, 4.0, |_, _| 0.0)),
+    );
+    let ground = app
+        .world_mut()
+        .spawn((
+            Mesh3d(plane),
+            Flammable::default(),
+            Transform::from_xyz(10.0, 0.0, 0.0),
+        ))
+        .id();
+    app.update();
+    for x in [-1.0, 1.0] {
+        app.world_mut().trigger(Ignite {
+            entity: ground,
+            at: IgnitionPoint::World(Vec3::new(10.0 + x, 0.0, 0.0)),
+        });
+    }
+    for _ in 0..8 {
+        app.update();
+    }
+    let started = app.world().resource::<StartedFronts>().0.clone();
+    assert_eq!(started.len(), 2);
+    for (&front, x) in started.iter().zip([-1.0, 1.0]) {
+        let world = app.world();
+        let info = world
+            .get::<FireFront>(front)
+            .expect("a live front's entity");
+        assert!(world.get::<Crackle>(front).is_some(), "the game's tag");
+        assert_eq!(
+            world.get::<ChildOf>(front).map(ChildOf::parent),
+            Some(ground)
+        );
+        assert!(!info.remote() && info.live_samples() > 0, "{info:?}");
+        // A circle around its ignition point, in world space (the plane sits at x = 10).
+        let c = info.centroid();
+        assert!(c.distance(Vec3::new(10.0 + x, 0.0, 0.0)) < 0.05, "{info:?}");
+        let (lo, hi) = info.bounds();
+        let r = 0.5 * (hi.x - lo.x);
+        assert!(
+            r > 0.05 && (info.length() - std::f32::consts::TAU * r).abs() < 0.1 * info.length(),
+            "{info:?}"
+        );
+        // Its transform is at the centroid.
+        let at = world.get::<GlobalTransform>(front).unwrap().translation();
+        assert!(at.distance(c) < 1e-3, "{at} vs {c}");
+    }
+    // The two fronts merge and run off the plane's edges: both die, and so do their entities.
+    for _ in 0..2000 {
+        app.update();
+        if started.iter().all(|&f| app.world().get_entity(f).is_err()) {
+            break;
+        }
+    }
+    for &front in &started {
+        assert!(
+            app.world().get_entity(front).is_err(),
+            "a dead front's entity lives on"
+        );
+    }
+    let mut fronts = app.world_mut().query::<&FireFront>();
+    assert_eq!(fronts.iter(app.world()).count(), 0);
+    assert!(state(&app, ground).burnt_fraction() > 0.99);
 }

@@ -70,7 +70,8 @@ pub struct Extinguish {
 }
 
 /// A front started on `entity`: by an [`Ignite`] (`remote: false`) or by a flame particle
-/// (`remote: true`).
+/// (`remote: true`). `front` is its entity (a child of `entity` with a
+/// [`crate::FireFront`]), despawned when the front dies.
 ///
 /// ```
 /// use bevy::prelude::*;
@@ -85,6 +86,8 @@ pub struct FireStarted {
     pub entity: Entity,
     /// The front's id in the entity's fire (unique per entity).
     pub front_id: u32,
+    /// The front's own entity.
+    pub front: Entity,
     /// Whether a flame particle lit it.
     pub remote: bool,
 }

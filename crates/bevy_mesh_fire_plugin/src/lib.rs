@@ -75,6 +75,7 @@ mod body;
 mod clock;
 mod components;
 mod events;
+mod fronts;
 #[cfg(feature = "render")]
 pub mod render;
 mod save;
@@ -94,6 +95,7 @@ pub use components::{
     Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, IgniteOnClick, SurfaceStatus,
 };
 pub use events::{Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint};
+pub use fronts::FireFront;
 pub use save::{FIRE_SAVE_FORMAT, FireSave, FireSaveError};
 pub use settings::FireSettings;
 pub use systems::FireFlames;
@@ -104,10 +106,10 @@ pub mod prelude {
     #[cfg(feature = "render")]
     pub use crate::render::FlameRenderSettings;
     pub use crate::{
-        Burning, Extinguish, Fire, FireFlames, FireJumped, FireOut, FireSave, FireSaveError,
-        FireSettings, FireSimulations, FireStarted, FireState, FireSystems, FireTime, Flammable,
-        Fuel, FullyBurnt, Ignite, IgniteOnClick, IgnitionPoint, MeshFirePlugin, SurfaceStatus,
-        Wind, WindGust, WindSource, WindTurbulence, WindVortex,
+        Burning, Extinguish, Fire, FireFlames, FireFront, FireJumped, FireOut, FireSave,
+        FireSaveError, FireSettings, FireSimulations, FireStarted, FireState, FireSystems,
+        FireTime, Flammable, Fuel, FullyBurnt, Ignite, IgniteOnClick, IgnitionPoint,
+        MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence, WindVortex,
     };
 }
 
@@ -272,6 +274,7 @@ impl Plugin for MeshFirePlugin {
             .register_type::<Ignite>()
             .register_type::<Extinguish>()
             .register_type::<FireStarted>()
+            .register_type::<FireFront>()
             .register_type::<FireJumped>()
             .register_type::<FullyBurnt>()
             .register_type::<FireOut>()
@@ -331,7 +334,11 @@ impl Plugin for MeshFirePlugin {
                     systems::move_flames.in_set(FireSystems::MoveFlames),
                     systems::emit_flames.in_set(FireSystems::EmitFlames),
                     systems::simulate_flames.in_set(FireSystems::SimulateFlames),
-                    (systems::remote_ignition, systems::update_burning)
+                    (
+                        systems::remote_ignition,
+                        systems::update_burning,
+                        fronts::sync_fronts,
+                    )
                         .chain()
                         .in_set(FireSystems::RemoteIgnition),
                 ),
@@ -349,7 +356,8 @@ impl Plugin for MeshFirePlugin {
             .add_observer(systems::on_click)
             .add_observer(body::on_flammable_removed)
             .add_observer(body::on_body_removed)
-            .add_observer(body::on_build_removed);
+            .add_observer(body::on_build_removed)
+            .add_observer(fronts::on_body_replaced);
         #[cfg(feature = "render")]
         app.add_plugins(render::FlameRenderPlugin {
             fixed_schedule: {

@@ -16,6 +16,7 @@ use crate::components::{Burning, FireState, Flammable, IgniteOnClick};
 use crate::events::{
     Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint,
 };
+use crate::fronts;
 use crate::settings::FireSettings;
 use crate::wind::WorldWind;
 
@@ -537,9 +538,12 @@ pub(crate) fn remote_ignition(
             body.colors_dirty = true;
             commands.entity(to).insert(Burning);
         }
+        let started_at = bodies.get(to).map_or(0.0, |(b, _, _)| b.sim.time());
+        let front = fronts::spawn_front(&mut commands, to, lit.front, true, started_at);
         commands.trigger(FireStarted {
             entity: to,
             front_id: lit.front,
+            front,
             remote: true,
         });
         if let Some(&from) = index.entities.get(&lit.origin)
@@ -666,9 +670,12 @@ pub(crate) fn on_ignite(
                 body.burning = true;
                 commands.entity(entity).insert(Burning);
             }
+            let started_at = body.sim.time();
+            let front = fronts::spawn_front(&mut commands, entity, front_id, false, started_at);
             commands.trigger(FireStarted {
                 entity,
                 front_id,
+                front,
                 remote: false,
             });
         }
