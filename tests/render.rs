@@ -224,7 +224,7 @@ fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundin
     let far: Vec<usize> = (0..(W * H) as usize)
         .filter(|&k| {
             let (px, py) = (k as u32 % W, k as u32 / W);
-            (px < 12 || px >= W - 12) && (py < 12 || py >= H - 12)
+            !(12..W - 12).contains(&px) && !(12..H - 12).contains(&py)
         })
         .collect();
     let (far_before, far_after) = (mean_luma(before, &far), mean_luma(after, &far));

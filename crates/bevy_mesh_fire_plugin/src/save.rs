@@ -14,8 +14,10 @@ use crate::components::{Burning, FireState, SurfaceStatus};
 use crate::systems::FireFlames;
 use crate::wind::WorldWind;
 
-/// Layout version of [`FireSave`]; saves of another version are refused.
-pub const FIRE_SAVE_FORMAT: u32 = 4;
+/// Layout version of [`FireSave`]; saves of another version are refused. (5: the wind's
+/// turbulence is computed with scalar FFTs, so an older save would continue in another
+/// wind.)
+pub const FIRE_SAVE_FORMAT: u32 = 5;
 
 /// All fire state of a `World`, for save games.
 ///

@@ -379,3 +379,24 @@ fn a_uniform_wind_says_so_and_matches_every_sample() {
     let swirl = |p: Vec3, _t: f32| Vec3::new(-p.z, 0.0, p.x);
     assert_eq!(swirl.uniform(0.0), None);
 }
+
+/// The turbulence field is the same on every CPU: its FFTs use the scalar planner (the
+/// default planner picks AVX, SSE or NEON code at run time, and their last bits differ).
+/// The hash of every node of one seeded field is pinned here; a machine that computes
+/// another has a different FFT, or a `sin`/`cos`/`powf` that rounds differently.
+#[test]
+fn the_turbulence_field_of_a_seed_is_pinned_bit_for_bit() {
+    let t = field(7);
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for k in 0..t.settings().time_resolution as usize {
+        for v in t.time_slice(k) {
+            for x in v.to_array() {
+                hash = (hash ^ u64::from(x.to_bits())).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    println!("turbulence hash {hash:#018x}");
+    assert_eq!(hash, PINNED_TURBULENCE_HASH, "{hash:#018x}");
+}
+
+const PINNED_TURBULENCE_HASH: u64 = 0x57a7_33bd_e9fd_3931;

@@ -19,7 +19,7 @@
 use glam::{Vec3, Vec3A};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
-use rustfft::FftPlanner;
+use rustfft::FftPlannerScalar;
 use rustfft::num_complex::Complex32;
 
 /// Settings of a [`Turbulence`] field.
@@ -230,7 +230,9 @@ fn generate(n: usize, nt: usize, k_min: f32, k_max: f32, amplitude: f32, seed: u
             }
         }
     }
-    let mut planner = FftPlanner::<f32>::new();
+    // The scalar planner: `FftPlanner` picks AVX, SSE or NEON code at run time, whose last
+    // bits differ, and the same seed must give the same wind on every CPU.
+    let mut planner = FftPlannerScalar::<f32>::new();
     let fft_n = planner.plan_fft_inverse(n);
     let fft_t = planner.plan_fft_inverse(nt);
     let mut line = vec![Complex32::new(0.0, 0.0); n.max(nt)];
