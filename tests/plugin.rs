@@ -1803,3 +1803,99 @@ fn fronts_are_child_entities_that_games_can_tag_and_that_despawn_with_their_fron
     assert_eq!(fronts.iter(app.world()).count(), 0);
     assert!(state(&app, ground).burnt_fraction() > 0.99);
 }
+
+#[derive(Resource, Default)]
+struct IgnitedBy(Vec<(Option<Entity>, Vec3)>);
+
+/// Burnt vertices of `e`, world space.
+fn burnt_world(app: &mut App, e: Entity) -> Vec<Vec3> {
+    let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+    let fires = param.get(app.world()).unwrap();
+    let (sim, to_world) = fires.get(e).unwrap();
+    (0..sim.surface().vertex_count() as u32)
+        .filter(|&v| sim.arrival_time(v).is_some())
+        .map(|v| to_world.transform_point3(sim.surface().vertex_position(v).unwrap()))
+        .collect()
+}
+
+#[test]
+fn a_torch_dragged_along_a_log_lights_fronts_along_its_path_and_nowhere_else() {
+    let mut app = app(FireSettings {
+        speed: 0.05,
+        remote_ignition: false,
+        flame_density: 0.0,
+        ..quick()
+    });
+    let log = add_mesh(&mut app, to_bevy_mesh(&shapes::cylinder(48, 24, 0.35, 3.0)));
+    let log = app
+        .world_mut()
+        .spawn((
+            Mesh3d(log),
+            Flammable::default(),
+            // Its axis along x, from -1.5 to 1.5 (the mesh runs up y from 0 to 3); its top
+            // at y = 0.35.
+            Transform::from_xyz(1.5, 0.0, 0.0)
+                .with_rotation(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)),
+        ))
+        .id();
+    app.update();
+    ready(&mut app, log);
+    app.init_resource::<IgnitedBy>().add_observer(
+        |e: On<FireStarted>, torches: Query<&GlobalTransform>, mut by: ResMut<IgnitedBy>| {
+            let at = e
+                .igniter
+                .and_then(|t| torches.get(t).ok())
+                .map(|g| g.translation());
+            by.0.push((e.igniter, at.unwrap_or(Vec3::NAN)));
+        },
+    );
+    let torch = app
+        .world_mut()
+        .spawn((Igniter::new(0.15), Transform::from_xyz(-1.0, 0.45, 0.0)))
+        .id();
+    // Held still: one front.
+    for _ in 0..10 {
+        app.update();
+    }
+    assert_eq!(app.world().resource::<IgnitedBy>().0.len(), 1);
+    // Dragged to x = 1 over two seconds.
+    let ticks = 128;
+    for k in 1..=ticks {
+        let x = -1.0 + 2.0 * k as f32 / ticks as f32;
+        app.world_mut()
+            .get_mut::<Transform>(torch)
+            .unwrap()
+            .translation
+            .x = x;
+        app.update();
+    }
+    let by = app.world().resource::<IgnitedBy>().0.clone();
+    assert!(by.iter().all(|(i, _)| *i == Some(torch)), "{by:?}");
+    // A front every spacing (0.15) along the 2 m path.
+    assert!((10..=16).contains(&by.len()), "{} fronts: {by:?}", by.len());
+    for w in by.windows(2) {
+        assert!(w[1].1.x > w[0].1.x + 0.1, "{by:?}");
+    }
+    // Nothing burns farther from the path than the fire could spread since (0.05 m/s for
+    // ~2.2 s) plus the torch's reach and a spacing.
+    let reach = 0.05 * 2.3 + 0.15 + 0.15;
+    for p in burnt_world(&mut app, log) {
+        let on_path = Vec3::new(p.x.clamp(-1.0, 1.0), 0.35, 0.0);
+        assert!(
+            p.distance(on_path) < reach,
+            "{p} burnt, {} from the path",
+            p.distance(on_path)
+        );
+    }
+    // Put out, it lights nothing more.
+    app.world_mut().get_mut::<Igniter>(torch).unwrap().active = false;
+    app.world_mut()
+        .get_mut::<Transform>(torch)
+        .unwrap()
+        .translation
+        .x = -1.3;
+    for _ in 0..10 {
+        app.update();
+    }
+    assert_eq!(app.world().resource::<IgnitedBy>().0.len(), by.len());
+}

@@ -90,6 +90,8 @@ pub struct FireStarted {
     pub front: Entity,
     /// Whether a flame particle lit it.
     pub remote: bool,
+    /// The [`crate::Igniter`] that lit it, if one did.
+    pub igniter: Option<Entity>,
 }
 
 /// A flame from `from` lit `to` (two different entities); targets `to`.

@@ -76,6 +76,7 @@ mod clock;
 mod components;
 mod events;
 mod fronts;
+mod igniters;
 #[cfg(feature = "render")]
 pub mod render;
 mod save;
@@ -96,6 +97,7 @@ pub use components::{
 };
 pub use events::{Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint};
 pub use fronts::FireFront;
+pub use igniters::Igniter;
 pub use save::{FIRE_SAVE_FORMAT, FireSave, FireSaveError};
 pub use settings::FireSettings;
 pub use systems::FireFlames;
@@ -108,7 +110,7 @@ pub mod prelude {
     pub use crate::{
         Burning, Extinguish, Fire, FireFlames, FireFront, FireJumped, FireOut, FireSave,
         FireSaveError, FireSettings, FireSimulations, FireStarted, FireState, FireSystems,
-        FireTime, Flammable, Fuel, FullyBurnt, Ignite, IgniteOnClick, IgnitionPoint,
+        FireTime, Flammable, Fuel, FullyBurnt, Ignite, IgniteOnClick, Igniter, IgnitionPoint,
         MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence, WindVortex,
     };
 }
@@ -135,6 +137,9 @@ pub enum FireSystems {
     /// speed. The stages after it run only when it moved (not while paused) and something
     /// burns or flames fly.
     AdvanceClock,
+    /// Active [`Igniter`]s light the surfaces they touch (while the fire clock moves, even
+    /// when nothing burns yet).
+    Igniters,
     /// Gather the world wind and sample it at every front sample.
     SampleWind,
     /// Move every front sample along its straightest geodesic.
@@ -275,6 +280,7 @@ impl Plugin for MeshFirePlugin {
             .register_type::<Extinguish>()
             .register_type::<FireStarted>()
             .register_type::<FireFront>()
+            .register_type::<Igniter>()
             .register_type::<FireJumped>()
             .register_type::<FullyBurnt>()
             .register_type::<FireOut>()
@@ -282,6 +288,7 @@ impl Plugin for MeshFirePlugin {
                 schedule,
                 (
                     FireSystems::AdvanceClock,
+                    FireSystems::Igniters,
                     FireSystems::SampleWind,
                     FireSystems::AdvanceFronts,
                     FireSystems::MarkBurnt,
@@ -324,6 +331,9 @@ impl Plugin for MeshFirePlugin {
                 schedule,
                 (
                     clock::advance_fire_clock.in_set(FireSystems::AdvanceClock),
+                    igniters::apply_igniters
+                        .in_set(FireSystems::Igniters)
+                        .run_if(igniters::fire_clock_moved),
                     (wind::gather_wind, systems::sample_wind)
                         .chain()
                         .in_set(FireSystems::SampleWind),

@@ -209,7 +209,7 @@ fn to_world(at: &GlobalTransform) -> bevy::math::Affine3A {
 }
 
 /// A body with what [`placement`] needs.
-type Placed = (
+pub(crate) type Placed = (
     &'static mut FireBody,
     &'static Transform,
     &'static GlobalTransform,
@@ -219,7 +219,7 @@ type Placed = (
 /// Local → world now, for gameplay events: a root entity's `Transform` is its placement
 /// even before transform propagation has run (an entity spawned and lit in one frame);
 /// children use their `GlobalTransform`.
-fn placement(
+pub(crate) fn placement(
     transform: &Transform,
     global: &GlobalTransform,
     parent: Option<&ChildOf>,
@@ -545,6 +545,7 @@ pub(crate) fn remote_ignition(
             front_id: lit.front,
             front,
             remote: true,
+            igniter: None,
         });
         if let Some(&from) = index.entities.get(&lit.origin)
             && from != to
@@ -657,36 +658,62 @@ pub(crate) fn on_ignite(
         }
         return;
     };
+    let to_world = placement(transform, global, parent);
     let now = fire_time.elapsed_secs_f64();
+    match light(
+        &mut commands,
+        entity,
+        &mut body,
+        ignite.at,
+        to_world,
+        now,
+        None,
+    ) {
+        Ok(Some(_)) => {}
+        Ok(None) => debug!(
+            "bevy_mesh_fire: Ignite on {entity} at {:?}: nothing left to burn there",
+            ignite.at
+        ),
+        Err(e) => warn!("bevy_mesh_fire: Ignite on {entity} ignored: {e}"),
+    }
+}
+
+/// Lights a built body at `at` (placed by `to_world`) on the fire clock `now`: wakes it,
+/// marks it [`Burning`], spawns the front's entity and sends [`FireStarted`] (naming
+/// `igniter` when an [`crate::Igniter`] lit it). Returns the front's entity, or `None`
+/// when the ground there cannot burn (already burnt, no fuel).
+pub(crate) fn light(
+    commands: &mut Commands,
+    entity: Entity,
+    body: &mut FireBody,
+    at: IgnitionPoint,
+    to_world: bevy::math::Affine3A,
+    now: f64,
+    igniter: Option<Entity>,
+) -> Result<Option<Entity>, String> {
     body.wake(now);
-    let lit = ignite_body(&mut body, ignite.at, placement(transform, global, parent));
+    let lit = ignite_body(body, at, to_world);
     if !matches!(lit, Ok(Ignition::Started(_))) {
         body.sleep(now);
     }
-    match lit {
-        Ok(Ignition::Started(front_id)) => {
-            body.colors_dirty = true;
-            if !body.burning {
-                body.burning = true;
-                commands.entity(entity).insert(Burning);
-            }
-            let started_at = body.sim.time();
-            let front = fronts::spawn_front(&mut commands, entity, front_id, false, started_at);
-            commands.trigger(FireStarted {
-                entity,
-                front_id,
-                front,
-                remote: false,
-            });
-        }
-        Ok(Ignition::AlreadyBurnt | Ignition::NotFlammable) => {
-            debug!(
-                "bevy_mesh_fire: Ignite on {entity} at {:?}: nothing left to burn there",
-                ignite.at
-            );
-        }
-        Err(e) => warn!("bevy_mesh_fire: Ignite on {entity} ignored: {e}"),
+    let Ignition::Started(front_id) = lit? else {
+        return Ok(None);
+    };
+    body.colors_dirty = true;
+    if !body.burning {
+        body.burning = true;
+        commands.entity(entity).insert(Burning);
     }
+    let started_at = body.sim.time();
+    let front = fronts::spawn_front(commands, entity, front_id, false, started_at);
+    commands.trigger(FireStarted {
+        entity,
+        front_id,
+        front,
+        remote: false,
+        igniter,
+    });
+    Ok(Some(front))
 }
 
 /// [`Extinguish`] observer.
