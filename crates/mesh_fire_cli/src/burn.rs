@@ -94,9 +94,31 @@ pub struct BurnJson {
     pub stats: BurnStats,
 }
 
+/// How far a burn has come, after each step (for a progress line).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BurnProgress {
+    /// Simulated seconds.
+    pub time: f32,
+    /// Burnt area over total area.
+    pub burnt_fraction: f32,
+    /// Live front samples.
+    pub live_samples: usize,
+    /// Live flame particles.
+    pub particles: usize,
+}
+
 /// Runs a burn on `surface` until every reachable vertex has burnt, every front is dead,
 /// nothing can change any more, or `until`.
 pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
+    burn_reporting(surface, options, |_| {})
+}
+
+/// [`burn`], calling `report` after every step.
+pub fn burn_reporting(
+    surface: Arc<Surface>,
+    options: &BurnOptions,
+    mut report: impl FnMut(&BurnProgress),
+) -> Result<BurnJson> {
     if options.ignite.is_empty() {
         bail!("at least one --ignite is needed");
     }
@@ -220,11 +242,18 @@ pub fn burn(surface: Arc<Surface>, options: &BurnOptions) -> Result<BurnJson> {
         {
             break;
         }
-        let report = fire.step();
+        let stepped = fire.step();
         if let Some((particles, grid)) = flames.as_mut() {
             let dt = fire.dt();
             particles.step(&mut fire, grid, wind.as_ref(), dt);
         }
+        report(&BurnProgress {
+            time: fire.time(),
+            burnt_fraction: fire.burnt_fraction(),
+            live_samples: fire.live_samples(),
+            particles: flames.as_ref().map_or(0, |(f, _)| f.particles().len()),
+        });
+        let report = stepped;
         quiet = if report.newly_burnt > 0 { 0 } else { quiet + 1 };
         // Every live sample stalled (speed 0) and nothing burnt: nothing ever will. (With no
         // live sample, `is_finished` decides: vertices may still be waiting to burn.)

@@ -6,6 +6,7 @@
 
 pub mod burn;
 pub mod load;
+pub mod progress;
 pub mod spec;
 pub mod trace;
 

@@ -7,6 +7,7 @@ use std::sync::Mutex;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use glam::Vec3;
+use mesh_fire_cli::progress::Progress;
 use mesh_fire_cli::spec::{PointSpec, parse_vec3};
 use mesh_fire_cli::{burn, load_surface, trace, write_json};
 
@@ -19,6 +20,9 @@ use mesh_fire_cli::{burn, load_surface, trace, write_json};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// No progress line (shown on stderr only when it is a terminal).
+    #[arg(long, short, global = true)]
+    quiet: bool,
 }
 
 #[derive(Subcommand)]
@@ -125,6 +129,8 @@ struct UsageError(&'static str);
 fn run(cli: Cli) -> Result<Vec<String>> {
     let mut warnings = Vec::new();
     let warn = |w: &str| warnings.push(format!("mesh-fire: warning: {w}"));
+    // Erased when it goes out of scope, before `main` prints warnings or the error.
+    let mut progress = Progress::stderr(cli.quiet);
     match cli.command {
         Command::Burn(args) => {
             let options = burn::BurnOptions {
@@ -143,8 +149,20 @@ fn run(cli: Cli) -> Result<Vec<String>> {
                 threads: args.threads,
                 timings: args.timings,
             };
+            progress
+                .update(|| format!("mesh-fire: building the surface of {}", args.mesh.display()));
             let surface = load_surface(&args.mesh, warn)?;
-            let out = burn::burn(std::sync::Arc::new(surface), &options)?;
+            let out = burn::burn_reporting(std::sync::Arc::new(surface), &options, |p| {
+                progress.update(|| {
+                    format!(
+                        "mesh-fire: burning: t = {:.2} s, {:.1}% burnt, {} samples, {} particles",
+                        p.time,
+                        100.0 * p.burnt_fraction,
+                        p.live_samples,
+                        p.particles
+                    )
+                });
+            })?;
             write_json(&args.out, &out)?;
         }
         Command::Trace(args) => {

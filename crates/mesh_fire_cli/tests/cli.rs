@@ -706,3 +706,48 @@ fn usage_errors_exit_2_and_causes_are_said_once() {
         "{stderr:?} ({cause})"
     );
 }
+
+/// Progress goes to a terminal only: a burn whose stderr is piped (a script, CI) prints
+/// nothing there, with or without `--quiet`; through the library, every step is reported,
+/// in order, up to the run's end.
+#[test]
+fn progress_is_for_terminals_and_reports_every_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("burn.json");
+    let mesh = assets().join("icosphere.obj");
+    for quiet in [false, true] {
+        let mut args = vec![
+            "burn",
+            mesh.to_str().unwrap(),
+            "--ignite",
+            "vertex:0",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if quiet {
+            args.push("--quiet");
+        }
+        let o = mesh_fire(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.stderr.is_empty(),
+            "{:?}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let surface = mesh_fire_cli::load_surface(&mesh, |_| {}).unwrap();
+    let options = mesh_fire_cli::burn::BurnOptions {
+        ignite: vec!["vertex:0".parse().unwrap()],
+        ..Default::default()
+    };
+    let mut reports = Vec::new();
+    let result = mesh_fire_cli::burn::burn_reporting(std::sync::Arc::new(surface), &options, |p| {
+        reports.push(*p)
+    })
+    .unwrap();
+    assert_eq!(reports.len() as u64, result.stats.steps);
+    assert!(reports.windows(2).all(|w| w[1].time > w[0].time));
+    let last = reports.last().unwrap();
+    assert_eq!(last.time, result.stats.sim_seconds);
+    assert!(last.burnt_fraction > 0.99, "{last:?}");
+}
