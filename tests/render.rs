@@ -78,6 +78,8 @@ fn setup(
     // Straight down, screen up = -z: pixel (px, py) sees world (x, z) linearly.
     commands.spawn((
         Camera3d::default(),
+        // Soft billboard edges against the ground read the depth prepass.
+        bevy::core_pipeline::prepass::DepthPrepass,
         Projection::Orthographic(OrthographicProjection {
             scaling_mode: ScalingMode::Fixed {
                 width: VIEW.0,

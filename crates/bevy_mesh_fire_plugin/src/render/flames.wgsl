@@ -5,6 +5,9 @@
 #ifdef TONEMAP_IN_SHADER
 #import bevy_core_pipeline::tonemapping::tone_mapping
 #endif
+#ifdef DEPTH_PREPASS
+#import bevy_pbr::{prepass_utils::prepass_depth, view_transformations::depth_ndc_to_view_z}
+#endif
 
 struct Particle {
     // World position, billboard size.
@@ -22,7 +25,8 @@ struct Pool {
 }
 
 struct Look {
-    // x: emissive intensity of the flames; y: how much smoke billboards grow as they cool.
+    // x: emissive intensity of the flames; y: how much smoke billboards grow as they cool;
+    // z: the depth over which a billboard fades where it meets a surface.
     glow: vec4<f32>,
     // rgb: smoke colour; a: smoke opacity.
     smoke: vec4<f32>,
@@ -85,13 +89,28 @@ fn flame_colour(t: f32) -> vec3<f32> {
 }
 
 @fragment
-fn fragment(in: Billboard) -> @location(0) vec4<f32> {
+fn fragment(
+    in: Billboard,
+#ifdef MULTISAMPLED
+    @builtin(sample_index) sample_index: u32,
+#endif
+) -> @location(0) vec4<f32> {
+#ifndef MULTISAMPLED
+    let sample_index = 0u;
+#endif
     let r2 = dot(in.corner, in.corner);
     if r2 >= 1.0 {
         discard;
     }
     // A soft round blob, no hard quad edge.
-    let falloff = (1.0 - r2) * (1.0 - r2);
+    var falloff = (1.0 - r2) * (1.0 - r2);
+#ifdef DEPTH_PREPASS
+    // Soft where it cuts into a surface: fade with the depth between the billboard and the
+    // scene behind it (view-space z is negative in front of the camera).
+    let scene_z = depth_ndc_to_view_z(prepass_depth(in.clip, sample_index));
+    let own_z = depth_ndc_to_view_z(in.clip.z);
+    falloff *= clamp((own_z - scene_z) / max(look.glow.z, 1e-4), 0.0, 1.0);
+#endif
     let t = clamp(in.heat.x, 0.0, 1.0);
     let mass = clamp(in.heat.y, 0.0, 1.0);
     // Hot particles glow (added light, alpha 0 in premultiplied blending); cool ones are

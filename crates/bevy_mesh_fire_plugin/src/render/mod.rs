@@ -28,7 +28,9 @@
 //! fire tick (`Time<Fixed>`'s overstep when the fire runs in a fixed schedule), so flames
 //! simulated at 64 Hz move smoothly at 144 fps. Emissive strength is
 //! [`FlameRenderSettings::glow`]: with an HDR camera and bloom the hottest cores bloom;
-//! without HDR they saturate to white-yellow, which reads as fire too.
+//! without HDR they saturate to white-yellow, which reads as fire too. With a depth prepass
+//! on the camera (`DepthPrepass`), billboards fade where they cut into a surface
+//! ([`FlameRenderSettings::soft_edge`]).
 //!
 //! # Fire light
 //! Up to [`FlameRenderSettings::max_lights`] point lights (reused entities, never despawned
@@ -132,6 +134,10 @@ pub struct FlameRenderSettings {
     /// How much a billboard grows as its particle cools (smoke billows): 1.5 makes a cold
     /// one 2.5 times its hot size.
     pub smoke_growth: f32,
+    /// Depth (metres) over which a billboard fades out where it meets a surface, so flames
+    /// do not end in a hard line against the ground. Needs a depth prepass on the camera
+    /// (`DepthPrepass`); without one billboards are drawn whole.
+    pub soft_edge: f32,
     /// Point lights at the hottest flames, at most (0: none).
     pub max_lights: usize,
     /// Size of the cubes flames are gathered in for one light, metres.
@@ -151,6 +157,7 @@ impl Default for FlameRenderSettings {
             smoke_color: Color::srgb(0.12, 0.11, 0.1),
             smoke_opacity: 0.35,
             smoke_growth: 1.5,
+            soft_edge: 0.1,
             max_lights: 8,
             light_cell: 1.5,
             light_per_heat: 1500.0,
@@ -174,7 +181,7 @@ pub struct FlameMaterial {
 /// [`FlameMaterial`]'s uniform, from [`FlameRenderSettings`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct FlameLook {
-    /// x: glow; y: smoke growth.
+    /// x: glow; y: smoke growth; z: soft edge.
     pub glow: Vec4,
     /// rgb: smoke colour (linear); a: smoke opacity.
     pub smoke: Vec4,
@@ -184,7 +191,7 @@ impl FlameLook {
     fn from_settings(s: &FlameRenderSettings) -> Self {
         let smoke = s.smoke_color.to_linear();
         Self {
-            glow: Vec4::new(s.glow, s.smoke_growth, 0.0, 0.0),
+            glow: Vec4::new(s.glow, s.smoke_growth, s.soft_edge, 0.0),
             smoke: Vec4::new(smoke.red, smoke.green, smoke.blue, s.smoke_opacity),
         }
     }
