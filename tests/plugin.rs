@@ -1899,3 +1899,47 @@ fn a_torch_dragged_along_a_log_lights_fronts_along_its_path_and_nowhere_else() {
     }
     assert_eq!(app.world().resource::<IgnitedBy>().0.len(), by.len());
 }
+
+/// Props of one shared mesh light each other: a burning ball lights its neighbour 5 cm
+/// away in still air (and so on down the row), with default settings.
+#[test]
+fn a_burning_prop_lights_its_neighbour_five_centimetres_away() {
+    let mut app = app(FireSettings {
+        flame_threads: 2,
+        ..default()
+    });
+    let ball = add_mesh(&mut app, Sphere::new(0.25).mesh().ico(2).unwrap());
+    let props: Vec<Entity> = (0..3)
+        .map(|k| {
+            app.world_mut()
+                .spawn((
+                    Mesh3d(ball.clone()),
+                    Transform::from_xyz(0.55 * k as f32, 0.25, 0.0),
+                    Flammable::default(),
+                ))
+                .id()
+        })
+        .collect();
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: props[0],
+        at: IgnitionPoint::World(Vec3::new(-0.25, 0.25, 0.0)),
+    });
+    let mut caught = [None; 3];
+    for tick in 0..(40 * 64) {
+        app.update();
+        for (k, &p) in props.iter().enumerate() {
+            if caught[k].is_none() && app.world().get::<Burning>(p).is_some() {
+                caught[k] = Some(tick);
+            }
+        }
+        if caught.iter().all(Option::is_some) {
+            break;
+        }
+    }
+    let log = app.world().resource::<Log>();
+    assert!(caught[1].is_some(), "the neighbour never caught: {log:?}");
+    assert!(log.count("jumped", props[1]) > 0, "{log:?}");
+    assert!(caught[2].is_some(), "the third never caught: {caught:?}");
+    assert!(caught[1] < caught[2], "{caught:?}");
+}
