@@ -1943,3 +1943,45 @@ fn a_burning_prop_lights_its_neighbour_five_centimetres_away() {
     assert!(caught[2].is_some(), "the third never caught: {caught:?}");
     assert!(caught[1] < caught[2], "{caught:?}");
 }
+
+#[derive(Resource, Default)]
+struct Messages(Vec<&'static str>);
+
+/// The events the plugin reports reach `MessageReader`s too, once each, in the same order as
+/// observers see them.
+#[test]
+fn reported_events_are_messages_too() {
+    let mut app = app(FireSettings {
+        remote_ignition: false,
+        ..quick()
+    });
+    app.init_resource::<Messages>().add_systems(
+        Update,
+        |mut started: MessageReader<FireStarted>,
+         mut burnt: MessageReader<FullyBurnt>,
+         mut out: MessageReader<FireOut>,
+         mut seen: ResMut<Messages>| {
+            seen.0.extend(started.read().map(|_| "started"));
+            seen.0.extend(burnt.read().map(|_| "burnt"));
+            seen.0.extend(out.read().map(|_| "out"));
+        },
+    );
+    let mesh = sphere(&mut app, 2);
+    let e = spawn_lit(&mut app, mesh, IgnitionPoint::World(Vec3::Y * 1.5));
+    for _ in 0..3000 {
+        app.update();
+        if app.world().resource::<Log>().count("out", e) > 0 {
+            break;
+        }
+    }
+    app.update();
+    let observed: Vec<&str> = app
+        .world()
+        .resource::<Log>()
+        .0
+        .iter()
+        .map(|(k, _)| *k)
+        .collect();
+    assert_eq!(observed, ["started", "burnt", "out"]);
+    assert_eq!(app.world().resource::<Messages>().0, observed);
+}

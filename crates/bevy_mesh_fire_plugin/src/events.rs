@@ -2,7 +2,9 @@
 //! plugin reports ([`FireStarted`], [`FireJumped`], [`FullyBurnt`], [`FireOut`]).
 //!
 //! All are observer events: trigger them with `commands.trigger(..)`, watch them with
-//! `app.add_observer(|e: On<FullyBurnt>| ..)` or `entity.observe(..)`.
+//! `app.add_observer(|e: On<FullyBurnt>| ..)` or `entity.observe(..)`. The four the plugin
+//! reports are also messages, for systems that would rather read them in their own time:
+//! `fn ash(mut burnt: MessageReader<FullyBurnt>) { for e in burnt.read() { .. } }`.
 
 use bevy::prelude::*;
 
@@ -79,7 +81,7 @@ pub struct Extinguish {
 ///
 /// App::new().add_observer(|e: On<FireStarted>| info!("front {} on {}", e.front_id, e.entity));
 /// ```
-#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(EntityEvent, Message, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
 #[reflect(Clone, Debug)]
 pub struct FireStarted {
     /// The entity now burning there.
@@ -102,7 +104,7 @@ pub struct FireStarted {
 ///
 /// App::new().add_observer(|e: On<FireJumped>| info!("{} lit {}", e.from, e.to));
 /// ```
-#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(EntityEvent, Message, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
 #[reflect(Clone, Debug)]
 pub struct FireJumped {
     /// The entity whose flame it was.
@@ -120,7 +122,7 @@ pub struct FireJumped {
 ///
 /// App::new().add_observer(|burnt: On<FullyBurnt>| info!("{} is ash", burnt.entity));
 /// ```
-#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(EntityEvent, Message, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
 #[reflect(Clone, Debug)]
 pub struct FullyBurnt {
     /// The entity.
@@ -136,7 +138,7 @@ pub struct FullyBurnt {
 ///
 /// App::new().add_observer(|out: On<FireOut>| info!("{} stopped burning", out.entity));
 /// ```
-#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(EntityEvent, Message, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
 #[reflect(Clone, Debug)]
 pub struct FireOut {
     /// The entity.

@@ -284,6 +284,10 @@ impl Plugin for MeshFirePlugin {
             .register_type::<FireJumped>()
             .register_type::<FullyBurnt>()
             .register_type::<FireOut>()
+            .add_message::<FireStarted>()
+            .add_message::<FireJumped>()
+            .add_message::<FullyBurnt>()
+            .add_message::<FireOut>()
             .configure_sets(
                 schedule,
                 (

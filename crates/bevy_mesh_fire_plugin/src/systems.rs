@@ -540,17 +540,20 @@ pub(crate) fn remote_ignition(
         }
         let started_at = bodies.get(to).map_or(0.0, |(b, _, _)| b.sim.time());
         let front = fronts::spawn_front(&mut commands, to, lit.front, true, started_at);
-        commands.trigger(FireStarted {
-            entity: to,
-            front_id: lit.front,
-            front,
-            remote: true,
-            igniter: None,
-        });
+        announce(
+            &mut commands,
+            FireStarted {
+                entity: to,
+                front_id: lit.front,
+                front,
+                remote: true,
+                igniter: None,
+            },
+        );
         if let Some(&from) = index.entities.get(&lit.origin)
             && from != to
         {
-            commands.trigger(FireJumped { from, to });
+            announce(&mut commands, FireJumped { from, to });
         }
     }
 }
@@ -565,7 +568,7 @@ pub(crate) fn update_burning(
 ) {
     for (entity, mut body, mut state) in &mut bodies {
         if std::mem::take(&mut body.announce_fully_burnt) {
-            commands.trigger(FullyBurnt { entity });
+            announce(&mut commands, FullyBurnt { entity });
         }
         let particles = flames.live_on(body.id);
         state.live_particles = particles;
@@ -586,7 +589,7 @@ pub(crate) fn update_burning(
                 commands.entity(entity).insert(Burning);
             } else {
                 commands.entity(entity).remove::<Burning>();
-                commands.trigger(FireOut { entity });
+                announce(&mut commands, FireOut { entity });
                 body.sleep(fire_time.elapsed_secs_f64());
             }
         }
@@ -706,14 +709,27 @@ pub(crate) fn light(
     }
     let started_at = body.sim.time();
     let front = fronts::spawn_front(commands, entity, front_id, false, started_at);
-    commands.trigger(FireStarted {
-        entity,
-        front_id,
-        front,
-        remote: false,
-        igniter,
-    });
+    announce(
+        commands,
+        FireStarted {
+            entity,
+            front_id,
+            front,
+            remote: false,
+            igniter,
+        },
+    );
     Ok(Some(front))
+}
+
+/// Sends an event the plugin reports both ways: to observers (`On<E>`) and as a message
+/// (`MessageReader<E>`).
+fn announce<E>(commands: &mut Commands, event: E)
+where
+    E: Message + Copy + for<'a> Event<Trigger<'a> = bevy::ecs::event::EntityTrigger>,
+{
+    commands.write_message(event);
+    commands.trigger(event);
 }
 
 /// [`Extinguish`] observer.
