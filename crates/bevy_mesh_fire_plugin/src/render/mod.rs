@@ -296,6 +296,9 @@ fn pack_flames(
             }
             d.capacity
         }
+        // Made when the first flames fly: an app that never burns anything keeps no
+        // particle buffer or quad mesh.
+        Err(_) if flames.particles().is_empty() => return,
         Err(_) => {
             let capacity = fire_settings.particle_capacity.max(1);
             let buffer = buffers.add(ShaderBuffer::with_size(
