@@ -379,11 +379,7 @@ fn place_fire_lights(
         have += 1;
         match next.next() {
             Some(c) => {
-                let [r, g, b] = mesh_fire::flame_colour(c.temperature.max(0.6));
-                light.color = Color::linear_rgb(r, g, b);
-                light.intensity =
-                    (c.heat * settings.light_per_heat).min(settings.max_light_intensity);
-                light.range = settings.light_range;
+                aim_light(&mut light, c, &settings);
                 at.translation = c.position;
             }
             None => light.intensity = 0.0,
@@ -391,18 +387,28 @@ fn place_fire_lights(
     }
     // The pool grows to the most lights ever needed, once each.
     for c in next.take(settings.max_lights.saturating_sub(have)) {
-        let [r, g, b] = mesh_fire::flame_colour(c.temperature.max(0.6));
+        let mut light = PointLight {
+            shadow_maps_enabled: false,
+            ..default()
+        };
+        aim_light(&mut light, c, &settings);
         commands.spawn((
             Name::new("Fire light"),
             FireLight,
-            PointLight {
-                color: Color::linear_rgb(r, g, b),
-                intensity: (c.heat * settings.light_per_heat).min(settings.max_light_intensity),
-                range: settings.light_range,
-                shadow_maps_enabled: false,
-                ..default()
-            },
+            light,
             Transform::from_translation(c.position),
         ));
     }
+}
+
+/// The coolest temperature a fire light's colour is taken at: dim clusters still light
+/// orange, not smoke-grey.
+const LIGHT_MIN_TEMPERATURE: f32 = 0.6;
+
+/// Colour, intensity and range of a fire light for cluster `c`.
+fn aim_light(light: &mut PointLight, c: &LightCluster, settings: &FlameRenderSettings) {
+    let [r, g, b] = mesh_fire::flame_colour(c.temperature.max(LIGHT_MIN_TEMPERATURE));
+    light.color = Color::linear_rgb(r, g, b);
+    light.intensity = (c.heat * settings.light_per_heat).min(settings.max_light_intensity);
+    light.range = settings.light_range;
 }
