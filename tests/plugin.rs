@@ -57,9 +57,19 @@ fn app_in(
     hz: f64,
     settings: FireSettings,
 ) -> App {
+    app_in_pools(schedule, hz, settings, two_compute_threads())
+}
+
+/// [`app_in`] with these task pools.
+fn app_in_pools(
+    schedule: impl bevy::ecs::schedule::ScheduleLabel,
+    hz: f64,
+    settings: FireSettings,
+    pools: bevy::app::TaskPoolPlugin,
+) -> App {
     let mut app = App::new();
     app.add_plugins((
-        MinimalPlugins.set(two_compute_threads()),
+        MinimalPlugins.set(pools),
         AssetPlugin::default(),
         bevy::mesh::MeshPlugin,
         TransformPlugin,
@@ -117,7 +127,7 @@ fn state(app: &App, e: Entity) -> FireState {
 
 fn samples_world(app: &mut App, e: Entity) -> Vec<Vec3> {
     let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
-    let fires = param.get(app.world()).unwrap();
+    let mut fires = param.get_mut(app.world_mut()).unwrap();
     fires.sample_world_positions(e).unwrap_or_default()
 }
 
@@ -274,11 +284,21 @@ fn surface_and_world_ignition_agree_and_bad_ignitions_are_no_ops() {
 
 /// Two boxes, the second `gap` beyond the first along +x, wind blowing across.
 fn jump(gap: f32) -> (bool, Log) {
-    let mut app = app(FireSettings {
+    let (jumped, log, _) = jump_in(app(jump_settings()), gap, false);
+    (jumped, log)
+}
+
+fn jump_settings() -> FireSettings {
+    FireSettings {
         speed: 1.0,
         grid_resolution: 32,
         ..quick()
-    });
+    }
+}
+
+/// [`jump`] in `app`; also returns what the game saw each tick, reading every fire through
+/// [`FireSimulations`] after each tick when `read`.
+fn jump_in(mut app: App, gap: f32, read: bool) -> (bool, Log, Vec<(FireState, FireState, usize)>) {
     app.insert_resource(Wind {
         velocity: Vec3::new(1.5, 0.3, 0.0),
         turbulence: None,
@@ -304,13 +324,21 @@ fn jump(gap: f32) -> (bool, Log) {
         entity: a,
         at: IgnitionPoint::World(Vec3::new(0.0, 0.5, 0.0)),
     });
+    let mut seen = Vec::new();
     for _ in 0..(3 * 64) {
         app.update();
+        if read {
+            let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+            let mut fires = param.get_mut(app.world_mut()).unwrap();
+            assert_eq!(fires.iter().count(), 2);
+        }
+        let particles = app.world().resource::<FireFlames>().particles().len();
+        seen.push((state(&app, a), state(&app, b), particles));
     }
     let log = std::mem::take(&mut *app.world_mut().resource_mut::<Log>());
     let jumped = log.count("jumped", b) > 0;
     assert_eq!(jumped, log.count("started", b) > 0, "{log:?}");
-    (jumped, log)
+    (jumped, log, seen)
 }
 
 #[test]
@@ -405,7 +433,7 @@ fn despawn_remove_and_mesh_changes_mid_burn() {
     assert_eq!(s.burnt_fraction(), 0.0);
     let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
     let radius = {
-        let fires = param.get(app.world()).unwrap();
+        let mut fires = param.get_mut(app.world_mut()).unwrap();
         let (sim, _) = fires.get(edited).unwrap();
         assert!(sim.time() < 0.2, "not rebuilt: {}", sim.time());
         sim.surface().bounds()[1].x
@@ -420,7 +448,7 @@ fn despawn_remove_and_mesh_changes_mid_burn() {
     app.update();
     ready(&mut app, swapped);
     let faces = {
-        let fires = param.get(app.world()).unwrap();
+        let mut fires = param.get_mut(app.world_mut()).unwrap();
         fires.get(swapped).unwrap().0.surface().face_count()
     };
     assert_eq!(faces, 6 * 3 * 3 * 2);
@@ -982,7 +1010,7 @@ fn burnt_centroid_x(wind: Wind, emitter: Option<(WindSource, Transform)>) -> f32
         app.update();
     }
     let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
-    let fires = param.get(app.world()).unwrap();
+    let mut fires = param.get_mut(app.world_mut()).unwrap();
     let (sim, _) = fires.get(e).unwrap();
     let s = sim.surface();
     let burnt: Vec<Vec3> = (0..s.vertex_count() as u32)
@@ -1065,9 +1093,12 @@ fn facade_reexports_the_core() {
 
 /// A level for save games: a sphere and a box beside it (fire jumps across) in turbulent
 /// wind with a vortex. `box_cells` picks the box's mesh.
-fn save_level(box_cells: u32) -> (App, Entity, Entity) {
+/// A sphere and a box in gusty, turbulent wind; `background` is
+/// [`FireSettings::background_step_samples`].
+fn save_level(box_cells: u32, background: Option<u32>) -> (App, Entity, Entity) {
     let mut app = app(FireSettings {
         speed: 1.0,
+        background_step_samples: background,
         ..quick()
     });
     app.insert_resource(Wind {
@@ -1113,8 +1144,8 @@ fn burn_colors(app: &App, e: Entity) -> Vec<[f32; 4]> {
 }
 
 /// The save level lit on the sphere and run `ticks`, and a save of it.
-fn burning_level(ticks: u32) -> (App, Entity, Entity, FireSave) {
-    let (mut app, ea, eb) = save_level(5);
+fn burning_level(ticks: u32, background: Option<u32>) -> (App, Entity, Entity, FireSave) {
+    let (mut app, ea, eb) = save_level(5, background);
     app.world_mut().trigger(Ignite {
         entity: ea,
         at: IgnitionPoint::World(Vec3::new(1.0, 0.2, 0.0)),
@@ -1138,7 +1169,17 @@ fn event_kinds(app: &App) -> Vec<&'static str> {
 
 #[test]
 fn a_saved_world_restores_into_a_new_app_and_continues_bit_identically() {
-    let (mut original, ea, eb, save) = burning_level(70);
+    saves_restore_and_continue_bit_identically(None);
+}
+
+/// The same with every front step in the background, saved while one is away.
+#[test]
+fn a_save_taken_while_a_front_step_is_away_continues_bit_identically() {
+    saves_restore_and_continue_bit_identically(Some(1));
+}
+
+fn saves_restore_and_continue_bit_identically(background: Option<u32>) {
+    let (mut original, ea, eb, save) = burning_level(70, background);
     assert_eq!(save.entities().count(), 2);
     let bytes = save.to_bytes().unwrap();
     let json = save.to_json().unwrap();
@@ -1147,7 +1188,7 @@ fn a_saved_world_restores_into_a_new_app_and_continues_bit_identically() {
     // Loaded games: the level spawned again (other entity ids are fine), then the save.
     let mut loaded = Vec::new();
     for encoded in [Ok(bytes), Err(json)] {
-        let (mut app, la, lb) = save_level(5);
+        let (mut app, la, lb) = save_level(5, background);
         let save = match &encoded {
             Ok(bytes) => FireSave::from_bytes(bytes).unwrap(),
             Err(json) => FireSave::from_json(json).unwrap(),
@@ -1194,10 +1235,10 @@ fn a_saved_world_restores_into_a_new_app_and_continues_bit_identically() {
 
 #[test]
 fn restoring_onto_another_mesh_or_an_unbuilt_entity_is_an_error_that_changes_nothing() {
-    let (_original, ea, eb, save) = burning_level(20);
+    let (_original, ea, eb, save) = burning_level(20, None);
 
     // The box has a finer mesh in this "level".
-    let (mut other, oa, ob) = save_level(6);
+    let (mut other, oa, ob) = save_level(6, None);
     other.world_mut().trigger(Ignite {
         entity: ob,
         at: IgnitionPoint::World(Vec3::new(2.0, 0.0, 0.0)),
@@ -1363,7 +1404,7 @@ fn a_long_game_stays_bounded_and_finite() {
 /// Every vertex's arrival time on `e` (`None` while unburnt).
 fn arrivals(app: &mut App, e: Entity) -> Vec<Option<f32>> {
     let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
-    let fires = param.get(app.world()).unwrap();
+    let mut fires = param.get_mut(app.world_mut()).unwrap();
     let (sim, _) = fires.get(e).unwrap();
     (0..sim.surface().vertex_count() as u32)
         .map(|v| sim.arrival_time(v))
@@ -1525,7 +1566,7 @@ fn a_fire_in_update_substeps_long_frames() {
             app.update();
             // Every front step within the core's accuracy rule, however long the frame.
             let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
-            let fires = param.get(app.world()).unwrap();
+            let mut fires = param.get_mut(app.world_mut()).unwrap();
             let (sim, _) = fires.get(e).unwrap();
             assert!(
                 sim.dt() <= sim.spacing_dt() * (1.0 + 1e-6),
@@ -1575,7 +1616,7 @@ fn props_share_surfaces_and_idle_ones_are_left_alone() {
     let meshes_before = app.world().resource::<Assets<Mesh>>().len();
     let surface_of = |app: &mut App, e: Entity| {
         let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
-        let fires = param.get(app.world()).unwrap();
+        let mut fires = param.get_mut(app.world_mut()).unwrap();
         std::sync::Arc::clone(fires.get(e).unwrap().0.surface())
     };
     let (a, b, c) = (
@@ -1601,7 +1642,7 @@ fn props_share_surfaces_and_idle_ones_are_left_alone() {
     assert!(state(&app, lit).burnt_fraction() > 0.0);
     {
         let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
-        let fires = param.get(app.world()).unwrap();
+        let mut fires = param.get_mut(app.world_mut()).unwrap();
         assert_eq!(
             fires.get(idle).unwrap().0.steps(),
             0,
@@ -1810,7 +1851,7 @@ struct IgnitedBy(Vec<(Option<Entity>, Vec3)>);
 /// Burnt vertices of `e`, world space.
 fn burnt_world(app: &mut App, e: Entity) -> Vec<Vec3> {
     let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
-    let fires = param.get(app.world()).unwrap();
+    let mut fires = param.get_mut(app.world_mut()).unwrap();
     let (sim, to_world) = fires.get(e).unwrap();
     (0..sim.surface().vertex_count() as u32)
         .filter(|&v| sim.arrival_time(v).is_some())
@@ -1984,4 +2025,110 @@ fn reported_events_are_messages_too() {
         .collect();
     assert_eq!(observed, ["started", "burnt", "out"]);
     assert_eq!(app.world().resource::<Messages>().0, observed);
+}
+
+/// [`app`] whose async compute pool (where background front steps run) has `threads`.
+fn app_with_async_threads(settings: FireSettings, threads: usize) -> App {
+    let mut pools = two_compute_threads();
+    pools.task_pool_options.async_compute = bevy::app::TaskPoolThreadAssignmentPolicy {
+        min_threads: threads,
+        max_threads: threads,
+        ..pools.task_pool_options.async_compute
+    };
+    app_in_pools(FixedUpdate, 64.0, settings, pools)
+}
+
+/// Front steps in the background give the same game whatever the threads they run on,
+/// and whether or not the game reads the fires (which waits for steps away) every tick;
+/// flames still jump from one box to the other.
+#[test]
+fn background_front_steps_do_not_depend_on_threads_or_on_reading_them() {
+    let settings = |threads| FireSettings {
+        flame_threads: threads,
+        front_threads: threads,
+        background_step_samples: Some(1),
+        ..jump_settings()
+    };
+    let (jumped, log, first) = jump_in(app_with_async_threads(settings(2), 1), 0.3, false);
+    assert!(jumped, "no jump: {log:?}");
+    let (_, other_log, second) = jump_in(app_with_async_threads(settings(1), 3), 0.3, true);
+    assert_eq!(first, second);
+    assert_eq!(log.0, other_log.0);
+    // Not the inline game: the background shows each step a step later.
+    let (_, _, inline) = jump_in(app(jump_settings()), 0.3, false);
+    assert_ne!(first, inline);
+}
+
+/// A fire whose front steps run in the background computes exactly what the front stages
+/// compute — through an ignition and an extinguisher landing on it while a step is away —
+/// and shows each step one front step later.
+#[test]
+fn a_background_front_step_computes_what_the_stages_do_and_lands_a_step_later() {
+    let run = |background: Option<u32>| {
+        let mut app = app(FireSettings {
+            background_step_samples: background,
+            // (Fronts only: emission would differ by the step's delay.)
+            flame_density: 0.0,
+            ..half_speed()
+        });
+        let mesh = sphere(&mut app, 3);
+        let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
+        let mut shown = Vec::new();
+        let mut states = Vec::new();
+        for tick in 0..150 {
+            if tick == 60 {
+                app.world_mut().trigger(Ignite {
+                    entity: e,
+                    at: IgnitionPoint::World(Vec3::NEG_Y),
+                });
+            }
+            if tick == 100 {
+                app.world_mut().trigger(Extinguish {
+                    center: Vec3::new(0.0, -1.0, 0.0),
+                    radius: 0.4,
+                });
+            }
+            app.update();
+            shown.push(state(&app, e).time());
+            let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+            let mut fires = param.get_mut(app.world_mut()).unwrap();
+            let (sim, _) = fires.get(e).unwrap();
+            let arrivals: Vec<Option<f32>> = (0..sim.surface().vertex_count() as u32)
+                .map(|v| sim.arrival_time(v))
+                .collect();
+            states.push((sim.time(), sim.front_count(), arrivals));
+        }
+        let started = app.world().resource::<Log>().count("started", e);
+        (shown, states, started)
+    };
+    let (inline_shown, inline, inline_started) = run(None);
+    let (background_shown, background, background_started) = run(Some(1));
+    assert_eq!(inline_started, 2);
+    assert_eq!(background_started, 2, "the ignition while a step was away");
+    // Every state the stages reached, the background reached too, bit for bit (the fronts'
+    // count tells the states before and after the ignition apart).
+    let mut matched = 0;
+    for state in &inline {
+        if background.iter().any(|b| b.0 == state.0) {
+            assert!(background.contains(state), "at fire time {}", state.0);
+            matched += 1;
+        }
+    }
+    assert!(matched >= 100, "{matched} states in common");
+    // Shown: the background's fire time is the stages' of one step earlier.
+    let steps: Vec<f32> = {
+        let mut t = inline_shown.clone();
+        t.dedup();
+        t
+    };
+    let last = *background_shown.last().unwrap();
+    let k = steps
+        .iter()
+        .position(|&t| t == last)
+        .expect("a time the stages showed");
+    assert_eq!(
+        steps[k + 1],
+        *inline_shown.last().unwrap(),
+        "one step behind"
+    );
 }

@@ -106,6 +106,16 @@ fn max_front_step() -> Duration {
         )
 }
 
+/// Front steps in the background from this many live samples (`FIXED_TICK_BACKGROUND`;
+/// the plugin's default when unset, `off` for every step inside the fire schedule).
+fn background_step_samples() -> Option<u32> {
+    match std::env::var("FIXED_TICK_BACKGROUND") {
+        Ok(v) if v == "off" => None,
+        Ok(v) => v.parse().ok(),
+        Err(_) => FireSettings::default().background_step_samples,
+    }
+}
+
 /// Threads of Bevy's compute pool (`FIXED_TICK_COMPUTE`, 2 by default). On 2 cores Bevy's
 /// default gives it one (the other threads go to the I/O and async pools, and the main
 /// thread only drives the schedule), so no two systems ever run at once; with two,
@@ -154,6 +164,7 @@ impl Scene {
                     flame_threads: threads(),
                     front_threads: threads(),
                     max_front_step: max_front_step(),
+                    background_step_samples: background_step_samples(),
                     async_build_triangles: usize::MAX,
                     ..default()
                 },
@@ -307,12 +318,13 @@ fn fixed_tick(c: &mut Criterion) {
     whole.sort();
     let stepping = marks.ticks.iter().filter(|t| t.1).count();
     println!(
-        "fire systems per fixed tick over {} measured ticks (lowest load: {} samples, {} particles; median {} samples), max front step {:?}:",
+        "fire systems per fixed tick over {} measured ticks (lowest load: {} samples, {} particles; median {} samples), max front step {:?}, background steps from {:?} samples:",
         whole.len(),
         lowest.0,
         lowest.1,
         loads.get(loads.len() / 2).copied().unwrap_or(0),
-        max_front_step()
+        max_front_step(),
+        background_step_samples()
     );
     if let (Some(first), Some(last)) = (whole.first(), whole.last()) {
         let mean = whole.iter().sum::<Duration>() / whole.len() as u32;

@@ -13,16 +13,24 @@ use crate::body::FireBody;
 /// Read-only access to every flammable entity's fire simulation (fronts, burn state) and
 /// where it is in the world — for debug views, renderers and gameplay queries.
 ///
+/// A large fire's front step may be running in the background
+/// ([`FireSettings::background_step_samples`](crate::FireSettings::background_step_samples)):
+/// reading that fire waits for the step and shows its result, a step ahead of the
+/// entity's [`FireState`](crate::FireState). Reading never changes what the fire does.
+///
 /// ```
 /// use bevy::prelude::*;
 /// use bevy_mesh_fire_plugin::FireSimulations;
 ///
 /// // World positions of every live front sample of every burning entity.
-/// fn front_points(fires: FireSimulations) -> Vec<Vec3> {
-///     let mut out = Vec::new();
-///     for (entity, sim, _) in fires.iter() {
-///         out.extend(fires.sample_world_positions(entity).into_iter().flatten());
+/// fn front_points(mut fires: FireSimulations) -> Vec<Vec3> {
+///     let entities: Vec<Entity> = fires.iter().map(|(entity, sim, _)| {
 ///         let _ = sim.burnt_fraction();
+///         entity
+///     }).collect();
+///     let mut out = Vec::new();
+///     for entity in entities {
+///         out.extend(fires.sample_world_positions(entity).into_iter().flatten());
 ///     }
 ///     out
 /// }
@@ -30,27 +38,29 @@ use crate::body::FireBody;
 /// ```
 #[derive(SystemParam)]
 pub struct FireSimulations<'w, 's> {
-    bodies: Query<'w, 's, (Entity, &'static FireBody, &'static GlobalTransform)>,
+    bodies: Query<'w, 's, (Entity, &'static mut FireBody, &'static GlobalTransform)>,
 }
 
 impl FireSimulations<'_, '_> {
     /// The simulation on `entity` (built and flammable) and its local → world transform.
-    pub fn get(&self, entity: Entity) -> Option<(&FireSim, Affine3A)> {
-        self.bodies
-            .get(entity)
-            .ok()
-            .map(|(_, body, at)| (&body.sim, at.affine()))
+    pub fn get(&mut self, entity: Entity) -> Option<(&FireSim, Affine3A)> {
+        let (_, body, at) = self.bodies.get_mut(entity).ok()?;
+        let affine = at.affine();
+        Some((&*body.into_inner().sim.get(), affine))
     }
 
     /// Every simulation, with its entity and local → world transform.
-    pub fn iter(&self) -> impl Iterator<Item = (Entity, &FireSim, Affine3A)> {
+    pub fn iter(&mut self) -> impl Iterator<Item = (Entity, &FireSim, Affine3A)> {
+        for (_, mut body, _) in &mut self.bodies {
+            body.sim.get();
+        }
         self.bodies
             .iter()
-            .map(|(entity, body, at)| (entity, &body.sim, at.affine()))
+            .filter_map(|(entity, body, at)| Some((entity, body.sim.here()?, at.affine())))
     }
 
     /// World positions of the live front samples on `entity`, front by front.
-    pub fn sample_world_positions(&self, entity: Entity) -> Option<Vec<Vec3>> {
+    pub fn sample_world_positions(&mut self, entity: Entity) -> Option<Vec<Vec3>> {
         let (sim, to_world) = self.get(entity)?;
         Some(
             sim.fronts()

@@ -11,6 +11,7 @@ use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 use mesh_fire::{ClosestPointGrid, CptSettings, FireSim, FireSimSettings, Surface};
 
+use crate::background::SimSlot;
 use crate::components::{Burning, FireState, Flammable, Fuel, SurfaceStatus};
 use crate::events::IgnitionPoint;
 use crate::settings::FireSettings;
@@ -29,10 +30,11 @@ pub(crate) struct FireBody {
     /// here: [`SharedSurfaces`] keeps only weak references, so it dies with its last user).
     #[allow(dead_code)]
     pub shared: Arc<SharedSurface>,
-    pub sim: FireSim,
+    /// The simulation, here or away on a background front step ([`crate::background`]).
+    pub sim: SimSlot,
     /// Vertex colours of the source mesh (white when it has none), input order; read when
-    /// the burn mesh is made.
-    pub base_colors: Vec<[f32; 4]>,
+    /// the burn mesh is made and when burn colours are painted.
+    pub base_colors: Arc<Vec<[f32; 4]>>,
     /// Whether the entity is fully burnt ([`crate::FullyBurnt`] sent or about to be).
     pub fully_burnt: bool,
     /// [`crate::FullyBurnt`] is due at the end of this tick.
@@ -50,8 +52,13 @@ pub(crate) struct FireBody {
     /// differ in length).
     pub front_ticks: u32,
     pub front_secs: f64,
-    /// Whether the fronts step this tick (decided in `SampleWind`).
+    /// Whether the fronts step this tick in the front stages (decided in `SampleWind`).
     pub steps_now: bool,
+    /// Whether the fronts step this tick in the background: launched at the end of the run.
+    pub launch: bool,
+    /// Whether the fire's state moved this tick (stepped in the stages, or a background
+    /// step landed).
+    pub advanced: bool,
     /// The fire clock ([`Time<Fire>`](crate::Fire), seconds) when the body went idle (not
     /// [`Burning`]: the fire systems leave it alone); `None` while it burns. Its simulation's
     /// clock is caught up from here when something wakes it or reads it.
@@ -64,7 +71,7 @@ impl FireBody {
     /// time; a burning body's is its own.
     pub(crate) fn catch_up(&mut self, now: f64) {
         if let Some(since) = self.idle_since
-            && self.sim.fast_forward(now - since)
+            && self.sim.get().fast_forward(now - since)
         {
             self.idle_since = Some(now);
         }
@@ -584,6 +591,7 @@ fn install(
         Ok(VertexAttributeValues::Float32x4(c)) if c.len() == vertices => c.clone(),
         _ => vec![[1.0; 4]; vertices],
     };
+    let base_colors = Arc::new(base_colors);
     let id = index.allocate(entity);
     *state = FireState {
         status: SurfaceStatus::Ready,
@@ -597,7 +605,7 @@ fn install(
         source,
         burn_mesh: None,
         shared: built.shared,
-        sim,
+        sim: SimSlot::new(sim),
         base_colors,
         fully_burnt: false,
         announce_fully_burnt: false,
@@ -608,6 +616,8 @@ fn install(
         front_ticks: 0,
         front_secs: 0.0,
         steps_now: false,
+        launch: false,
+        advanced: false,
         idle_since: Some(now),
     };
     let pending = pending

@@ -141,9 +141,13 @@ pub(crate) fn sync_fronts(
     mut fronts: Query<(&mut FireFront, &mut Transform)>,
 ) {
     for (parent, body, at, known) in &mut bodies {
-        let count = body.sim.front_count();
+        // (A step away: its fronts stay as they were until it lands.)
+        let (Some(sim), false) = (body.sim.here(), body.sim.landing()) else {
+            continue;
+        };
+        let count = sim.front_count();
         let Some(mut known) = known else {
-            if body.sim.live_samples() > 0 {
+            if sim.live_samples() > 0 {
                 commands
                     .entity(parent)
                     .insert(FrontEntities(vec![None; count]));
@@ -153,7 +157,7 @@ pub(crate) fn sync_fronts(
         if known.0.len() < count {
             known.0.resize(count, None);
         }
-        for (view, slot) in body.sim.fronts().zip(known.0.iter_mut()) {
+        for (view, slot) in sim.fronts().zip(known.0.iter_mut()) {
             let live = view.front.live;
             match *slot {
                 Some(front) if live == 0 => {
@@ -162,7 +166,7 @@ pub(crate) fn sync_fronts(
                 }
                 Some(front) => {
                     if let Ok((mut info, mut local)) = fronts.get_mut(front)
-                        && (body.steps_now || info.live_samples == 0)
+                        && (body.advanced || info.live_samples == 0)
                     {
                         local.translation = describe(&view, at, &mut info);
                     }

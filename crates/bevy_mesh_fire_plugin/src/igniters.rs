@@ -90,7 +90,7 @@ pub(crate) fn apply_igniters(
             let Some(sample) = grid.grid.sample(local) else {
                 continue;
             };
-            let Ok(closest) = body.sim.surface().position(sample.closest) else {
+            let Ok(closest) = body.shared.surface.position(sample.closest) else {
                 continue;
             };
             let world = to_world.transform_point3(closest);
@@ -100,7 +100,8 @@ pub(crate) fn apply_igniters(
             let near_earlier = igniter.lit.iter().any(|&(e, q)| {
                 e == entity && to_world.transform_point3(q).distance(world) < spacing
             });
-            if near_earlier || matches!(body.sim.is_burnt(sample.closest), Ok(true)) {
+            // (A front step away is landed by `light`, not by this look.)
+            if near_earlier || matches!(body.sim.get().is_burnt(sample.closest), Ok(true)) {
                 continue;
             }
             let point = IgnitionPoint::Surface {

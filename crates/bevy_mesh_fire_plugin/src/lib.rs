@@ -71,6 +71,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod access;
+mod background;
 mod body;
 mod clock;
 mod components;
@@ -166,7 +167,9 @@ pub enum FireSystems {
     /// Move the particles `MoveFlames` left and those emitted (or spawned) since; drop the
     /// dead.
     SimulateFlames,
-    /// Hot particles light the ground they touch; [`Burning`] and [`FireOut`] bookkeeping.
+    /// Hot particles light the ground they touch; [`Burning`] and [`FireOut`] bookkeeping;
+    /// front entities; large fires' front steps leave for the background (see
+    /// [`FireSettings::background_step_samples`]).
     RemoteIgnition,
     /// `PostUpdate`: burn colours on the meshes, debug gizmos.
     SyncVisuals,
@@ -352,6 +355,7 @@ impl Plugin for MeshFirePlugin {
                         systems::remote_ignition,
                         systems::update_burning,
                         fronts::sync_fronts,
+                        background::launch_front_steps,
                     )
                         .chain()
                         .in_set(FireSystems::RemoteIgnition),

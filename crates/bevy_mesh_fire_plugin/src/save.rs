@@ -119,10 +119,15 @@ impl FireSave {
         let clock = world
             .get_resource::<Time<Fire>>()
             .map_or(std::time::Duration::ZERO, Time::elapsed);
-        let mut query = world.query::<(Entity, &FireBody, &FireState)>();
+        let mut query = world.query::<(Entity, &mut FireBody, &FireState)>();
         let mut bodies: Vec<SavedBody> = query
-            .iter(world)
-            .map(|(entity, body, state)| SavedBody {
+            .iter_mut(world)
+            .map(|(entity, mut body, state)| {
+                // A front step away lands first: a save holds no work in flight.
+                body.sim.land();
+                (entity, body, state)
+            })
+            .map(|(entity, mut body, state)| SavedBody {
                 entity: entity.to_bits(),
                 id: body.id,
                 fully_burnt: body.fully_burnt,
@@ -133,7 +138,7 @@ impl FireSave {
                 front_secs: body.front_secs,
                 idle_since: body.idle_since,
                 shown_time: state.time(),
-                fire: body.sim.snapshot(),
+                fire: body.sim.get().snapshot(),
             })
             .collect();
         // Query order is not a save format.
@@ -180,10 +185,11 @@ impl FireSave {
             let Some(entity) = Entity::try_from_bits(saved.entity).and_then(&map) else {
                 continue;
             };
-            let body = world
-                .get::<FireBody>(entity)
+            let mut body = world
+                .get_mut::<FireBody>(entity)
                 .ok_or(FireSaveError::NotReady(entity))?;
             body.sim
+                .get()
                 .check_restore(&saved.fire)
                 .map_err(|error| FireSaveError::Restore { entity, error })?;
             targets.push((entity, saved));
@@ -202,7 +208,10 @@ impl FireSave {
                 continue;
             };
             // Checked above: cannot fail.
-            if body.sim.restore(&saved.fire).is_err() {
+            // (A step away lands first, so nothing of it outlives the restore.)
+            body.sim.land();
+            body.sim.lit.clear();
+            if body.sim.get().restore(&saved.fire).is_err() {
                 continue;
             }
             ids.push((saved.id, body.id));
@@ -216,9 +225,10 @@ impl FireSave {
             // burnt or scorched keeps showing the game's mesh).
             body.colors_dirty = body.burn_mesh.is_some()
                 || saved.burning
-                || body.sim.burn().level.iter().any(|&l| l > 0.0);
+                || body.sim.get().burn().level.iter().any(|&l| l > 0.0);
             body.shown_steps = u64::MAX;
-            let sim = &body.sim;
+            body.sim.landed_colors = None;
+            let sim = body.sim.get();
             let state = FireState {
                 status: SurfaceStatus::Ready,
                 burnt_fraction: saved.burnt_fraction,

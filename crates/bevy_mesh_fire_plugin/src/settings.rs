@@ -28,6 +28,13 @@ pub struct FireSettings {
     /// of a front step per run instead of a whole one; burn colours change once per step.
     /// [`Duration::ZERO`] steps fronts every run. Flames move every run.
     pub max_front_step: Duration,
+    /// *Live.* Fires of at least this many live front samples step their fronts on Bevy's
+    /// async compute pool, spread over the runs between two steps, instead of inside the
+    /// one run they are due in (see the `background` module docs in the README's *Schedule
+    /// and clock*): no run pays for a large fire's whole step, and such a fire shows each
+    /// step one front step later. `None`: every fire steps inside the fire schedule. The
+    /// result never depends on when the background thread finishes.
+    pub background_step_samples: Option<u32>,
     /// *Live.* Default base front speed (world units per second) for [`crate::Flammable`]s
     /// that do not set their own.
     pub speed: f32,
@@ -89,6 +96,7 @@ impl Default for FireSettings {
     fn default() -> Self {
         Self {
             max_front_step: Duration::from_secs_f64(1.0 / 8.0),
+            background_step_samples: Some(2_000),
             speed: 0.5,
             k_wind: 0.5,
             k_slope: 0.0,

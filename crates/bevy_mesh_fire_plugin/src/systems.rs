@@ -6,11 +6,12 @@
 
 use bevy::prelude::*;
 use mesh_fire::{
-    FlameSettings, FlameTarget, Flames, Ignition, IgnitionSite, LocalWind, NO_ORIGIN, PlacedGrid,
-    SurfacePoint,
+    EmberSource, FlameContact, FlameSettings, Flames, Ignition, IgnitionSite, LocalWind, NO_ORIGIN,
+    PlacedGrid, SurfacePoint,
 };
 
 use crate::Fire;
+use crate::background;
 use crate::body::{BodyIndex, FireBody, FlameGrid, PendingIgnitions};
 use crate::components::{Burning, FireState, Flammable, IgniteOnClick};
 use crate::events::{
@@ -246,7 +247,21 @@ pub(crate) fn sample_wind(
         side_by_side_threads(&settings).map_or(settings.front_threads, |(fronts, _)| fronts);
     bodies.par_iter_mut().for_each(|(mut body, flammable, at)| {
         let body = &mut *body;
-        let sim = &mut body.sim;
+        (body.steps_now, body.advanced) = (false, false);
+        if body.sim.landing() {
+            // A step away keeps the cadence it left with, and lands when the next is due.
+            let gathered = body.front_secs + tick;
+            if settings
+                .front_substeps(gathered, tick, body.sim.spacing_dt())
+                .is_none()
+            {
+                body.front_ticks = body.front_ticks.saturating_add(1);
+                body.front_secs = gathered;
+                return;
+            }
+            body.advanced = body.sim.land().1;
+        }
+        let sim = body.sim.get();
         let (_, rotation, _) = at.to_scale_rotation_translation();
         sim.set_gravity(rotation.inverse() * settings.gravity);
         let speed = flammable.speed.unwrap_or(settings.speed);
@@ -263,7 +278,6 @@ pub(crate) fn sample_wind(
         body.front_ticks = body.front_ticks.saturating_add(1);
         body.front_secs += tick;
         let substeps = settings.front_substeps(body.front_secs, tick, sim.spacing_dt());
-        body.steps_now = substeps.is_some();
         let Some(substeps) = substeps else {
             return;
         };
@@ -272,6 +286,12 @@ pub(crate) fn sample_wind(
         if sim.dt() != dt {
             let _ = sim.set_dt(dt);
         }
+        if background::steps_in_background(&settings, sim, substeps) {
+            // (Its wind is sampled at launch, after this run's ignitions.)
+            body.launch = true;
+            return;
+        }
+        (body.steps_now, body.advanced) = (true, true);
         sim.set_threads(front_threads);
         let local = LocalWind::new(&wind.field, to_world(at), wind.time);
         for _ in 1..substeps {
@@ -299,7 +319,7 @@ type Stepped<'w, 's> = Query<'w, 's, &'static mut FireBody, With<Burning>>;
 pub(crate) fn advance_fronts(mut bodies: Stepped) {
     bodies.par_iter_mut().for_each(|mut body| {
         if body.steps_now {
-            body.sim.advance_fronts();
+            body.sim.get().advance_fronts();
         }
     });
 }
@@ -310,11 +330,18 @@ pub(crate) fn advance_fronts(mut bodies: Stepped) {
 pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState), With<Burning>>) {
     bodies.par_iter_mut().for_each(|(mut body, _)| {
         if body.steps_now {
-            body.sim.mark_burnt();
+            body.sim.get().mark_burnt();
         }
     });
     for (mut body, mut state) in &mut bodies {
-        let sim = &body.sim;
+        // (A step away: the state it left from stands.)
+        if body.sim.landing() {
+            continue;
+        }
+        let body = &mut *body;
+        let Some(sim) = body.sim.here() else {
+            continue;
+        };
         state.burnt_fraction = state.burnt_fraction.max(sim.burnt_fraction());
         state.live_samples = sim.live_samples() as u32;
         state.front_count = sim.front_count() as u32;
@@ -342,7 +369,7 @@ pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState), With
 pub(crate) fn prune_swallow_tails(mut bodies: Stepped) {
     bodies.par_iter_mut().for_each(|mut body| {
         if body.steps_now {
-            body.sim.prune_swallow_tails();
+            body.sim.get().prune_swallow_tails();
         }
     });
 }
@@ -351,33 +378,10 @@ pub(crate) fn prune_swallow_tails(mut bodies: Stepped) {
 pub(crate) fn resample(mut bodies: Stepped, mut clock: ResMut<FrontsClock>) {
     bodies.par_iter_mut().for_each(|mut body| {
         if body.steps_now {
-            body.sim.resample();
+            body.sim.get().resample();
         }
     });
     clock.ended = Some(bevy::platform::time::Instant::now());
-}
-
-/// A body with what [`targets`] needs.
-type Targeted = (
-    &'static mut FireBody,
-    &'static FlameGrid,
-    &'static GlobalTransform,
-);
-
-/// Every body as a flame target, in id order (deterministic whatever the query order).
-fn targets<'a>(
-    bodies: impl Iterator<Item = (Mut<'a, FireBody>, &'a FlameGrid, &'a GlobalTransform)>,
-) -> Vec<FlameTarget<'a>> {
-    let mut targets: Vec<FlameTarget<'a>> = bodies
-        .map(|(body, grid, at)| FlameTarget {
-            fire: &mut body.into_inner().sim,
-            grid: &grid.grid,
-            transform: to_world(at),
-            id: grid.id,
-        })
-        .collect();
-    targets.sort_by_key(|t| t.id);
-    targets
 }
 
 /// Every body's grid where it is, in id order.
@@ -459,20 +463,35 @@ fn apply_flame_settings(flames: &mut Flames, wanted: FlameSettings) {
     }
 }
 
-/// `EmitFlames`.
+/// `EmitFlames`: from each burning body's [`mesh_fire::EmberSites`], captured now (or when
+/// its front step left for the background).
 pub(crate) fn emit_flames(
     fire_time: Res<Time<Fire>>,
     clock: Res<FrontsClock>,
     stepping: Res<FrontsStepping>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<Targeted, With<Burning>>,
+    mut bodies: Query<(&mut FireBody, &FlameGrid, &GlobalTransform), With<Burning>>,
 ) {
     // (Only a tick whose fronts stepped says how long they take.)
     if let (true, Some(a), Some(b)) = (stepping.0, clock.started, clock.ended) {
         flames.balance.fronts_took((b - a).as_secs_f64());
     }
-    let targets = targets(bodies.iter_mut());
-    flames.flames.emit(&targets, fire_time.delta_secs());
+    for (mut body, _, _) in &mut bodies {
+        body.sim.capture_sites();
+    }
+    let mut sources: Vec<EmberSource<'_>> = bodies
+        .iter()
+        .map(|(body, grid, at)| EmberSource {
+            sites: &body.sim.sites,
+            transform: to_world(at),
+            id: grid.id,
+        })
+        .collect();
+    // (Id order: deterministic whatever the query order.)
+    sources.sort_by_key(|s| s.id);
+    flames
+        .flames
+        .emit_from_sites(&sources, fire_time.delta_secs());
 }
 
 /// `SimulateFlames`: moves the particles emitted (or spawned) since `MoveFlames`, drops the
@@ -502,59 +521,122 @@ pub(crate) fn simulate_flames(
     flames.count_origins();
 }
 
-/// `RemoteIgnition`: hot particles light the ground they touched; then [`Burning`] and
+/// `RemoteIgnition`: hot particles light the ground they touched (a body whose front step
+/// is away has them lit when it lands: [`crate::background`]); then [`Burning`] and
 /// [`FireOut`] bookkeeping.
+#[allow(clippy::too_many_arguments)] // Bevy system parameters
 pub(crate) fn remote_ignition(
     mut commands: Commands,
     settings: Res<FireSettings>,
     fire_time: Res<Time<Fire>>,
     index: Res<BodyIndex>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<Targeted>,
+    mut bodies: Query<&mut FireBody>,
+    burning: Query<Entity, (With<Burning>, With<FireBody>)>,
+    grids: Query<&FlameGrid>,
+    mut contacts: Local<Vec<FlameContact>>,
 ) {
-    if !settings.remote_ignition || flames.particles().position.is_empty() {
-        return;
-    }
-    // Idle targets, caught up: a particle may light them now.
     let now = fire_time.elapsed_secs_f64();
-    for (mut body, _, _) in &mut bodies {
-        if body.idle_since.is_some() {
-            body.catch_up(now);
-        }
-    }
-    let mut targets = targets(bodies.iter_mut());
-    let ids: Vec<u32> = targets.iter().map(|t| t.id).collect();
-    let lit = flames.flames.ignite_touched(&mut targets);
-    drop(targets);
-    for lit in lit {
-        let Some(&to) = ids.get(lit.target).and_then(|id| index.entities.get(id)) else {
+    let mut started = 0;
+    // Fronts lit when a background step landed.
+    for entity in &burning {
+        let Ok(mut body) = bodies.get_mut(entity) else {
             continue;
         };
-        if let Ok((mut body, _, _)) = bodies.get_mut(to)
-            && !body.burning
-        {
-            body.wake(now);
-            body.burning = true;
-            body.colors_dirty = true;
-            commands.entity(to).insert(Burning);
+        if body.sim.lit.is_empty() {
+            continue;
         }
-        let started_at = bodies.get(to).map_or(0.0, |(b, _, _)| b.sim.time());
-        let front = fronts::spawn_front(&mut commands, to, lit.front, true, started_at);
-        announce(
-            &mut commands,
-            FireStarted {
-                entity: to,
-                front_id: lit.front,
+        for (front, origin, at) in std::mem::take(&mut body.sim.lit) {
+            light_remote(
+                &mut commands,
+                &index,
+                entity,
+                &mut body,
                 front,
-                remote: true,
-                igniter: None,
-            },
-        );
-        if let Some(&from) = index.entities.get(&lit.origin)
-            && from != to
-        {
-            announce(&mut commands, FireJumped { from, to });
+                origin,
+                at,
+                now,
+            );
+            started += 1;
         }
+    }
+    if settings.remote_ignition && !flames.particles().position.is_empty() {
+        flames.flames.take_contacts(&mut contacts);
+    }
+    if !contacts.is_empty() {
+        // The motion's grids, in id order (`placed_grids`).
+        let mut ids: Vec<u32> = grids.iter().map(|g| g.id).collect();
+        ids.sort_unstable();
+        for contact in contacts.drain(..) {
+            let Some(&to) = ids
+                .get(contact.target)
+                .and_then(|id| index.entities.get(id))
+            else {
+                continue;
+            };
+            let Ok(mut body) = bodies.get_mut(to) else {
+                continue;
+            };
+            if body.sim.landing() {
+                body.sim.defer(contact.origin, contact.point);
+                continue;
+            }
+            // An idle target, caught up: the particle lights it now.
+            body.catch_up(now);
+            let sim = body.sim.get();
+            if let Ok(Ignition::Started(front)) = sim.ignite(IgnitionSite::Surface(contact.point)) {
+                let at = sim.time();
+                light_remote(
+                    &mut commands,
+                    &index,
+                    to,
+                    &mut body,
+                    front,
+                    contact.origin,
+                    at,
+                    now,
+                );
+                started += 1;
+            }
+        }
+    }
+    flames.flames.count_ignitions(started);
+}
+
+/// A particle from body `origin` lit `front` on `to` (at its fire time `at`): wakes it and
+/// announces it.
+#[allow(clippy::too_many_arguments)]
+fn light_remote(
+    commands: &mut Commands,
+    index: &BodyIndex,
+    to: Entity,
+    body: &mut FireBody,
+    front: mesh_fire::FrontId,
+    origin: u32,
+    at: f32,
+    now: f64,
+) {
+    if !body.burning {
+        body.wake(now);
+        body.burning = true;
+        body.colors_dirty = true;
+        commands.entity(to).insert(Burning);
+    }
+    let entity = fronts::spawn_front(commands, to, front, true, at);
+    announce(
+        commands,
+        FireStarted {
+            entity: to,
+            front_id: front,
+            front: entity,
+            remote: true,
+            igniter: None,
+        },
+    );
+    if let Some(&from) = index.entities.get(&origin)
+        && from != to
+    {
+        announce(commands, FireJumped { from, to });
     }
 }
 
@@ -572,7 +654,13 @@ pub(crate) fn update_burning(
         }
         let particles = flames.live_on(body.id);
         state.live_particles = particles;
-        let sim = &body.sim;
+        // (A step away is work in flight: burning.)
+        if body.sim.landing() {
+            continue;
+        }
+        let Some(sim) = body.sim.here() else {
+            continue;
+        };
         let now = sim.time();
         // (Work in flight counts as burning: an idle fire must have nothing left to do.)
         let burning = sim.live_samples() > 0
@@ -625,14 +713,14 @@ fn ignite_body(
         }
         IgnitionPoint::Vertex(v) => {
             let w = body
-                .sim
-                .surface()
+                .shared
+                .surface
                 .input_vertex_to_vertex(v)
                 .ok_or_else(|| format!("vertex {v} is out of range"))?;
             IgnitionSite::Vertex(w)
         }
     };
-    body.sim.ignite(site).map_err(|e| e.to_string())
+    body.sim.get().ignite(site).map_err(|e| e.to_string())
 }
 
 /// [`Ignite`] observer.
@@ -694,6 +782,8 @@ pub(crate) fn light(
     now: f64,
     igniter: Option<Entity>,
 ) -> Result<Option<Entity>, String> {
+    // (Gameplay lands a step that is away: the ignition applies to the state it left.)
+    body.sim.land();
     body.wake(now);
     let lit = ignite_body(body, at, to_world);
     if !matches!(lit, Ok(Ignition::Started(_))) {
@@ -707,7 +797,7 @@ pub(crate) fn light(
         body.burning = true;
         commands.entity(entity).insert(Burning);
     }
-    let started_at = body.sim.time();
+    let started_at = body.sim.get().time();
     let front = fronts::spawn_front(commands, entity, front_id, false, started_at);
     announce(
         commands,
@@ -750,8 +840,16 @@ pub(crate) fn on_extinguish(
         let (scale, _, _) = to_world.to_scale_rotation_translation();
         let local = to_world.inverse().transform_point3(center);
         let local_radius = radius / scale.min_element().max(f32::MIN_POSITIVE);
+        // (Surfaces out of reach are left alone: a spray near one prop lands no other's step.)
+        let [lo, hi] = body.shared.surface.bounds();
+        if local.clamp(lo, hi).distance(local) > local_radius {
+            continue;
+        }
+        body.sim.land();
         body.catch_up(fire_time.elapsed_secs_f64());
-        body.sim.extinguish(local, local_radius, settings.wet_time);
+        body.sim
+            .get()
+            .extinguish(local, local_radius, settings.wet_time);
         body.colors_dirty = true;
     }
     flames.flames.extinguish(center, radius);

@@ -6,22 +6,76 @@
 //! `Mesh::ATTRIBUTE_COLOR`, so charring works with the game's own materials, needs no
 //! shader and no render-side code, and can be tested headless. The price: the mesh is
 //! re-uploaded while it burns, and colour resolution is per vertex (a coarse mesh chars
-//! coarsely). A material extension reading a burn buffer is the GPU renderer's job.
+//! coarsely). A material extension reading a burn buffer is the GPU renderer's job. Fires
+//! stepping in the background ([`crate::background`]) have their colours painted by the step
+//! task; only the buffer swap happens here.
 //!
 //! The debug view ([`crate::FireSettings::debug_fronts`]) draws every live front as a gizmo
 //! line strip in world space.
+
+use std::sync::Arc;
 
 use bevy::gizmos::config::GizmoConfigStore;
 use bevy::mesh::VertexAttributeValues;
 use bevy::prelude::*;
 
+use mesh_fire::FireSim;
+
 use crate::body::FireBody;
 use crate::components::Flammable;
 use crate::settings::FireSettings;
 
-/// Writes the burn into each burning entity's vertex colours (only when it changed). An
-/// entity's own copy of its mesh is made the first time it has a burn to show: until then
-/// it draws the game's mesh, shared with every prop that uses it.
+/// What burn colours are painted from: the charred and ember colours and the mesh's own
+/// vertex colours (input order).
+#[derive(Clone)]
+pub(crate) struct BurnPalette {
+    charred: [f32; 4],
+    ember: [f32; 4],
+    base: Arc<Vec<[f32; 4]>>,
+}
+
+impl BurnPalette {
+    pub(crate) fn new(flammable: &Flammable, base: Arc<Vec<[f32; 4]>>) -> Self {
+        Self {
+            charred: flammable.charred_color.to_linear().to_f32_array(),
+            ember: flammable.ember_color.to_linear().to_f32_array(),
+            base,
+        }
+    }
+}
+
+/// The vertex colours (input order) that show `sim`'s burn, into `out`.
+pub(crate) fn paint_burn(sim: &FireSim, palette: &BurnPalette, out: &mut Vec<[f32; 4]>) {
+    let (charred, ember) = (palette.charred, palette.ember);
+    let burn = sim.burn();
+    let now = sim.time();
+    let map = sim.surface().input_vertex_map();
+    out.clear();
+    out.extend(palette.base.iter().zip(map).map(|(base, &w)| {
+        let w = w as usize;
+        let level = burn.level.get(w).copied().unwrap_or(0.0);
+        let mut c = [0.0; 4];
+        for k in 0..3 {
+            c[k] = base[k] * (1.0 + (charred[k] - 1.0) * level);
+        }
+        c[3] = base[3];
+        // Ground burning right now glows, fading as its fuel is spent.
+        let (arrival, out_at) = (burn.arrival[w], burn.burn_out[w]);
+        if arrival <= now && now < out_at {
+            let glow = (1.0 - (now - arrival) / (out_at - arrival).max(1e-6)).clamp(0.0, 1.0);
+            for k in 0..3 {
+                c[k] += (ember[k] - c[k]) * glow * 0.8;
+            }
+        }
+        c
+    }));
+}
+
+/// Writes the burn into each burning entity's vertex colours (only when it changed): the
+/// colours a background step painted when it lands ([`crate::background`]), otherwise
+/// painted here from the simulation. An entity's own copy of its mesh is made the first
+/// time it has a burn to show: until then it draws the game's mesh, shared with every prop
+/// that uses it.
 pub(crate) fn sync_burn_colors(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
@@ -29,8 +83,13 @@ pub(crate) fn sync_burn_colors(
 ) {
     for (entity, mut body, flammable) in &mut bodies {
         // (Read first: idle props are neither written nor marked changed.)
-        let steps = body.sim.steps();
-        if steps == body.shown_steps || !(body.burning || body.colors_dirty) {
+        let landed = body.sim.landed_colors.is_some();
+        let steps = match body.sim.here() {
+            Some(sim) if !body.sim.landing() => sim.steps(),
+            _ if landed => 0,
+            _ => continue,
+        };
+        if !landed && (steps == body.shown_steps || !(body.burning || body.colors_dirty)) {
             continue;
         }
         let body = &mut *body;
@@ -41,7 +100,7 @@ pub(crate) fn sync_burn_colors(
                     continue;
                 };
                 let mut copy = source.clone();
-                copy.insert_attribute(Mesh::ATTRIBUTE_COLOR, body.base_colors.clone());
+                copy.insert_attribute(Mesh::ATTRIBUTE_COLOR, (*body.base_colors).clone());
                 let handle = meshes.add(copy);
                 commands.entity(entity).insert(Mesh3d(handle.clone()));
                 body.burn_mesh = Some(handle.clone());
@@ -51,35 +110,32 @@ pub(crate) fn sync_burn_colors(
         let Some(mut mesh) = meshes.get_mut(&handle) else {
             continue;
         };
+        if let Some((painted, colors)) = body.sim.landed_colors.take() {
+            // (The old buffer is the next step's to paint into.)
+            if let Some(VertexAttributeValues::Float32x4(old)) =
+                mesh.remove_attribute(Mesh::ATTRIBUTE_COLOR)
+            {
+                body.sim.spare_colors = old;
+            }
+            mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colors);
+            body.shown_steps = painted;
+            continue;
+        }
         let Ok(VertexAttributeValues::Float32x4(colors)) =
             mesh.try_attribute_mut(Mesh::ATTRIBUTE_COLOR)
         else {
             continue;
         };
-        let charred = flammable.charred_color.to_linear().to_f32_array();
-        let ember = flammable.ember_color.to_linear().to_f32_array();
-        let sim = &body.sim;
-        let burn = sim.burn();
-        let now = sim.time();
-        let map = sim.surface().input_vertex_map();
-        for ((out, base), &w) in colors.iter_mut().zip(&body.base_colors).zip(map) {
-            let w = w as usize;
-            let level = burn.level.get(w).copied().unwrap_or(0.0);
-            let mut c = [0.0; 4];
-            for k in 0..3 {
-                c[k] = base[k] * (1.0 + (charred[k] - 1.0) * level);
-            }
-            c[3] = base[3];
-            // Ground burning right now glows, fading as its fuel is spent.
-            let (arrival, out_at) = (burn.arrival[w], burn.burn_out[w]);
-            if arrival <= now && now < out_at {
-                let glow = (1.0 - (now - arrival) / (out_at - arrival).max(1e-6)).clamp(0.0, 1.0);
-                for k in 0..3 {
-                    c[k] += (ember[k] - c[k]) * glow * 0.8;
-                }
-            }
-            *out = c;
-        }
+        let Some(sim) = body.sim.here() else {
+            continue;
+        };
+        let mut painted = std::mem::take(colors);
+        paint_burn(
+            sim,
+            &BurnPalette::new(flammable, Arc::clone(&body.base_colors)),
+            &mut painted,
+        );
+        *colors = painted;
         body.shown_steps = steps;
         body.colors_dirty = false;
     }
@@ -89,14 +145,15 @@ pub(crate) fn sync_burn_colors(
 pub(crate) fn draw_fronts(
     settings: Res<FireSettings>,
     mut gizmos: Gizmos,
-    bodies: Query<(&FireBody, &GlobalTransform)>,
+    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
 ) {
     if !settings.debug_fronts {
         return;
     }
     let colour = Color::srgb(1.0, 0.8, 0.1);
-    for (body, at) in &bodies {
-        for front in body.sim.fronts() {
+    // (A step away is waited for, not landed: the debug view never changes the fire.)
+    for (mut body, at) in &mut bodies {
+        for front in body.sim.get().fronts() {
             // Break the strip at dead samples; close loops.
             let mut strip: Vec<Vec3> = Vec::new();
             let n = front.positions.len();

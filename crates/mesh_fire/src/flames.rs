@@ -305,6 +305,87 @@ impl Placed for PlacedGrid<'_> {
     }
 }
 
+/// Where a fire's flames leave its surface at one moment: the positions and normals
+/// (surface frame) of the vertices burning at the fire's time. All that emission reads of a
+/// fire, so a host can keep emitting from it while the fire itself is busy elsewhere (a
+/// front step on another thread) and get the same particles as [`Flames::emit`] would.
+///
+/// ```
+/// use std::sync::Arc;
+/// use glam::Affine3A;
+/// use mesh_fire::*;
+/// let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(3)).unwrap());
+/// let mut fire = FireSim::new(surface, FireSimSettings::default()).unwrap();
+/// fire.ignite(IgnitionSite::Vertex(0)).unwrap();
+/// for _ in 0..5 {
+///     fire.step();
+/// }
+/// let mut sites = EmberSites::default();
+/// sites.capture(&fire);
+/// assert!(!sites.is_empty());
+/// let mut flames = Flames::new(FlameSettings::default());
+/// let source = EmberSource { sites: &sites, transform: Affine3A::IDENTITY, id: 0 };
+/// flames.emit_from_sites(&[source], 0.5);
+/// assert!(flames.particles().len() > 0);
+/// ```
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EmberSites {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+}
+
+impl EmberSites {
+    /// Replaces the sites with `fire`'s burning vertices now (reusing the buffers).
+    pub fn capture(&mut self, fire: &FireSim) {
+        self.positions.clear();
+        self.normals.clear();
+        let now = fire.time();
+        for &v in fire.burning_vertices() {
+            if !fire.burn().is_burning(v, now) {
+                continue;
+            }
+            if let (Some(p), Some(n)) = (fire.surface().vertex_position(v), fire.vertex_normal(v)) {
+                self.positions.push(p);
+                self.normals.push(n);
+            }
+        }
+    }
+
+    /// Burning vertices held.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether nothing burns.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+}
+
+/// One surface's [`EmberSites`] where it is, for [`Flames::emit_from_sites`].
+#[derive(Clone, Copy, Debug)]
+pub struct EmberSource<'a> {
+    /// The sites (surface frame).
+    pub sites: &'a EmberSites,
+    /// Local → world; rigid (rotation and translation).
+    pub transform: Affine3A,
+    /// The caller's name for the surface ([`FlameTarget::id`]).
+    pub id: u32,
+}
+
+/// A hot particle that touched unburnt ground in the latest motion step, for hosts that
+/// light the fronts themselves ([`Flames::take_contacts`]) instead of through
+/// [`Flames::ignite_touched`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlameContact {
+    /// Index of the touched surface in the motion step's grids.
+    pub target: usize,
+    /// Where it touched (that surface's frame).
+    pub point: crate::SurfacePoint,
+    /// [`FlameTarget::id`] of the surface whose flame it was ([`NO_ORIGIN`] for a spawned one).
+    pub origin: u32,
+}
+
 /// A front that a flame particle started, in [`Flames::ignited_fronts`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -340,6 +421,8 @@ pub struct Flames {
     rng: Pcg64,
     stats: FlameStats,
     ignited: Vec<FlameIgnition>,
+    /// Reused by [`Flames::emit`] (not part of the state).
+    sites: EmberSites,
     boxes: Vec<GridBounds>,
     /// Per chunk: (origin of the particle, target index, touched point).
     contacts: Vec<Vec<(u32, usize, crate::SurfacePoint)>>,
@@ -375,6 +458,7 @@ impl Flames {
             particles: FlameParticles::default(),
             stats: FlameStats::default(),
             ignited: Vec::new(),
+            sites: EmberSites::default(),
             boxes: Vec::new(),
             contacts: Vec::new(),
             contact_lists: 0,
@@ -604,8 +688,22 @@ impl Flames {
         if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
             return;
         }
+        let mut sites = std::mem::take(&mut self.sites);
         for t in targets {
-            self.emit_from(t.fire, t.transform, t.id, dt);
+            sites.capture(t.fire);
+            self.emit_sites(&sites, t.transform, t.id, dt);
+        }
+        self.sites = sites;
+    }
+
+    /// [`Flames::emit`] from sites captured earlier ([`EmberSites::capture`]): the same
+    /// particles as emitting from the fires they were captured from.
+    pub fn emit_from_sites(&mut self, sources: &[EmberSource<'_>], dt: f32) {
+        if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
+            return;
+        }
+        for s in sources {
+            self.emit_sites(s.sites, s.transform, s.id, dt);
         }
     }
 
@@ -920,6 +1018,27 @@ impl Flames {
         &self.ignited
     }
 
+    /// Stage 3 for hosts that light fronts themselves: the contacts recorded by the latest
+    /// motion step, in particle order (as [`Flames::ignite_touched`] would light them),
+    /// moved into `out` (cleared first). Count the fronts they start with
+    /// [`Flames::count_ignitions`].
+    pub fn take_contacts(&mut self, out: &mut Vec<FlameContact>) {
+        out.clear();
+        self.ignited.clear();
+        for found in &mut self.contacts {
+            out.extend(found.drain(..).map(|(origin, target, point)| FlameContact {
+                target,
+                point,
+                origin,
+            }));
+        }
+    }
+
+    /// Counts `n` fronts started from [`Flames::take_contacts`] in [`FlameStats::ignitions`].
+    pub fn count_ignitions(&mut self, n: u64) {
+        self.stats.ignitions += n;
+    }
+
     /// Removes the particles within `radius` of `center` (an extinguisher's spray). Returns
     /// how many.
     pub fn extinguish(&mut self, center: Vec3, radius: f32) -> usize {
@@ -975,50 +1094,43 @@ impl Flames {
         true
     }
 
-    fn emit_from(&mut self, fire: &FireSim, transform: Affine3A, origin: u32, dt: f32) {
+    fn emit_sites(&mut self, sites: &EmberSites, transform: Affine3A, origin: u32, dt: f32) {
         let expected = self.settings.emission_rate * dt;
         if !(expected > 0.0 && expected.is_finite()) {
             return;
         }
-        let now = fire.time();
-        let list = fire.burning_vertices();
+        let count = sites.len();
         let whole = expected as u32; // positive: truncation is floor
         let frac = f64::from(expected - whole as f32);
         if whole > 0 {
-            for &v in list {
-                if fire.burn().is_burning(v, now) {
-                    self.emit_at(fire, v, whole, transform, origin);
-                }
+            for k in 0..count {
+                self.emit_at(sites, k, whole, transform, origin);
             }
         }
         // One more particle with probability `frac` per burning vertex: the vertices that
         // get one are found by geometric skipping through the list (one draw per extra
         // particle instead of one per vertex; same distribution).
-        if frac > 0.0 && !list.is_empty() {
+        if frac > 0.0 && count > 0 {
             let log_q = (1.0 - frac).ln();
             let mut k = 0usize;
             loop {
                 let u: f64 = self.rng.random_range(f64::MIN_POSITIVE..1.0);
                 let gap = u.ln() / log_q;
-                let remaining = (list.len() - k.min(list.len())) as f64;
+                let remaining = (count - k.min(count)) as f64;
                 // A probability too small for f64 gives ln(1) = 0 and an infinite gap.
                 if gap.is_nan() || gap < 0.0 || gap >= remaining {
                     break;
                 }
                 k += gap as usize;
-                let v = list[k];
-                if fire.burn().is_burning(v, now) {
-                    self.emit_at(fire, v, 1, transform, origin);
-                }
+                self.emit_at(sites, k, 1, transform, origin);
                 k += 1;
             }
         }
     }
 
-    /// Emits `n` particles just off burning vertex `v`.
-    fn emit_at(&mut self, fire: &FireSim, v: u32, n: u32, transform: Affine3A, origin: u32) {
-        let (Some(base), Some(normal)) = (fire.surface().vertex_position(v), fire.vertex_normal(v))
-        else {
+    /// Emits `n` particles just off burning site `k`.
+    fn emit_at(&mut self, sites: &EmberSites, k: usize, n: u32, transform: Affine3A, origin: u32) {
+        let (Some(&base), Some(&normal)) = (sites.positions.get(k), sites.normals.get(k)) else {
             return;
         };
         let s = self.settings;

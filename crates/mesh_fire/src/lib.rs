@@ -105,8 +105,8 @@ pub mod wind;
 pub use burn::BurnState;
 pub use cpt::{ClosestPointGrid, CptSample, CptSettings};
 pub use flames::{
-    FlameIgnition, FlameParticles, FlameSettings, FlameStats, FlameTarget, Flames, NO_ORIGIN,
-    PlacedGrid, flame_colour,
+    EmberSites, EmberSource, FlameContact, FlameIgnition, FlameParticles, FlameSettings,
+    FlameStats, FlameTarget, Flames, NO_ORIGIN, PlacedGrid, flame_colour,
 };
 pub use front::speed::SpeedLaw;
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};

@@ -1,0 +1,219 @@
+//! Front steps off the fire schedule: a large fire's front step runs as a task on Bevy's
+//! async compute pool, so that the one run in eight whose fronts step costs no more than
+//! the others.
+//!
+//! A fire of at least [`FireSettings::background_step_samples`] live samples, due to step
+//! in a run of the fire schedule (one substep), is **launched** at the end of that run:
+//! its wind is sampled, its simulation moves into the task, and the task advances, burns,
+//! prunes and resamples it, then paints its burn colours. The step **lands** in the next
+//! run in which its fronts are due again (or earlier, when gameplay changes that fire:
+//! [`crate::Ignite`], [`crate::Extinguish`], an [`crate::Igniter`] touching it, a save),
+//! waiting for the task only if it is not done by then. So a large fire shows each step
+//! one front step later than a small one does, and the work of a step is spread over the
+//! runs between two steps, on a thread of its own.
+//!
+//! While a step is out, the rest of the plugin keeps using the state it left from: flames
+//! rise from the vertices that were burning when it left ([`mesh_fire::EmberSites`]), the
+//! entity counts as [`crate::Burning`], its [`crate::FireState`] and front entities stay as
+//! they were, and hot particles that touch it are lit when it lands. Reading the simulation
+//! (`FireSimulations`, the debug view) waits for the task without landing the step, so
+//! what a game reads never changes what the fire does.
+//!
+//! **Determinism:** a step lands at a run fixed by the fire's own cadence or by a gameplay
+//! input, never by when its thread finishes, and the task computes exactly what the front
+//! stages would. Results depend on neither the thread count nor the machine's speed.
+
+use std::sync::Arc;
+
+use bevy::prelude::*;
+use bevy::tasks::{AsyncComputeTaskPool, Task, block_on};
+use mesh_fire::{EmberSites, FireSim, FrontId, Ignition, IgnitionSite, LocalWind, SurfacePoint};
+
+use crate::body::FireBody;
+use crate::components::{Burning, Flammable};
+use crate::settings::FireSettings;
+use crate::visuals::{BurnPalette, paint_burn};
+use crate::wind::WorldWind;
+
+/// A fire's simulation: here, or away on a background step.
+pub(crate) struct SimSlot {
+    here: Option<FireSim>,
+    away: Option<Task<Landed>>,
+    /// The state here came back from a step that has not landed yet (a reader waited for
+    /// it): the plugin goes on as if it were still away.
+    unpublished: bool,
+    /// The fire's `spacing_dt` when it left (the cadence while it is away).
+    spacing_dt: f32,
+    /// Burn colours the step away (or back, unpublished) painted, with its step count.
+    arriving_colors: Option<(u64, Vec<[f32; 4]>)>,
+    /// Burn colours of the landed step, for the entity's mesh (`SyncVisuals`).
+    pub landed_colors: Option<(u64, Vec<[f32; 4]>)>,
+    /// The mesh's previous colour buffer, for the next step to paint into.
+    pub spare_colors: Vec<[f32; 4]>,
+    /// Flame contacts on this surface while a step was out: (origin, point), lit when it
+    /// lands.
+    deferred: Vec<(u32, SurfacePoint)>,
+    /// Fronts those contacts started: (front, origin, fire time), for `RemoteIgnition` to
+    /// announce.
+    pub lit: Vec<(FrontId, u32, f32)>,
+    /// Where flames leave the surface while the state is away (captured when it left), or
+    /// now (captured every run otherwise).
+    pub sites: EmberSites,
+}
+
+/// What a background step hands back.
+struct Landed {
+    sim: FireSim,
+    colors: Option<(u64, Vec<[f32; 4]>)>,
+}
+
+impl SimSlot {
+    pub(crate) fn new(sim: FireSim) -> Self {
+        Self {
+            spacing_dt: sim.spacing_dt(),
+            here: Some(sim),
+            away: None,
+            unpublished: false,
+            arriving_colors: None,
+            landed_colors: None,
+            spare_colors: Vec::new(),
+            deferred: Vec::new(),
+            lit: Vec::new(),
+            sites: EmberSites::default(),
+        }
+    }
+
+    /// The simulation, waiting for a step that is away (without landing it).
+    pub(crate) fn get(&mut self) -> &mut FireSim {
+        if let Some(task) = self.away.take() {
+            let landed = block_on(task);
+            self.here = Some(landed.sim);
+            self.arriving_colors = landed.colors;
+            self.unpublished = true;
+        }
+        // Here or away, never neither: `launch` moves it only into a task, and the task
+        // always hands it back (a panic in the core's step would have surfaced above).
+        #[allow(clippy::expect_used)]
+        self.here
+            .as_mut()
+            .expect("a fire's simulation is here or in its step task")
+    }
+
+    /// The simulation if it is here (it may be unpublished: see [`SimSlot::landing`]).
+    pub(crate) fn here(&self) -> Option<&FireSim> {
+        self.here.as_ref()
+    }
+
+    /// Whether a step is out (or back but not landed): the plugin uses the state it left
+    /// from.
+    pub(crate) fn landing(&self) -> bool {
+        self.away.is_some() || self.unpublished
+    }
+
+    /// Lands the step that is out, if one is: waits for it, lights the contacts deferred
+    /// meanwhile and hands over its colours. Returns the simulation and whether a step
+    /// landed.
+    pub(crate) fn land(&mut self) -> (&mut FireSim, bool) {
+        let landing = self.landing();
+        self.get();
+        let Self {
+            here: Some(sim),
+            unpublished,
+            deferred,
+            lit,
+            arriving_colors,
+            landed_colors,
+            ..
+        } = self
+        else {
+            unreachable!("`get` brought the simulation here");
+        };
+        if landing {
+            *unpublished = false;
+            if let Some(colors) = arriving_colors.take() {
+                *landed_colors = Some(colors);
+            }
+            for (origin, point) in deferred.drain(..) {
+                if let Ok(Ignition::Started(front)) = sim.ignite(IgnitionSite::Surface(point)) {
+                    lit.push((front, origin, sim.time()));
+                }
+            }
+        }
+        (sim, landing)
+    }
+
+    /// Captures where flames leave the surface now, unless a step is away (its sites are
+    /// the state it left from).
+    pub(crate) fn capture_sites(&mut self) {
+        if let (Some(sim), false) = (&self.here, self.landing()) {
+            self.sites.capture(sim);
+        }
+    }
+
+    /// Lights `point` when the step that is out lands.
+    pub(crate) fn defer(&mut self, origin: u32, point: SurfacePoint) {
+        self.deferred.push((origin, point));
+    }
+
+    /// `spacing_dt` of the fire (as it left, while away).
+    pub(crate) fn spacing_dt(&self) -> f32 {
+        match &self.here {
+            Some(sim) if !self.unpublished => sim.spacing_dt(),
+            _ => self.spacing_dt,
+        }
+    }
+
+    /// Sends the fire's next front step (its `dt` and wind set) to the async compute pool,
+    /// painting `palette`'s colours when it is done.
+    fn launch(&mut self, palette: Option<BurnPalette>) {
+        let Some(mut sim) = self.here.take() else {
+            return;
+        };
+        self.spacing_dt = sim.spacing_dt();
+        self.sites.capture(&sim);
+        // (One thread: the task runs beside the schedule's own work, not across the pool.)
+        sim.set_threads(1);
+        let mut out = std::mem::take(&mut self.spare_colors);
+        self.away = Some(AsyncComputeTaskPool::get().spawn(async move {
+            sim.advance_fronts();
+            sim.mark_burnt();
+            sim.prune_swallow_tails();
+            sim.resample();
+            let colors = palette.map(|palette| {
+                paint_burn(&sim, &palette, &mut out);
+                (sim.steps(), out)
+            });
+            Landed { sim, colors }
+        }));
+    }
+}
+
+/// Whether a fire due to step now (in one substep) steps in the background.
+pub(crate) fn steps_in_background(settings: &FireSettings, sim: &FireSim, substeps: u32) -> bool {
+    substeps == 1
+        && settings
+            .background_step_samples
+            .is_some_and(|least| sim.live_samples() >= least as usize)
+        && AsyncComputeTaskPool::try_get().is_some()
+}
+
+/// End of the fire schedule's run: launches the front steps [`crate::systems::sample_wind`]
+/// set aside for the background, with the wind of this run.
+pub(crate) fn launch_front_steps(
+    wind: Res<WorldWind>,
+    mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform), With<Burning>>,
+) {
+    for (mut body, flammable, at) in &mut bodies {
+        if !std::mem::take(&mut body.launch) {
+            continue;
+        }
+        let body = &mut *body;
+        let sim = body.sim.get();
+        if sim.live_samples() > 0 {
+            let local = LocalWind::new(&wind.field, at.affine(), wind.time);
+            sim.sample_wind_from(&local, wind.time);
+        }
+        let palette = BurnPalette::new(flammable, Arc::clone(&body.base_colors));
+        body.sim.launch(Some(palette));
+    }
+}
