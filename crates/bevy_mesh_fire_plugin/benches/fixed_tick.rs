@@ -316,7 +316,6 @@ fn fixed_tick(c: &mut Criterion) {
     loads.sort_unstable();
     let mut whole: Vec<Duration> = marks.ticks.iter().map(|t| t.0).collect();
     whole.sort();
-    let stepping = marks.ticks.iter().filter(|t| t.1).count();
     println!(
         "fire systems per fixed tick over {} measured ticks (lowest load: {} samples, {} particles; median {} samples), max front step {:?}, background steps from {:?} samples:",
         whole.len(),
@@ -338,13 +337,26 @@ fn fixed_tick(c: &mut Criterion) {
             ms(*last)
         );
     }
-    // Stage medians apart for the ticks whose fronts stepped and the others.
-    for (label, stepped) in [("with a front step", true), ("without", false)] {
+    // Stage medians apart for the ticks whose fronts stepped and the others, and for the
+    // slowest 1% of ticks (what the 99th percentile is made of).
+    let p99 = whole
+        .get((whole.len() * 99 / 100).min(whole.len().saturating_sub(1)))
+        .copied()
+        .unwrap_or_default();
+    for (label, kind) in [
+        ("with a front step", 0),
+        ("without", 1),
+        ("at or over the 99th percentile", 2),
+    ] {
         let rows: Vec<&[Duration; 9]> = marks
             .stages
             .iter()
             .zip(&marks.ticks)
-            .filter(|(_, t)| t.1 == stepped)
+            .filter(|(_, t)| match kind {
+                0 => t.1,
+                1 => !t.1,
+                _ => t.0 >= p99,
+            })
             .map(|(s, _)| s)
             .collect();
         if rows.is_empty() {
@@ -355,11 +367,7 @@ fn fixed_tick(c: &mut Criterion) {
             v.sort();
             v[v.len() / 2]
         };
-        let n = if stepped {
-            stepping
-        } else {
-            whole.len() - stepping
-        };
+        let n = rows.len();
         println!("  ticks {label} ({n}), stage medians:");
         let mut total = Duration::ZERO;
         for (k, stage) in STAGES.iter().enumerate() {

@@ -46,6 +46,8 @@ pub(crate) struct SimSlot {
     spacing_dt: f32,
     /// Burn colours the step away (or back, unpublished) painted, with its step count.
     arriving_colors: Option<(u64, Vec<[f32; 4]>)>,
+    /// Sites of the state the step away (or back, unpublished) computed.
+    arriving_sites: EmberSites,
     /// Burn colours of the landed step, for the entity's mesh (`SyncVisuals`).
     pub landed_colors: Option<(u64, Vec<[f32; 4]>)>,
     /// The mesh's previous colour buffer, for the next step to paint into.
@@ -65,6 +67,8 @@ pub(crate) struct SimSlot {
 struct Landed {
     sim: FireSim,
     colors: Option<(u64, Vec<[f32; 4]>)>,
+    /// Where flames leave the stepped state.
+    sites: EmberSites,
 }
 
 impl SimSlot {
@@ -75,6 +79,7 @@ impl SimSlot {
             away: None,
             unpublished: false,
             arriving_colors: None,
+            arriving_sites: EmberSites::default(),
             landed_colors: None,
             spare_colors: Vec::new(),
             deferred: Vec::new(),
@@ -89,6 +94,7 @@ impl SimSlot {
             let landed = block_on(task);
             self.here = Some(landed.sim);
             self.arriving_colors = landed.colors;
+            self.arriving_sites = landed.sites;
             self.unpublished = true;
         }
         // Here or away, never neither: `launch` moves it only into a task, and the task
@@ -122,7 +128,9 @@ impl SimSlot {
             deferred,
             lit,
             arriving_colors,
+            arriving_sites,
             landed_colors,
+            sites,
             ..
         } = self
         else {
@@ -133,6 +141,8 @@ impl SimSlot {
             if let Some(colors) = arriving_colors.take() {
                 *landed_colors = Some(colors);
             }
+            // (The old sites' buffers go back with the next step.)
+            std::mem::swap(sites, arriving_sites);
             for (origin, point) in deferred.drain(..) {
                 if let Ok(Ignition::Started(front)) = sim.ignite(IgnitionSite::Surface(point)) {
                     lit.push((front, origin, sim.time()));
@@ -143,9 +153,10 @@ impl SimSlot {
     }
 
     /// Captures where flames leave the surface now, unless a step is away (its sites are
-    /// the state it left from).
-    pub(crate) fn capture_sites(&mut self) {
-        if let (Some(sim), false) = (&self.here, self.landing()) {
+    /// the state it left from) or the state is the one a step just landed (the task
+    /// captured its sites).
+    pub(crate) fn capture_sites(&mut self, landed_now: bool) {
+        if let (Some(sim), false) = (&self.here, self.landing() || landed_now) {
             self.sites.capture(sim);
         }
     }
@@ -170,10 +181,10 @@ impl SimSlot {
             return;
         };
         self.spacing_dt = sim.spacing_dt();
-        self.sites.capture(&sim);
         // (One thread: the task runs beside the schedule's own work, not across the pool.)
         sim.set_threads(1);
         let mut out = std::mem::take(&mut self.spare_colors);
+        let mut sites = std::mem::take(&mut self.arriving_sites);
         self.away = Some(AsyncComputeTaskPool::get().spawn(async move {
             sim.advance_fronts();
             sim.mark_burnt();
@@ -183,7 +194,8 @@ impl SimSlot {
                 paint_burn(&sim, &palette, &mut out);
                 (sim.steps(), out)
             });
-            Landed { sim, colors }
+            sites.capture(&sim);
+            Landed { sim, colors, sites }
         }));
     }
 }

@@ -477,7 +477,8 @@ pub(crate) fn emit_flames(
         flames.balance.fronts_took((b - a).as_secs_f64());
     }
     for (mut body, _, _) in &mut bodies {
-        body.sim.capture_sites();
+        let landed_now = body.advanced && !body.steps_now;
+        body.sim.capture_sites(landed_now);
     }
     let mut sources: Vec<EmberSource<'_>> = bodies
         .iter()

@@ -413,6 +413,9 @@ pub struct FlameStats {
 /// Most chunks a motion pass splits into (the thread count is clamped to it).
 const MAX_CHUNKS: usize = 64;
 
+/// Chunks per thread of a parallel motion pass.
+const CHUNKS_PER_THREAD: usize = 4;
+
 /// Flame particles over one fire.
 #[derive(Clone, Debug)]
 pub struct Flames {
@@ -936,7 +939,14 @@ impl Flames {
         let s = self.settings;
         // In parallel chunks: move, decay, touch. Ignitions are only recorded, each chunk in
         // its own list, after the lists of earlier passes (so they stay in particle order).
-        let threads = s.threads.clamp(1, MAX_CHUNKS).min(n - from);
+        // (More chunks than threads when parallel: a thread the OS preempts for other work
+        // leaves its chunks to the others instead of holding up the pass.)
+        let threads = match s.threads {
+            0 | 1 => 1,
+            t => t * CHUNKS_PER_THREAD,
+        }
+        .clamp(1, MAX_CHUNKS)
+        .min(n - from);
         let chunk = (n - from).div_ceil(threads).max(1);
         let first_list = self.contact_lists;
         self.contact_lists += threads;
