@@ -1476,7 +1476,24 @@ fn assert_burns_alike(a: &(Vec<Option<f32>>, f32), b: &(Vec<Option<f32>>, f32), 
 /// them go on. The game's own clocks run on meanwhile.
 #[test]
 fn pausing_the_fire_clock_freezes_fronts_and_flames() {
-    let mut app = app(quick());
+    pausing_freezes(quick(), false);
+}
+
+/// The same with the front steps in the background, reading the fire while it is paused
+/// (a step away is waited for, not landed, and does not wait for runs that do not come).
+#[test]
+fn pausing_the_fire_clock_freezes_background_front_steps() {
+    pausing_freezes(
+        FireSettings {
+            background_step_samples: Some(1),
+            ..quick()
+        },
+        true,
+    );
+}
+
+fn pausing_freezes(settings: FireSettings, read: bool) {
+    let mut app = app(settings);
     let mesh = sphere(&mut app, 3);
     let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
     for _ in 0..20 {
@@ -1496,6 +1513,11 @@ fn pausing_the_fire_clock_freezes_fronts_and_flames() {
     let fixed = app.world().resource::<Time<Fixed>>().elapsed();
     for _ in 0..30 {
         app.update();
+        if read {
+            let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+            let mut fires = param.get_mut(app.world_mut()).unwrap();
+            assert!(fires.get(e).unwrap().0.live_samples() > 0);
+        }
     }
     assert_eq!(state(&app, e), before);
     assert_eq!(particles(&app), flames);

@@ -368,7 +368,22 @@ fn fixed_tick(c: &mut Criterion) {
             v[v.len() / 2]
         };
         let n = rows.len();
-        println!("  ticks {label} ({n}), stage medians:");
+        let mut group: Vec<Duration> = marks
+            .ticks
+            .iter()
+            .filter(|t| match kind {
+                0 => t.1,
+                1 => !t.1,
+                _ => t.0 >= p99,
+            })
+            .map(|t| t.0)
+            .collect();
+        group.sort();
+        println!(
+            "  ticks {label} ({n}): median {:.3} ms, p99 {:.3} ms; stage medians:",
+            ms(group[group.len() / 2]),
+            ms(group[(group.len() * 99 / 100).min(group.len() - 1)])
+        );
         let mut total = Duration::ZERO;
         for (k, stage) in STAGES.iter().enumerate() {
             println!("    {:<18} {:>8.3} ms", format!("{stage:?}"), ms(median(k)));

@@ -12,6 +12,13 @@
 //! one front step later than a small one does, and the work of a step is spread over the
 //! runs between two steps, on a thread of its own.
 //!
+//! The task **paces** itself ([`PacedJobs`]): its units of work (the advance in chunks of
+//! about a thousand samples, then each later stage) wait for their share of the runs until
+//! the step lands, so that each run carries about the same part of it instead of the first
+//! few runs carrying all of it while the step's thread competes with the flames' for the
+//! cores. Whoever waits for the step hurries it; a unit never waits longer than 50 ms (the
+//! schedule may stop running).
+//!
 //! While a step is out, the rest of the plugin keeps using the state it left from: flames
 //! rise from the vertices that were burning when it left ([`mesh_fire::EmberSites`]), the
 //! entity counts as [`crate::Burning`], its [`crate::FireState`] and front entities stay as
@@ -23,7 +30,9 @@
 //! input, never by when its thread finishes, and the task computes exactly what the front
 //! stages would. Results depend on neither the thread count nor the machine's speed.
 
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, block_on};
@@ -39,6 +48,8 @@ use crate::wind::WorldWind;
 pub(crate) struct SimSlot {
     here: Option<FireSim>,
     away: Option<Task<Landed>>,
+    /// The pacing of the step away (to hurry it when waited for).
+    pacing: Option<Arc<PacedJobs>>,
     /// The state here came back from a step that has not landed yet (a reader waited for
     /// it): the plugin goes on as if it were still away.
     unpublished: bool,
@@ -77,6 +88,7 @@ impl SimSlot {
             spacing_dt: sim.spacing_dt(),
             here: Some(sim),
             away: None,
+            pacing: None,
             unpublished: false,
             arriving_colors: None,
             arriving_sites: EmberSites::default(),
@@ -91,6 +103,9 @@ impl SimSlot {
     /// The simulation, waiting for a step that is away (without landing it).
     pub(crate) fn get(&mut self) -> &mut FireSim {
         if let Some(task) = self.away.take() {
+            if let Some(pacing) = self.pacing.take() {
+                pacing.hurry();
+            }
             let landed = block_on(task);
             self.here = Some(landed.sim);
             self.arriving_colors = landed.colors;
@@ -175,21 +190,31 @@ impl SimSlot {
     }
 
     /// Sends the fire's next front step (its `dt` and wind set) to the async compute pool,
-    /// painting `palette`'s colours when it is done.
-    fn launch(&mut self, palette: Option<BurnPalette>) {
+    /// painting `palette`'s colours when it is done, its work paced over `runs` runs of the
+    /// fire schedule.
+    fn launch(&mut self, palette: Option<BurnPalette>, pace: &Arc<RunPace>, runs: u32) {
         let Some(mut sim) = self.here.take() else {
             return;
         };
         self.spacing_dt = sim.spacing_dt();
-        // (One thread: the task runs beside the schedule's own work, not across the pool.)
-        sim.set_threads(1);
+        // The advance in chunks (one thread: they run one by one, paced), then the other
+        // stages: a unit each.
+        let chunks = (sim.live_samples() / PACED_CHUNK_SAMPLES).clamp(1, PACED_CHUNKS);
+        sim.set_threads(chunks);
+        let pacing = Arc::new(PacedJobs::new(pace, runs, chunks + 3));
+        sim.set_job_pool(Some(Arc::clone(&pacing) as Arc<dyn mesh_fire::JobPool>));
+        self.pacing = Some(Arc::clone(&pacing));
         let mut out = std::mem::take(&mut self.spare_colors);
         let mut sites = std::mem::take(&mut self.arriving_sites);
         self.away = Some(AsyncComputeTaskPool::get().spawn(async move {
             sim.advance_fronts();
+            pacing.wait_turn();
             sim.mark_burnt();
+            pacing.wait_turn();
             sim.prune_swallow_tails();
+            pacing.wait_turn();
             sim.resample();
+            sim.set_job_pool(Some(Arc::new(crate::systems::ComputePoolJobs)));
             let colors = palette.map(|palette| {
                 paint_burn(&sim, &palette, &mut out);
                 (sim.steps(), out)
@@ -197,6 +222,114 @@ impl SimSlot {
             sites.capture(&sim);
             Landed { sim, colors, sites }
         }));
+    }
+}
+
+impl Drop for SimSlot {
+    fn drop(&mut self) {
+        // (A step away must not wait for runs that will never come.)
+        if let Some(pacing) = &self.pacing {
+            pacing.hurry();
+        }
+    }
+}
+
+/// Samples per paced chunk of a background advance (about a millisecond of work).
+const PACED_CHUNK_SAMPLES: usize = 1024;
+/// Most paced chunks of one advance.
+const PACED_CHUNKS: usize = 16;
+/// Longest a background step waits for its turn before going on unpaced (the fire schedule
+/// may stop running: a paused clock, an app closing).
+const LONGEST_WAIT: Duration = Duration::from_millis(50);
+
+/// Runs of the fire schedule so far, for background steps to pace their work by.
+#[derive(Default)]
+pub(crate) struct RunPace {
+    runs: Mutex<u64>,
+    next_run: Condvar,
+}
+
+impl RunPace {
+    fn now(&self) -> u64 {
+        *self.runs.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// One more run.
+    fn tick(&self) {
+        *self.runs.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+        self.next_run.notify_all();
+    }
+}
+
+/// The pace of background steps ([`RunPace`]), a resource.
+#[derive(Resource, Default)]
+pub(crate) struct StepPace(pub Arc<RunPace>);
+
+/// `SampleWind` (first): one more run for the background steps' pacing.
+pub(crate) fn count_run(pace: Res<StepPace>) {
+    pace.0.tick();
+}
+
+/// A background step's job pool: its units of work (the advance's chunks, one by one, and
+/// the later stages) spread evenly over the runs until it lands, so that each run's share
+/// of the step is about the same. Chunks never change a result (the core's guarantee for
+/// any thread count), so neither does the pacing.
+pub(crate) struct PacedJobs {
+    pace: Arc<RunPace>,
+    /// The run it left in, and the runs it may spread over.
+    start: u64,
+    span: u64,
+    units: usize,
+    next: AtomicUsize,
+    hurry: AtomicBool,
+}
+
+impl PacedJobs {
+    fn new(pace: &Arc<RunPace>, runs: u32, units: usize) -> Self {
+        Self {
+            pace: Arc::clone(pace),
+            start: pace.now(),
+            // (It lands at the start of run `start + runs`: done one run before.)
+            span: u64::from(runs.saturating_sub(1)),
+            units: units.max(1),
+            next: AtomicUsize::new(0),
+            hurry: AtomicBool::new(false),
+        }
+    }
+
+    /// Waits until the next unit's run has come (or it is hurried).
+    fn wait_turn(&self) {
+        let unit = self.next.fetch_add(1, Ordering::Relaxed) as u64;
+        let due = self.start + unit * self.span / self.units as u64;
+        let deadline = Instant::now() + LONGEST_WAIT;
+        let mut runs = self.pace.runs.lock().unwrap_or_else(|e| e.into_inner());
+        while *runs < due && !self.hurry.load(Ordering::Acquire) {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                break;
+            }
+            runs = match self.pace.next_run.wait_timeout(runs, left) {
+                Ok((runs, _)) => runs,
+                Err(e) => e.into_inner().0,
+            };
+        }
+    }
+
+    /// Stops waiting: someone waits for the step.
+    fn hurry(&self) {
+        self.hurry.store(true, Ordering::Release);
+        // (Under the lock, so a waiter between its check and its wait hears it.)
+        let _runs = self.pace.runs.lock().unwrap_or_else(|e| e.into_inner());
+        self.pace.next_run.notify_all();
+    }
+}
+
+impl mesh_fire::JobPool for PacedJobs {
+    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
+        for c in 0..count {
+            self.wait_turn();
+            job(c);
+        }
     }
 }
 
@@ -213,6 +346,7 @@ pub(crate) fn steps_in_background(settings: &FireSettings, sim: &FireSim, subste
 /// set aside for the background, with the wind of this run.
 pub(crate) fn launch_front_steps(
     wind: Res<WorldWind>,
+    pace: Res<StepPace>,
     mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform), With<Burning>>,
 ) {
     for (mut body, flammable, at) in &mut bodies {
@@ -226,6 +360,6 @@ pub(crate) fn launch_front_steps(
             sim.sample_wind_from(&local, wind.time);
         }
         let palette = BurnPalette::new(flammable, Arc::clone(&body.base_colors));
-        body.sim.launch(Some(palette));
+        body.sim.launch(Some(palette), &pace.0, body.launch_runs);
     }
 }

@@ -56,6 +56,8 @@ pub(crate) struct FireBody {
     pub steps_now: bool,
     /// Whether the fronts step this tick in the background: launched at the end of the run.
     pub launch: bool,
+    /// Runs the step launched gathered (the runs it may take to land).
+    pub launch_runs: u32,
     /// Whether the fire's state moved this tick (stepped in the stages, or a background
     /// step landed).
     pub advanced: bool,
@@ -617,6 +619,7 @@ fn install(
         front_secs: 0.0,
         steps_now: false,
         launch: false,
+        launch_runs: 0,
         advanced: false,
         idle_since: Some(now),
     };

@@ -265,6 +265,7 @@ impl Plugin for MeshFirePlugin {
             .init_resource::<wind::WorldWind>()
             .init_resource::<body::BodyIndex>()
             .init_resource::<body::SharedSurfaces>()
+            .init_resource::<background::StepPace>()
             .init_resource::<systems::FrontsClock>()
             .init_resource::<systems::FrontsStepping>()
             .insert_resource(systems::FireFlames::new(&settings))
@@ -341,7 +342,11 @@ impl Plugin for MeshFirePlugin {
                     igniters::apply_igniters
                         .in_set(FireSystems::Igniters)
                         .run_if(igniters::fire_clock_moved),
-                    (wind::gather_wind, systems::sample_wind)
+                    (
+                        background::count_run,
+                        wind::gather_wind,
+                        systems::sample_wind,
+                    )
                         .chain()
                         .in_set(FireSystems::SampleWind),
                     systems::advance_fronts.in_set(FireSystems::AdvanceFronts),

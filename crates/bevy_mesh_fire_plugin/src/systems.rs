@@ -282,6 +282,7 @@ pub(crate) fn sample_wind(
             return;
         };
         let dt = (body.front_secs / f64::from(substeps)) as f32;
+        body.launch_runs = body.front_ticks;
         (body.front_ticks, body.front_secs) = (0, 0.0);
         if sim.dt() != dt {
             let _ = sim.set_dt(dt);
