@@ -452,11 +452,36 @@ fn village(with_fire: bool) -> App {
     app
 }
 
-/// Every surface of the village `Ready` (wall clock from the first update), then one
-/// fixed tick with nothing burning, against the same app without the plugin.
-fn idle_props(c: &mut Criterion) {
-    let mut app = village(true);
-    let started = Instant::now();
+/// The system allocator, counting the bytes allocated and not yet freed (for the memory
+/// per prop).
+struct Counting;
+
+static LIVE_BYTES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+// SAFETY: every call goes to the system allocator unchanged; only a counter is added.
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        LIVE_BYTES.fetch_add(layout.size(), std::sync::atomic::Ordering::Relaxed);
+        // SAFETY: the caller's layout, passed on.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        LIVE_BYTES.fetch_sub(layout.size(), std::sync::atomic::Ordering::Relaxed);
+        // SAFETY: the caller's pointer and layout, passed on.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// Bytes allocated and not freed.
+fn live_bytes() -> u64 {
+    LIVE_BYTES.load(std::sync::atomic::Ordering::Relaxed) as u64
+}
+
+/// Updates `app` until `n` fire states are `Ready`.
+fn until_ready(app: &mut App, n: usize) -> u32 {
     let mut updates = 0;
     loop {
         app.update();
@@ -467,12 +492,119 @@ fn idle_props(c: &mut Criterion) {
             .iter(world)
             .filter(|s| *s.status() == SurfaceStatus::Ready)
             .count();
-        if ready == 1001 {
-            break;
+        if ready >= n {
+            return updates;
         }
-        assert!(updates < 100_000, "only {ready} of 1001 surfaces built");
+        assert!(updates < 100_000, "only {ready} of {n} surfaces built");
         std::thread::sleep(Duration::from_micros(200));
     }
+}
+
+/// What 1,000 more crates on the village's shared crate mesh add to the heap, with
+/// the plugin (`Flammable`, surfaces ready) and without: the difference is the fire's data
+/// per idle prop.
+fn memory_per_prop() {
+    let mut added = [0.0f64; 2];
+    for (slot, with_fire) in [(0, true), (1, false)] {
+        let mut app = village(with_fire);
+        let crate_mesh = {
+            let world = app.world_mut();
+            let mut meshes = world.query::<&Mesh3d>();
+            meshes.iter(world).next().map(|m| m.0.clone())
+        };
+        let Some(crate_mesh) = crate_mesh else {
+            return;
+        };
+        if with_fire {
+            until_ready(&mut app, 1001);
+        } else {
+            app.update();
+        }
+        let before = live_bytes();
+        for k in 0..1000 {
+            let at = Vec3::new(1.5 * (k % 32) as f32, 3.0, 1.5 * (k / 32) as f32);
+            let mut e = app
+                .world_mut()
+                .spawn((Mesh3d(crate_mesh.clone()), Transform::from_translation(at)));
+            if with_fire {
+                e.insert(Flammable::default());
+            }
+        }
+        if with_fire {
+            until_ready(&mut app, 2001);
+        } else {
+            app.update();
+        }
+        for _ in 0..10 {
+            app.update();
+        }
+        added[slot] = live_bytes().saturating_sub(before) as f64 / 1000.0;
+    }
+    println!(
+        "memory per idle prop on a shared mesh: {:.1} KB with the plugin, {:.1} KB without: the fire's {:.1} KB",
+        added[0] / 1024.0,
+        added[1] / 1024.0,
+        (added[0] - added[1]) / 1024.0
+    );
+}
+
+/// The village with 50 crates and the large sphere burning: every update's wall time
+/// (mean, median, 99th percentile, slowest) while anything burns (at most 4,000 updates).
+fn burning_village() {
+    let mut app = village(true);
+    until_ready(&mut app, 1001);
+    let entities: Vec<Entity> = {
+        let world = app.world_mut();
+        let mut q = world.query_filtered::<Entity, With<Flammable>>();
+        q.iter(world).collect()
+    };
+    // The large sphere is spawned last; 50 crates spread over the grid.
+    let mut lit: Vec<Entity> = entities.iter().step_by(20).take(50).copied().collect();
+    lit.extend(entities.last().copied());
+    for &e in &lit {
+        app.world_mut().trigger(Ignite {
+            entity: e,
+            at: IgnitionPoint::Vertex(0),
+        });
+    }
+    for _ in 0..64 {
+        app.update();
+    }
+    let burning = |app: &mut App| {
+        let world = app.world_mut();
+        let mut q = world.query_filtered::<(), With<Burning>>();
+        q.iter(world).count()
+    };
+    let at_start = burning(&mut app);
+    // (Only while something burns: the quiet village after is the idle tick above.)
+    let mut ticks: Vec<Duration> = Vec::new();
+    while ticks.len() < 4000 && burning(&mut app) > 0 {
+        let t = Instant::now();
+        app.update();
+        ticks.push(t.elapsed());
+    }
+    if ticks.is_empty() {
+        return;
+    }
+    let mean = ticks.iter().sum::<Duration>() / ticks.len() as u32;
+    ticks.sort();
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!(
+        "village with 50 crates and the large sphere lit ({at_start} burning after 1 s), {} updates while any burns: mean {:.3} ms, median {:.3} ms, p99 {:.3} ms, slowest {:.3} ms",
+        ticks.len(),
+        ms(mean),
+        ms(ticks[ticks.len() / 2]),
+        ms(ticks[ticks.len() * 99 / 100]),
+        ms(ticks[ticks.len() - 1])
+    );
+}
+
+/// Every surface of the village `Ready` (wall clock from the first update), then one
+/// fixed tick with nothing burning, against the same app without the plugin.
+fn idle_props(c: &mut Criterion) {
+    let mut app = village(true);
+    let started = Instant::now();
+    let updates = until_ready(&mut app, 1001);
     println!(
         "village: 1,001 surfaces ready {:.3} s after spawning ({updates} updates)",
         started.elapsed().as_secs_f64()
@@ -486,5 +618,12 @@ fn idle_props(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, fixed_tick, idle_props);
+/// The fire's memory per idle prop and the village burning (printed, not criterion
+/// benchmarks: they run whatever the filter).
+fn village_figures(_: &mut Criterion) {
+    memory_per_prop();
+    burning_village();
+}
+
+criterion_group!(benches, fixed_tick, idle_props, village_figures);
 criterion_main!(benches);

@@ -641,3 +641,68 @@ fn extinguishing_between_the_motion_parts_removes_the_particles_there() {
     run(&mut s, &wind, 1.5);
     assert!(!s.flames.particles().is_empty());
 }
+
+/// With dozens of surfaces the broad phase bins their boxes instead of testing every box
+/// for every particle; that never changes a result: a row of 24 burning-and-catching cubes
+/// (0.3 apart, in wind) gives bit-identical particles and fires with and without binning,
+/// and flames jump along the row.
+#[test]
+fn binning_the_surfaces_boxes_never_changes_the_flames() {
+    use glam::Affine3A;
+    use mesh_fire::FlameTarget;
+    let cube = Arc::new(Surface::from_mesh(&shapes::cube(4)).unwrap());
+    let grid = ClosestPointGrid::build(&cube, CptSettings::default());
+    let run = |binned: bool| {
+        let mut fires: Vec<FireSim> = (0..24)
+            .map(|_| FireSim::new(Arc::clone(&cube), FireSimSettings::default()).unwrap())
+            .collect();
+        fires[0]
+            .ignite(IgnitionSite::Point(Vec3::new(0.5, 0.0, 0.0)))
+            .unwrap();
+        let mut flames = Flames::new(FlameSettings {
+            emission_rate: 30.0,
+            seed: 11,
+            threads: 2,
+            ..FlameSettings::default()
+        });
+        flames.set_box_binning(binned);
+        let wind = UniformWind(Vec3::new(2.0, 0.3, 0.0));
+        let dt = fires[0].dt();
+        let mut trace = Vec::new();
+        for _ in 0..600u32 {
+            for fire in &mut fires {
+                fire.step();
+            }
+            let time = fires[0].time();
+            let mut targets: Vec<FlameTarget<'_>> = fires
+                .iter_mut()
+                .enumerate()
+                .map(|(k, fire)| FlameTarget {
+                    fire,
+                    grid: &grid,
+                    transform: Affine3A::from_translation(Vec3::new(1.3 * k as f32, 0.0, 0.0)),
+                    id: k as u32,
+                })
+                .collect();
+            flames.step_world(&mut targets, &wind, time, dt);
+            let p = flames.particles();
+            trace.push((
+                p.position
+                    .iter()
+                    .map(|v| v.to_array().map(f32::to_bits))
+                    .collect::<Vec<_>>(),
+                flames.stats(),
+                fires.iter().filter(|f| f.front_count() > 0).count(),
+            ));
+        }
+        trace
+    };
+    let swept = run(false);
+    let binned = run(true);
+    let lit = swept.last().unwrap().2;
+    assert!(lit >= 3, "flames jumped along the row: {lit} cubes lit");
+    assert_eq!(swept.len(), binned.len());
+    for (k, (a, b)) in swept.iter().zip(&binned).enumerate() {
+        assert_eq!(a, b, "step {k}");
+    }
+}

@@ -38,6 +38,9 @@ use crate::snapshot::{
 };
 use crate::wind::WindSource;
 
+mod broad_phase;
+use broad_phase::{BroadPhase, Candidates};
+
 /// Settings of the flame particles. Lengths in mesh units, times in seconds. Non-finite
 /// numbers fall back to the defaults ([`FlameSettings::or_defaults`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -427,6 +430,8 @@ pub struct Flames {
     /// Reused by [`Flames::emit`] (not part of the state).
     sites: EmberSites,
     boxes: Vec<GridBounds>,
+    /// The boxes binned for particle queries (rebuilt every motion pass).
+    broad: BroadPhase,
     /// Per chunk: (origin of the particle, target index, touched point).
     contacts: Vec<Vec<(u32, usize, crate::SurfacePoint)>>,
     /// Lists of `contacts` used by this step's motion passes.
@@ -448,6 +453,8 @@ pub struct Flames {
     clearance_keys: Vec<(u32, [u32; 12], usize)>,
     /// Whether far particles may skip lookups (always on but in tests).
     skip_lookups: bool,
+    /// Whether the broad phase bins the boxes (always but in tests).
+    bin_boxes: bool,
     pool: HostPool,
 }
 
@@ -463,6 +470,7 @@ impl Flames {
             ignited: Vec::new(),
             sites: EmberSites::default(),
             boxes: Vec::new(),
+            broad: BroadPhase::default(),
             contacts: Vec::new(),
             contact_lists: 0,
             dead: Vec::new(),
@@ -472,6 +480,7 @@ impl Flames {
             clearance: Vec::new(),
             clearance_keys: Vec::new(),
             skip_lookups: true,
+            bin_boxes: true,
             pool: HostPool::default(),
         }
     }
@@ -488,6 +497,13 @@ impl Flames {
     pub fn set_lookup_skipping(&mut self, on: bool) {
         self.skip_lookups = on;
         self.clearance.clear();
+    }
+
+    /// Turns off the broad phase's binning (every particle tests every surface's box), for
+    /// tests that check it never changes a result.
+    #[doc(hidden)]
+    pub fn set_box_binning(&mut self, on: bool) {
+        self.bin_boxes = on;
     }
 
     /// The same system with the live particles of `other` copied in (for benchmarks and
@@ -937,6 +953,15 @@ impl Flames {
             }
         }));
         let s = self.settings;
+        // (Padded by what a push-out may move a particle: see `advance_particle`.)
+        let broad = &mut self.broad;
+        if self.bin_boxes {
+            broad.rebuild(boxes.iter().map(|b| b.world), 2.0 * s.contact_distance);
+        } else {
+            broad.rebuild(std::iter::empty::<(Vec3, Vec3)>(), 0.0);
+            broad.sweep_all(boxes.len());
+        }
+        let broad = &self.broad;
         // In parallel chunks: move, decay, touch. Ignitions are only recorded, each chunk in
         // its own list, after the lists of earlier passes (so they stay in particle order).
         // (More chunks than threads when parallel: a thread the OS preempts for other work
@@ -968,6 +993,7 @@ impl Flames {
                 .zip(self.contacts[first_list..].iter_mut())
                 .enumerate();
             let (boxes, shared, origins): (&[_], &[P], &[u32]) = (&boxes, targets, &p.origin);
+            let boxes = (boxes, broad);
             let consts = &consts;
             let mut works = [const { None }; MAX_CHUNKS];
             for (c, (((((((((pos, vel), temp), mass), size), age), free), clear), dead), found)) in
@@ -1220,7 +1246,7 @@ type ChunkColumns<'a> = (
 type ChunkShared<'a, P> = (
     &'a FlameSettings,
     &'a Motion,
-    &'a [GridBounds],
+    (&'a [GridBounds], &'a BroadPhase),
     &'a [P],
     &'a dyn WindSource,
     &'a [u32],
@@ -1284,7 +1310,7 @@ fn advance_particle<P: Placed>(
     index: usize,
     s: &FlameSettings,
     m: &Motion,
-    boxes: &[GridBounds],
+    (boxes, broad): (&[GridBounds], &BroadPhase),
     targets: &[P],
     wind: &dyn WindSource,
 ) -> Fate {
@@ -1322,7 +1348,33 @@ fn advance_particle<P: Placed>(
     // surface of one grid, inside that grid.
     let mut unborn = 0.0f32;
     let mut fate = Fate::Lives;
-    for (k, (bounds, target)) in boxes.iter().zip(targets).enumerate() {
+    // The boxes the particle may be in, in box order; the others are at least `beyond`
+    // away. While a push-out keeps it in its broad-phase cell the list holds; once one
+    // moves it out, every later box is tested (as if there were no broad phase).
+    let (candidates, cell, beyond) = broad.near(pos);
+    clearance = clearance.min(beyond);
+    let mut order = match candidates {
+        Candidates::All(n) => BoxOrder::Sweep { next: 0, count: n },
+        Candidates::Listed(run) => BoxOrder::Listed { run, cursor: 0 },
+    };
+    loop {
+        let k = match &mut order {
+            BoxOrder::Listed { run, cursor } => {
+                let Some(&k) = run.get(*cursor) else { break };
+                *cursor += 1;
+                k as usize
+            }
+            BoxOrder::Sweep { next, count } => {
+                if *next >= *count {
+                    break;
+                }
+                *next += 1;
+                *next - 1
+            }
+        };
+        let (Some(bounds), Some(target)) = (boxes.get(k), targets.get(k)) else {
+            break;
+        };
         let ((lo, hi), (glo, ghi)) = (bounds.world, bounds.local);
         let (to_local, scale) = (bounds.to_local, bounds.scale);
         let PlacedGrid {
@@ -1364,6 +1416,14 @@ fn advance_particle<P: Placed>(
             let n = to_world.transform_vector3(g).normalize_or_zero();
             v -= n * v.dot(n).min(0.0);
         }
+        if let (BoxOrder::Listed { .. }, Some(c)) = (&order, cell)
+            && !broad.in_cell(pos, c)
+        {
+            order = BoxOrder::Sweep {
+                next: k + 1,
+                count: boxes.len().min(targets.len()),
+            };
+        }
         if let Some(point) = touched {
             fate = Fate::Ignites(k, point);
         }
@@ -1383,6 +1443,13 @@ fn advance_particle<P: Placed>(
     *p.pos = pos;
     *p.vel = v;
     fate
+}
+
+/// Which boxes a particle is tested against, in box order: those its broad-phase cell
+/// lists, or every box from `next` on.
+enum BoxOrder<'a> {
+    Listed { run: &'a [u32], cursor: usize },
+    Sweep { next: usize, count: usize },
 }
 
 /// A bound on how fast a closest-point grid's interpolated distance changes along a path,
