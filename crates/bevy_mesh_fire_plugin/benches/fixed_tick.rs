@@ -283,6 +283,10 @@ impl Scene {
 }
 
 fn fixed_tick(c: &mut Criterion) {
+    // (`FIXED_TICK_VILLAGE_ONLY=1`: the village benchmarks and figures only.)
+    if std::env::var_os("FIXED_TICK_VILLAGE_ONLY").is_some() {
+        return;
+    }
     let mut scene = Scene::new();
     let mut group = c.benchmark_group("plugin");
     group.sample_size(20);
