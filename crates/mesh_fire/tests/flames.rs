@@ -706,3 +706,61 @@ fn binning_the_surfaces_boxes_never_changes_the_flames() {
         assert_eq!(a, b, "step {k}");
     }
 }
+
+/// A flame's birth region is its own surface's: a prop 5 cm from a burning one catches from
+/// its flames whatever the resolution of the grids (a coarse grid reaches farther past its
+/// surface, and when the birth rule counted every surface, the neighbour's grid held the
+/// flames between the two "unborn" and nothing ever jumped at 48 cells or fewer).
+#[test]
+fn a_flame_born_on_one_prop_lights_the_prop_beside_it_at_any_grid_resolution() {
+    use glam::Affine3A;
+    use mesh_fire::FlameTarget;
+    let mut ball = shapes::icosphere(2);
+    ball.positions.iter_mut().for_each(|p| *p *= 0.25);
+    let ball = Arc::new(Surface::from_mesh(&ball).unwrap());
+    for resolution in [24, 32, 48, 64, 96] {
+        let grid = ClosestPointGrid::build(
+            &ball,
+            CptSettings {
+                resolution,
+                ..CptSettings::default()
+            },
+        );
+        let mut a = FireSim::new(Arc::clone(&ball), FireSimSettings::default()).unwrap();
+        let mut b = FireSim::new(Arc::clone(&ball), FireSimSettings::default()).unwrap();
+        a.ignite(IgnitionSite::Point(Vec3::new(-0.25, 0.0, 0.0)))
+            .unwrap();
+        let mut flames = Flames::new(FlameSettings {
+            seed: 3,
+            ..FlameSettings::default()
+        });
+        let still = UniformWind(Vec3::ZERO);
+        let dt = a.dt();
+        let mut caught = None;
+        for step in 0..3000u32 {
+            a.step();
+            b.step();
+            let time = a.time();
+            let mut targets = [
+                FlameTarget {
+                    fire: &mut a,
+                    grid: &grid,
+                    transform: Affine3A::IDENTITY,
+                    id: 0,
+                },
+                FlameTarget {
+                    fire: &mut b,
+                    grid: &grid,
+                    transform: Affine3A::from_translation(Vec3::new(0.55, 0.0, 0.0)),
+                    id: 1,
+                },
+            ];
+            flames.step_world(&mut targets, &still, time, dt);
+            if b.front_count() > 0 {
+                caught = Some(step);
+                break;
+            }
+        }
+        assert!(caught.is_some(), "{resolution} cells: the neighbour never caught");
+    }
+}

@@ -13,7 +13,8 @@
 //!    exponentially; size grows; particles colder than `death_temperature` die.
 //! 3. **Touch**: a particle whose interpolated distance to the surface (closest-point grid) is
 //!    below `contact_distance` is pushed back out (flames lick surfaces). If it had left its
-//!    birth region (been farther than `birth_clearance` from the surface at some point), is
+//!    birth region (been farther than `birth_clearance` from the surface that emitted it at
+//!    some point; from every surface for a spark spawned by the host), is
 //!    at least `ignition_temperature` hot, and the ground it touches is unburnt and
 //!    flammable, a new front starts at the closest surface point.
 //!
@@ -74,7 +75,8 @@ pub struct FlameSettings {
     pub ignition_temperature: f32,
     /// Distance to the surface below which a particle touches it.
     pub contact_distance: f32,
-    /// A particle may light fires only after it has been this far from the surface.
+    /// A particle may light fires only after it has been this far from the surface that
+    /// emitted it (another surface close by does not hold it back).
     pub birth_clearance: f32,
     /// Seed of the emission and diffusion randomness.
     pub seed: u64,
@@ -1275,7 +1277,16 @@ fn move_chunk<P: Placed>(
             clearance: &mut clear[k],
         };
         let index = start + k;
-        match advance_particle(particle, index, s, consts, boxes, targets, wind) {
+        match advance_particle(
+            particle,
+            index,
+            origins[index],
+            s,
+            consts,
+            boxes,
+            targets,
+            wind,
+        ) {
             Fate::Dies => dead[k] = true,
             Fate::Lives => {}
             Fate::Ignites(target, point) => found.push((origins[index], target, point)),
@@ -1308,6 +1319,7 @@ struct GridBounds {
 fn advance_particle<P: Placed>(
     p: Particle<'_>,
     index: usize,
+    origin: u32,
     s: &FlameSettings,
     m: &Motion,
     (boxes, broad): (&[GridBounds], &BroadPhase),
@@ -1340,8 +1352,9 @@ fn advance_particle<P: Placed>(
         *p.vel = v;
         return Fate::Lives;
     }
-    // Nearest surface distance over the grids the particle is in (for the birth rule), and
-    // how far it may go before it could touch one or enter another grid.
+    // Nearest distance to its own surface, where the particle is in that surface's grid (for
+    // the birth rule: a flame born on one prop may light the prop beside it, however close),
+    // and how far it may go before it could touch a surface or enter another grid.
     let mut nearest = f32::INFINITY;
     let mut clearance = f32::INFINITY;
     // How far it may go and surely stay in its birth region: within birth clearance of the
@@ -1380,8 +1393,10 @@ fn advance_particle<P: Placed>(
         let PlacedGrid {
             grid,
             transform: to_world,
-            ..
+            id,
         } = target.as_placed();
+        // (A spark from gameplay has no surface of its own: every surface is its birth's.)
+        let own = origin == NO_ORIGIN || id == origin;
         if pos.cmplt(lo).any() || pos.cmpgt(hi).any() {
             clearance = clearance.min(box_distance(pos, lo, hi));
             continue;
@@ -1391,8 +1406,10 @@ fn advance_particle<P: Placed>(
             clearance = clearance.min(box_distance(local, glo, ghi) * scale);
             continue;
         };
-        nearest = nearest.min(distance);
-        if !*p.free && distance <= s.birth_clearance {
+        if own {
+            nearest = nearest.min(distance);
+        }
+        if own && !*p.free && distance <= s.birth_clearance {
             let inside = (local - glo).min(ghi - local).min_element();
             unborn =
                 unborn.max(((s.birth_clearance - distance) / GRID_LIPSCHITZ).min(inside) * scale);
