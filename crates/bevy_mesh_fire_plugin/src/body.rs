@@ -287,6 +287,10 @@ impl BuildError {
     }
 }
 
+/// Closest-point grid cells along a surface's mean edge (up to
+/// [`FireSettings::grid_resolution`] along its longest side).
+const GRID_CELLS_PER_EDGE: f32 = 8.0;
+
 fn build_fire(input: BuildInput) -> Result<Built, BuildError> {
     let shared = match input.surface {
         Ok(shared) => shared,
@@ -294,7 +298,16 @@ fn build_fire(input: BuildInput) -> Result<Built, BuildError> {
             let surface = Surface::new(&positions, &indices)
                 .map_err(|e| BuildError::Surface(e.to_string()))?;
             let surface = Arc::new(surface);
-            let grid = Arc::new(ClosestPointGrid::build(&surface, input.grid));
+            // (The resolution follows the mesh: `grid.resolution` is the cap.)
+            let grid = CptSettings {
+                resolution: ClosestPointGrid::resolution_for(
+                    &surface,
+                    GRID_CELLS_PER_EDGE,
+                    input.grid.resolution,
+                ),
+                ..input.grid
+            };
+            let grid = Arc::new(ClosestPointGrid::build(&surface, grid));
             Arc::new(SharedSurface { surface, grid })
         }
     };

@@ -67,8 +67,9 @@ pub struct FireSettings {
     pub remote_ignition: bool,
     /// *Live.* Seconds extinguished ground stays wet (cannot burn).
     pub wet_time: f32,
-    /// Cells of the closest-point grid along the longest side of a mesh's bounding box. One
-    /// grid serves every entity on the same mesh.
+    /// Most cells of the closest-point grid along the longest side of a mesh's bounding box;
+    /// a coarse mesh gets fewer (8 along its mean edge: a 432-triangle crate 48, not 64), so
+    /// a prop's grid is small. One grid serves every entity on the same mesh.
     pub grid_resolution: u32,
     /// Meshes with more triangles than this are built on the async compute pool (off the
     /// main thread); smaller ones at once.

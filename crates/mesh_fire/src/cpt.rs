@@ -80,6 +80,30 @@ pub struct ClosestPointGrid {
 }
 
 impl ClosestPointGrid {
+    /// A resolution that follows `surface`: `cells_per_edge` cells along its mean edge, at
+    /// most `max` (and at least 8) cells along the bounding box's longest side. A coarse
+    /// prop gets a small grid; a fine mesh is capped.
+    ///
+    /// ```
+    /// use mesh_fire::{ClosestPointGrid, Surface, shapes};
+    /// let coarse = Surface::from_mesh(&shapes::cube(2)).unwrap();
+    /// let fine = Surface::from_mesh(&shapes::icosphere(6)).unwrap();
+    /// assert!(ClosestPointGrid::resolution_for(&coarse, 8.0, 64) < 20);
+    /// assert_eq!(ClosestPointGrid::resolution_for(&fine, 8.0, 64), 64);
+    /// ```
+    pub fn resolution_for(surface: &Surface, cells_per_edge: f32, max: u32) -> u32 {
+        let [lo, hi] = surface.bounds();
+        let longest = (hi - lo).max_element();
+        let edge = surface.mean_edge_length();
+        let cells = (longest / edge * cells_per_edge).ceil();
+        let max = max.max(8);
+        if cells.is_finite() && cells > 0.0 {
+            (cells as u32).clamp(8, max)
+        } else {
+            max
+        }
+    }
+
     /// Builds the grid for `surface`.
     pub fn build(surface: &Surface, settings: CptSettings) -> Self {
         let [lo, hi] = surface.bounds();
