@@ -761,6 +761,9 @@ fn a_flame_born_on_one_prop_lights_the_prop_beside_it_at_any_grid_resolution() {
                 break;
             }
         }
-        assert!(caught.is_some(), "{resolution} cells: the neighbour never caught");
+        assert!(
+            caught.is_some(),
+            "{resolution} cells: the neighbour never caught"
+        );
     }
 }
