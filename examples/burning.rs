@@ -11,20 +11,16 @@
 //! and exits. Flames, smoke and the fire's light come from the plugin's flame renderer
 //! (feature `render`, on in `demo`).
 
-use std::time::Duration;
-
-use bevy::app::ScheduleRunnerPlugin;
 use bevy::camera::RenderTarget;
 use bevy::picking::mesh_picking::MeshPickingPlugin;
 use bevy::prelude::*;
-use bevy::render::RenderPlugin;
-use bevy::render::render_resource::{TextureFormat, TextureUsages};
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
-use bevy::window::ExitCondition;
-use bevy::winit::WinitPlugin;
 use bevy_mesh_fire::mesh_fire::shapes;
 use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
+
+#[path = "common/offscreen.rs"]
+mod offscreen;
 
 /// Headless screenshot mode: where to save, and after how many frames.
 #[derive(Resource, Clone)]
@@ -58,27 +54,9 @@ fn main() {
             }));
         }
         Some(shot) => {
-            app.add_plugins(
-                DefaultPlugins
-                    .set(WindowPlugin {
-                        primary_window: None,
-                        exit_condition: ExitCondition::DontExit,
-                        ..default()
-                    })
-                    .set(RenderPlugin {
-                        synchronous_pipeline_compilation: true,
-                        ..default()
-                    })
-                    .disable::<WinitPlugin>(),
-            )
-            .add_plugins(ScheduleRunnerPlugin::run_loop(Duration::ZERO))
-            .insert_resource(shot.clone())
-            // One fixed tick per frame, so the picture does not depend on how slow
-            // software rendering is.
-            .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
-                Duration::from_secs_f64(1.0 / 64.0),
-            ))
-            .add_systems(Update, take_screenshot);
+            offscreen::add_offscreen_plugins(&mut app);
+            app.insert_resource(shot.clone())
+                .add_systems(Update, take_screenshot);
         }
     }
     app.add_plugins((MeshPickingPlugin, MeshFirePlugin::default()))
@@ -176,10 +154,7 @@ fn setup(
             commands.spawn((Camera3d::default(), camera));
         }
         Some(mut shot) => {
-            let mut image =
-                Image::new_target_texture(960, 540, TextureFormat::Rgba8UnormSrgb, None);
-            image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
-            let target = images.add(image);
+            let target = offscreen::render_target(&mut images, 960, 540);
             commands.spawn((
                 Camera3d::default(),
                 RenderTarget::Image(target.clone().into()),

@@ -6,19 +6,17 @@
 //! `render-before.png` and `render-after.png` under the target dir's test scratch folder.
 
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
 
-use bevy::app::{AppExit, ScheduleRunnerPlugin};
+use bevy::app::AppExit;
 use bevy::camera::{RenderTarget, ScalingMode};
 use bevy::prelude::*;
-use bevy::render::RenderPlugin;
-use bevy::render::render_resource::{TextureFormat, TextureUsages};
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
-use bevy::window::ExitCondition;
-use bevy::winit::WinitPlugin;
 use bevy_mesh_fire::mesh_fire::shapes;
 use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
+
+#[path = "../examples/common/offscreen.rs"]
+mod offscreen;
 
 const W: u32 = 240;
 const H: u32 = 180;
@@ -72,9 +70,7 @@ fn setup(
         },
         Transform::from_xyz(1.0, 8.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
     ));
-    let mut image = Image::new_target_texture(W, H, TextureFormat::Rgba8UnormSrgb, None);
-    image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
-    let target = images.add(image);
+    let target = offscreen::render_target(&mut images, W, H);
     // Straight down, screen up = -z: pixel (px, py) sees world (x, z) linearly.
     commands.spawn((
         Camera3d::default(),
@@ -174,26 +170,9 @@ fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundin
         return;
     }
     let shots = Shots::default();
-    App::new()
-        .add_plugins(
-            DefaultPlugins
-                .set(WindowPlugin {
-                    primary_window: None,
-                    exit_condition: ExitCondition::DontExit,
-                    ..default()
-                })
-                .set(RenderPlugin {
-                    synchronous_pipeline_compilation: true,
-                    ..default()
-                })
-                .disable::<WinitPlugin>(),
-        )
-        .add_plugins(ScheduleRunnerPlugin::run_loop(Duration::ZERO))
-        // One fixed tick per frame: the picture does not depend on the renderer's speed.
-        .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
-            Duration::from_secs_f64(1.0 / 64.0),
-        ))
-        .insert_resource(GlobalAmbientLight::NONE)
+    let mut app = App::new();
+    offscreen::add_offscreen_plugins(&mut app);
+    app.insert_resource(GlobalAmbientLight::NONE)
         .insert_resource(ClearColor(Color::BLACK))
         .insert_resource(shots.clone())
         .add_plugins(MeshFirePlugin::default())

@@ -405,14 +405,8 @@ fn skipping_far_particles_lookups_never_changes_the_flames() {
             }
             let p = flames.particles();
             trace.push((
-                p.position
-                    .iter()
-                    .map(|v| v.to_array().map(f32::to_bits))
-                    .collect::<Vec<_>>(),
-                p.velocity
-                    .iter()
-                    .map(|v| v.to_array().map(f32::to_bits))
-                    .collect::<Vec<_>>(),
+                bits(&p.position),
+                bits(&p.velocity),
                 p.free.clone(),
                 flames.stats(),
                 b.front_count(),
@@ -461,13 +455,7 @@ fn skipping_lookups_in_the_birth_region_keeps_every_birth() {
             let free = p.free.iter().filter(|&&f| f).count();
             most_free = most_free.max(free);
             most_unborn = most_unborn.max(p.len() - free);
-            trace.push((
-                p.position
-                    .iter()
-                    .map(|v| v.to_array().map(f32::to_bits))
-                    .collect::<Vec<_>>(),
-                p.free.clone(),
-            ));
+            trace.push((bits(&p.position), p.free.clone()));
         }
         (trace, most_free, most_unborn)
     };
@@ -687,10 +675,7 @@ fn binning_the_surfaces_boxes_never_changes_the_flames() {
             flames.step_world(&mut targets, &wind, time, dt);
             let p = flames.particles();
             trace.push((
-                p.position
-                    .iter()
-                    .map(|v| v.to_array().map(f32::to_bits))
-                    .collect::<Vec<_>>(),
+                bits(&p.position),
                 flames.stats(),
                 fires.iter().filter(|f| f.front_count() > 0).count(),
             ));
@@ -766,4 +751,9 @@ fn a_flame_born_on_one_prop_lights_the_prop_beside_it_at_any_grid_resolution() {
             "{resolution} cells: the neighbour never caught"
         );
     }
+}
+
+/// The exact bits of vectors (for bit-identity checks).
+fn bits(v: &[Vec3]) -> Vec<[u32; 3]> {
+    v.iter().map(|v| v.to_array().map(f32::to_bits)).collect()
 }
