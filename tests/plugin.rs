@@ -2082,8 +2082,8 @@ fn background_front_steps_do_not_depend_on_threads_or_on_reading_them() {
 }
 
 /// A fire whose front steps run in the background computes exactly what the front stages
-/// compute — through an ignition and an extinguisher landing on it while a step is away —
-/// and shows each step one front step later.
+/// compute — through an ignition and an extinguisher that wait for a step away — and shows
+/// each step one front step later.
 #[test]
 fn a_background_front_step_computes_what_the_stages_do_and_lands_a_step_later() {
     let run = |background: Option<u32>| {
@@ -2127,16 +2127,24 @@ fn a_background_front_step_computes_what_the_stages_do_and_lands_a_step_later() 
     let (background_shown, background, background_started) = run(Some(1));
     assert_eq!(inline_started, 2);
     assert_eq!(background_started, 2, "the ignition while a step was away");
-    // Every state the stages reached, the background reached too, bit for bit (the fronts'
-    // count tells the states before and after the ignition apart).
+    // Every state the stages reached, the background reached too, bit for bit. (Not the
+    // state just after the ignition: in the background it waits for the step away, lands
+    // with it and leaves with the next at once, so no reader sees it; the front count
+    // tells the two apart. Every state after it is compared.)
     let mut matched = 0;
     for state in &inline {
-        if background.iter().any(|b| b.0 == state.0) {
+        if background.iter().any(|b| (b.0, b.1) == (state.0, state.1)) {
             assert!(background.contains(state), "at fire time {}", state.0);
             matched += 1;
         }
     }
     assert!(matched >= 100, "{matched} states in common");
+    let after =
+        |states: &[(f32, usize, Vec<Option<f32>>)]| states.iter().filter(|s| s.0 > 1.6).count();
+    assert!(
+        after(&inline) > 0 && after(&background) > 0,
+        "compared past the extinguisher"
+    );
     // Shown: the background's fire time is the stages' of one step earlier.
     let steps: Vec<f32> = {
         let mut t = inline_shown.clone();

@@ -6,8 +6,7 @@
 //! in a run of the fire schedule (one substep), is **launched** at the end of that run:
 //! its wind is sampled, its simulation moves into the task, and the task advances, burns,
 //! prunes and resamples it, then paints its burn colours. The step **lands** in the next
-//! run in which its fronts are due again (or earlier, when gameplay changes that fire:
-//! [`crate::Ignite`], [`crate::Extinguish`], an [`crate::Igniter`] touching it, a save),
+//! run in which its fronts are due again (or earlier, when the fire is saved or restored),
 //! waiting for the task only if it is not done by then. So a large fire shows each step
 //! one front step later than a small one does, and the work of a step is spread over the
 //! runs between two steps, on a thread of its own.
@@ -22,13 +21,16 @@
 //! While a step is out, the rest of the plugin keeps using the state it left from: flames
 //! rise from the vertices that were burning when it left ([`mesh_fire::EmberSites`]), the
 //! entity counts as [`crate::Burning`], its [`crate::FireState`] and front entities stay as
-//! they were, and hot particles that touch it are lit when it lands. Reading the simulation
+//! they were, and what touches it waits for the landing, in order: hot particles,
+//! [`crate::Ignite`], [`crate::Extinguish`] and [`crate::Igniter`]s (their
+//! [`crate::FireStarted`] comes then, at most a front step later). So gameplay never waits
+//! for a step either. Saving lands the step first (waiting for it); reading the simulation
 //! (`FireSimulations`, the debug view) waits for the task without landing the step, so
 //! what a game reads never changes what the fire does.
 //!
-//! **Determinism:** a step lands at a run fixed by the fire's own cadence or by a gameplay
-//! input, never by when its thread finishes, and the task computes exactly what the front
-//! stages would. Results depend on neither the thread count nor the machine's speed.
+//! **Determinism:** a step lands at a run fixed by the fire's own cadence (or by a save),
+//! never by when its thread finishes, and the task computes exactly what the front stages
+//! would; what waited for it is applied in the order it came. Results depend on neither the thread count nor the machine's speed.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
@@ -63,15 +65,48 @@ pub(crate) struct SimSlot {
     pub landed_colors: Option<(u64, Vec<[f32; 4]>)>,
     /// The mesh's previous colour buffer, for the next step to paint into.
     pub spare_colors: Vec<[f32; 4]>,
-    /// Flame contacts on this surface while a step was out: (origin, point), lit when it
-    /// lands.
-    deferred: Vec<(u32, SurfacePoint)>,
-    /// Fronts those contacts started: (front, origin, fire time), for `RemoteIgnition` to
-    /// announce.
-    pub lit: Vec<(FrontId, u32, f32)>,
+    /// What happened to this fire while a step was out, in order: applied when it lands.
+    deferred: Vec<Deferred>,
+    /// Fronts those started, for `RemoteIgnition` to announce.
+    pub lit: Vec<LitLater>,
     /// Where flames leave the surface while the state is away (captured when it left), or
     /// now (captured every run otherwise).
     pub sites: EmberSites,
+}
+
+/// A change to a fire that waits for its step to land.
+enum Deferred {
+    /// A flame particle from body `origin` touched the surface at `point`.
+    Contact { origin: u32, point: SurfacePoint },
+    /// Gameplay lit the surface at `site` ([`crate::Ignite`], or the [`crate::Igniter`]
+    /// named).
+    Ignite {
+        site: IgnitionSite,
+        igniter: Option<Entity>,
+    },
+    /// [`crate::Extinguish`] reached the surface (its frame).
+    Extinguish {
+        center: Vec3,
+        radius: f32,
+        wet_time: f32,
+    },
+}
+
+/// A front started when a step landed, to announce.
+pub(crate) struct LitLater {
+    pub front: FrontId,
+    /// The fire time it started at.
+    pub at: f32,
+    /// What lit it.
+    pub by: LitBy,
+}
+
+/// What lit a front that started when a step landed.
+pub(crate) enum LitBy {
+    /// A flame from body `.0`.
+    Flame(u32),
+    /// Gameplay: an [`crate::Ignite`], or the [`crate::Igniter`] named.
+    Gameplay(Option<Entity>),
 }
 
 /// What a background step hands back.
@@ -158,9 +193,27 @@ impl SimSlot {
             }
             // (The old sites' buffers go back with the next step.)
             std::mem::swap(sites, arriving_sites);
-            for (origin, point) in deferred.drain(..) {
-                if let Ok(Ignition::Started(front)) = sim.ignite(IgnitionSite::Surface(point)) {
-                    lit.push((front, origin, sim.time()));
+            for change in deferred.drain(..) {
+                let (site, by) = match change {
+                    Deferred::Contact { origin, point } => {
+                        (IgnitionSite::Surface(point), LitBy::Flame(origin))
+                    }
+                    Deferred::Ignite { site, igniter } => (site, LitBy::Gameplay(igniter)),
+                    Deferred::Extinguish {
+                        center,
+                        radius,
+                        wet_time,
+                    } => {
+                        sim.extinguish(center, radius, wet_time);
+                        continue;
+                    }
+                };
+                if let Ok(Ignition::Started(front)) = sim.ignite(site) {
+                    lit.push(LitLater {
+                        front,
+                        at: sim.time(),
+                        by,
+                    });
                 }
             }
         }
@@ -176,9 +229,24 @@ impl SimSlot {
         }
     }
 
-    /// Lights `point` when the step that is out lands.
-    pub(crate) fn defer(&mut self, origin: u32, point: SurfacePoint) {
-        self.deferred.push((origin, point));
+    /// Lights `point` (a flame from body `origin` touched it) when the step that is out
+    /// lands.
+    pub(crate) fn defer_contact(&mut self, origin: u32, point: SurfacePoint) {
+        self.deferred.push(Deferred::Contact { origin, point });
+    }
+
+    /// Lights `site` (gameplay) when the step that is out lands.
+    pub(crate) fn defer_ignite(&mut self, site: IgnitionSite, igniter: Option<Entity>) {
+        self.deferred.push(Deferred::Ignite { site, igniter });
+    }
+
+    /// Extinguishes (the surface's frame) when the step that is out lands.
+    pub(crate) fn defer_extinguish(&mut self, center: Vec3, radius: f32, wet_time: f32) {
+        self.deferred.push(Deferred::Extinguish {
+            center,
+            radius,
+            wet_time,
+        });
     }
 
     /// `spacing_dt` of the fire (as it left, while away).

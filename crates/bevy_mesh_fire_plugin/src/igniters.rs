@@ -14,7 +14,7 @@ use bevy::prelude::*;
 use crate::Fire;
 use crate::body::FlameGrid;
 use crate::events::IgnitionPoint;
-use crate::systems::{Placed, light, placement};
+use crate::systems::{Lit, Placed, light, placement};
 
 /// Lights flammable surfaces within `radius` of the entity's position (module docs).
 ///
@@ -100,8 +100,15 @@ pub(crate) fn apply_igniters(
             let near_earlier = igniter.lit.iter().any(|&(e, q)| {
                 e == entity && to_world.transform_point3(q).distance(world) < spacing
             });
-            // (A front step away is landed by `light`, not by this look.)
-            if near_earlier || matches!(body.sim.get().is_burnt(sample.closest), Ok(true)) {
+            // (A fire whose front step is away is not looked at: its state is in the step.
+            // Lighting burnt ground there is a no-op when the step lands.)
+            let burnt = || match body.sim.here() {
+                Some(sim) if !body.sim.landing() => {
+                    matches!(sim.is_burnt(sample.closest), Ok(true))
+                }
+                _ => false,
+            };
+            if near_earlier || burnt() {
                 continue;
             }
             let point = IgnitionPoint::Surface {
@@ -117,8 +124,8 @@ pub(crate) fn apply_igniters(
                 now,
                 Some(igniter_entity),
             ) {
-                Ok(Some(_)) => igniter.lit.push((entity, closest)),
-                Ok(None) => {}
+                Ok(Lit::Now | Lit::Later) => igniter.lit.push((entity, closest)),
+                Ok(Lit::Nothing) => {}
                 Err(e) => debug!("bevy_mesh_fire: igniter {igniter_entity} on {entity}: {e}"),
             }
         }

@@ -11,7 +11,7 @@ use mesh_fire::{
 };
 
 use crate::Fire;
-use crate::background;
+use crate::background::{self, LitBy};
 use crate::body::{BodyIndex, FireBody, FlameGrid, PendingIgnitions};
 use crate::components::{Burning, FireState, Flammable, IgniteOnClick};
 use crate::events::{
@@ -548,18 +548,26 @@ pub(crate) fn remote_ignition(
         if body.sim.lit.is_empty() {
             continue;
         }
-        for (front, origin, at) in std::mem::take(&mut body.sim.lit) {
-            light_remote(
-                &mut commands,
-                &index,
-                entity,
-                &mut body,
-                front,
-                origin,
-                at,
-                now,
-            );
-            started += 1;
+        for lit in std::mem::take(&mut body.sim.lit) {
+            match lit.by {
+                LitBy::Flame(origin) => {
+                    let (front, at) = (lit.front, lit.at);
+                    light_remote(
+                        &mut commands,
+                        &index,
+                        entity,
+                        &mut body,
+                        front,
+                        origin,
+                        at,
+                        now,
+                    );
+                    started += 1;
+                }
+                LitBy::Gameplay(igniter) => {
+                    announce_lit(&mut commands, entity, lit.front, lit.at, igniter);
+                }
+            }
         }
     }
     if settings.remote_ignition && !flames.particles().position.is_empty() {
@@ -580,7 +588,7 @@ pub(crate) fn remote_ignition(
                 continue;
             };
             if body.sim.landing() {
-                body.sim.defer(contact.origin, contact.point);
+                body.sim.defer_contact(contact.origin, contact.point);
                 continue;
             }
             // An idle target, caught up: the particle lights it now.
@@ -686,13 +694,13 @@ pub(crate) fn update_burning(
     }
 }
 
-/// Lights a fire on a body; says what happened.
-fn ignite_body(
-    body: &mut FireBody,
+/// Where `at` (placed by `to_world`) is on a body's surface.
+fn ignition_site(
+    body: &FireBody,
     at: IgnitionPoint,
     to_world: bevy::math::Affine3A,
-) -> Result<Ignition, String> {
-    let site = match at {
+) -> Result<IgnitionSite, String> {
+    Ok(match at {
         IgnitionPoint::World(p) => {
             if !p.is_finite() {
                 return Err(format!("ignition point {p} is not finite"));
@@ -721,8 +729,7 @@ fn ignite_body(
                 .ok_or_else(|| format!("vertex {v} is out of range"))?;
             IgnitionSite::Vertex(w)
         }
-    };
-    body.sim.get().ignite(site).map_err(|e| e.to_string())
+    })
 }
 
 /// [`Ignite`] observer.
@@ -762,8 +769,8 @@ pub(crate) fn on_ignite(
         now,
         None,
     ) {
-        Ok(Some(_)) => {}
-        Ok(None) => debug!(
+        Ok(Lit::Now | Lit::Later) => {}
+        Ok(Lit::Nothing) => debug!(
             "bevy_mesh_fire: Ignite on {entity} at {:?}: nothing left to burn there",
             ignite.at
         ),
@@ -771,10 +778,20 @@ pub(crate) fn on_ignite(
     }
 }
 
+/// What [`light`] did.
+pub(crate) enum Lit {
+    /// A front started ([`FireStarted`] sent).
+    Now,
+    /// The body's front step is away: the ignition applies when it lands
+    /// ([`crate::background`]), and [`FireStarted`] comes then.
+    Later,
+    /// The ground there cannot burn (already burnt, no fuel).
+    Nothing,
+}
+
 /// Lights a built body at `at` (placed by `to_world`) on the fire clock `now`: wakes it,
 /// marks it [`Burning`], spawns the front's entity and sends [`FireStarted`] (naming
-/// `igniter` when an [`crate::Igniter`] lit it). Returns the front's entity, or `None`
-/// when the ground there cannot burn (already burnt, no fuel).
+/// `igniter` when an [`crate::Igniter`] lit it).
 pub(crate) fn light(
     commands: &mut Commands,
     entity: Entity,
@@ -783,16 +800,20 @@ pub(crate) fn light(
     to_world: bevy::math::Affine3A,
     now: f64,
     igniter: Option<Entity>,
-) -> Result<Option<Entity>, String> {
-    // (Gameplay lands a step that is away: the ignition applies to the state it left.)
-    body.sim.land();
+) -> Result<Lit, String> {
+    let site = ignition_site(body, at, to_world)?;
+    if body.sim.landing() {
+        body.sim.defer_ignite(site, igniter);
+        body.colors_dirty = true;
+        return Ok(Lit::Later);
+    }
     body.wake(now);
-    let lit = ignite_body(body, at, to_world);
+    let lit = body.sim.get().ignite(site).map_err(|e| e.to_string());
     if !matches!(lit, Ok(Ignition::Started(_))) {
         body.sleep(now);
     }
     let Ignition::Started(front_id) = lit? else {
-        return Ok(None);
+        return Ok(Lit::Nothing);
     };
     body.colors_dirty = true;
     if !body.burning {
@@ -800,7 +821,20 @@ pub(crate) fn light(
         commands.entity(entity).insert(Burning);
     }
     let started_at = body.sim.get().time();
-    let front = fronts::spawn_front(commands, entity, front_id, false, started_at);
+    announce_lit(commands, entity, front_id, started_at, igniter);
+    Ok(Lit::Now)
+}
+
+/// Spawns the entity of a front gameplay lit on `entity` (at fire time `at`) and sends
+/// [`FireStarted`].
+fn announce_lit(
+    commands: &mut Commands,
+    entity: Entity,
+    front_id: mesh_fire::FrontId,
+    at: f32,
+    igniter: Option<Entity>,
+) {
+    let front = fronts::spawn_front(commands, entity, front_id, false, at);
     announce(
         commands,
         FireStarted {
@@ -811,7 +845,6 @@ pub(crate) fn light(
             igniter,
         },
     );
-    Ok(Some(front))
 }
 
 /// Sends an event the plugin reports both ways: to observers (`On<E>`) and as a message
@@ -847,12 +880,17 @@ pub(crate) fn on_extinguish(
         if local.clamp(lo, hi).distance(local) > local_radius {
             continue;
         }
-        body.sim.land();
+        body.colors_dirty = true;
+        if body.sim.landing() {
+            // (Applied when the step away lands, in order with what else waits for it.)
+            body.sim
+                .defer_extinguish(local, local_radius, settings.wet_time);
+            continue;
+        }
         body.catch_up(fire_time.elapsed_secs_f64());
         body.sim
             .get()
             .extinguish(local, local_radius, settings.wet_time);
-        body.colors_dirty = true;
     }
     flames.flames.extinguish(center, radius);
 }
