@@ -358,21 +358,21 @@ pub(crate) fn sim_settings(
     }
 }
 
-/// Queues builds for new flammable entities and rebuilds for ones whose mesh was swapped
-/// or whose source asset changed (the fire restarts on the new geometry).
+/// Queues builds for new flammable entities (and failed ones whose mesh changed) and
+/// rebuilds for ones whose mesh was swapped or whose source asset changed (the fire
+/// restarts on the new geometry). Only entities whose `Flammable` or `Mesh3d` changed are
+/// looked at, unless a mesh asset changed: a world of idle props costs nothing here.
 #[allow(clippy::type_complexity)] // Bevy queries
 pub(crate) fn queue_surface_builds(
     mut commands: Commands,
     mut mesh_events: MessageReader<AssetEvent<Mesh>>,
     mut shared: ResMut<SharedSurfaces>,
-    new: Query<(Entity, &Mesh3d), (With<Flammable>, Without<FireBody>, Without<SurfaceBuild>)>,
-    mut bodies: Query<(Entity, &FireBody, &Mesh3d, &mut FireState)>,
+    new: Query<
+        (Entity, Ref<Mesh3d>, Ref<Flammable>),
+        (With<Flammable>, Without<FireBody>, Without<SurfaceBuild>),
+    >,
+    mut bodies: Query<(Entity, &FireBody, Ref<Mesh3d>, &mut FireState)>,
 ) {
-    for (entity, mesh) in &new {
-        commands
-            .entity(entity)
-            .insert(SurfaceBuild::of(mesh.0.clone()));
-    }
     let modified: Vec<AssetId<Mesh>> = mesh_events
         .read()
         .filter_map(|e| match e {
@@ -383,7 +383,18 @@ pub(crate) fn queue_surface_builds(
     for &id in &modified {
         shared.forget(id);
     }
+    for (entity, mesh, flammable) in &new {
+        // (A failed entity is tried again when its mesh or its asset changes.)
+        if flammable.is_added() || mesh.is_changed() || modified.contains(&mesh.0.id()) {
+            commands
+                .entity(entity)
+                .insert(SurfaceBuild::of(mesh.0.clone()));
+        }
+    }
     for (entity, body, mesh, mut state) in &mut bodies {
+        if !mesh.is_changed() && !modified.contains(&body.source.id()) {
+            continue;
+        }
         let shown = body.burn_mesh.as_ref().unwrap_or(&body.source);
         let swapped = mesh.0.id() != shown.id();
         if swapped || modified.contains(&body.source.id()) {

@@ -76,13 +76,18 @@ pub(crate) fn paint_burn(sim: &FireSim, palette: &BurnPalette, out: &mut Vec<[f3
 /// painted here from the simulation. An entity's own copy of its mesh is made the first
 /// time it has a burn to show: until then it draws the game's mesh, shared with every prop
 /// that uses it.
+#[allow(clippy::type_complexity)] // Bevy queries
 pub(crate) fn sync_burn_colors(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
-    mut bodies: Query<(Entity, &mut FireBody, &Flammable)>,
+    // (Bodies that burn, or changed since: idle props are not looked at.)
+    mut bodies: Query<
+        (Entity, &mut FireBody, &Flammable),
+        Or<(With<crate::components::Burning>, Changed<FireBody>)>,
+    >,
 ) {
     for (entity, mut body, flammable) in &mut bodies {
-        // (Read first: idle props are neither written nor marked changed.)
+        // (Read first: bodies with nothing to show are neither written nor marked changed.)
         let landed = body.sim.landed_colors.is_some();
         let steps = match body.sim.here() {
             Some(sim) if !body.sim.landing() => sim.steps(),
