@@ -2162,3 +2162,38 @@ fn a_background_front_step_computes_what_the_stages_do_and_lands_a_step_later() 
         "one step behind"
     );
 }
+
+/// A surface that failed to build is tried again when the game fixes it: when its mesh
+/// asset changes, or when the entity gets another mesh (and not every frame in between).
+#[test]
+fn a_failed_surface_builds_once_its_mesh_is_fixed_or_swapped() {
+    let mut app = app(quick());
+    let broken = || {
+        Mesh::new(PrimitiveTopology::LineList, RenderAssetUsages::default())
+            .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, vec![[0.0f32; 3]; 2])
+    };
+    let (fixed_in_place, swapped) = (add_mesh(&mut app, broken()), add_mesh(&mut app, broken()));
+    let a = app
+        .world_mut()
+        .spawn((Mesh3d(fixed_in_place.clone()), Flammable::default()))
+        .id();
+    let b = app
+        .world_mut()
+        .spawn((Mesh3d(swapped), Flammable::default()))
+        .id();
+    for _ in 0..3 {
+        app.update();
+    }
+    for e in [a, b] {
+        assert!(matches!(state(&app, e).status(), SurfaceStatus::Failed(_)));
+    }
+    // The game repairs one asset and gives the other entity a good mesh.
+    *app.world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .get_mut(&fixed_in_place)
+        .unwrap() = to_bevy_mesh(&shapes::icosphere(2));
+    let good = sphere(&mut app, 2);
+    app.world_mut().entity_mut(b).insert(Mesh3d(good));
+    ready(&mut app, a);
+    ready(&mut app, b);
+}
