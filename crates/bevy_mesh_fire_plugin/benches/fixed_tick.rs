@@ -406,6 +406,11 @@ fn fixed_tick(c: &mut Criterion) {
 /// 20 balls of four 320-triangle meshes) and one 81,920-triangle sphere, nothing burning.
 /// `with_fire: false` spawns the same entities without the plugin (the app's own cost).
 fn village(with_fire: bool) -> App {
+    village_and_crate(with_fire).0
+}
+
+/// [`village`], and the crates' shared mesh.
+fn village_and_crate(with_fire: bool) -> (App, Handle<Mesh>) {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -453,7 +458,7 @@ fn village(with_fire: bool) -> App {
     if with_fire {
         e.insert(Flammable::default());
     }
-    app
+    (app, crate_mesh)
 }
 
 /// The system allocator, counting the bytes allocated and not yet freed (for the memory
@@ -510,15 +515,7 @@ fn until_ready(app: &mut App, n: usize) -> u32 {
 fn memory_per_prop() {
     let mut added = [0.0f64; 2];
     for (slot, with_fire) in [(0, true), (1, false)] {
-        let mut app = village(with_fire);
-        let crate_mesh = {
-            let world = app.world_mut();
-            let mut meshes = world.query::<&Mesh3d>();
-            meshes.iter(world).next().map(|m| m.0.clone())
-        };
-        let Some(crate_mesh) = crate_mesh else {
-            return;
-        };
+        let (mut app, crate_mesh) = village_and_crate(with_fire);
         if with_fire {
             until_ready(&mut app, 1001);
         } else {

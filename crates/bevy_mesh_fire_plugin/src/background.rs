@@ -260,7 +260,7 @@ impl SimSlot {
     /// Sends the fire's next front step (its `dt` and wind set) to the async compute pool,
     /// painting `palette`'s colours when it is done, its work paced over `runs` runs of the
     /// fire schedule.
-    fn launch(&mut self, palette: Option<BurnPalette>, pace: &Arc<RunPace>, runs: u32) {
+    fn launch(&mut self, palette: BurnPalette, pace: &Arc<RunPace>, runs: u32) {
         let Some(mut sim) = self.here.take() else {
             return;
         };
@@ -283,10 +283,8 @@ impl SimSlot {
             pacing.wait_turn();
             sim.resample();
             sim.set_job_pool(Some(Arc::new(crate::systems::ComputePoolJobs)));
-            let colors = palette.map(|palette| {
-                paint_burn(&sim, &palette, &mut out);
-                (sim.steps(), out)
-            });
+            paint_burn(&sim, &palette, &mut out);
+            let colors = Some((sim.steps(), out));
             sites.capture(&sim);
             Landed { sim, colors, sites }
         }));
@@ -428,6 +426,6 @@ pub(crate) fn launch_front_steps(
             sim.sample_wind_from(&local, wind.time);
         }
         let palette = BurnPalette::new(flammable, Arc::clone(&body.base_colors));
-        body.sim.launch(Some(palette), &pace.0, body.launch_runs);
+        body.sim.launch(palette, &pace.0, body.launch_runs);
     }
 }

@@ -27,6 +27,8 @@ pub(crate) struct BroadPhase {
     entries: Vec<u32>,
     /// Where each cell's next entry goes (while placing).
     fill: Vec<u32>,
+    /// The boxes' sizes (while choosing the cell size).
+    sizes: Vec<f32>,
 }
 
 /// The boxes a point may be in: every box, or those listed in its cell.
@@ -51,7 +53,8 @@ impl BroadPhase {
         }
         let pad = Vec3::splat(pad.max(0.0));
         let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-        let mut sizes: Vec<f32> = Vec::with_capacity(self.count);
+        let mut sizes = std::mem::take(&mut self.sizes);
+        sizes.clear();
         for (a, b) in boxes.clone() {
             lo = lo.min(a - pad);
             hi = hi.max(b + pad);
@@ -64,6 +67,7 @@ impl BroadPhase {
         sizes.sort_unstable_by(f32::total_cmp);
         let extent = (hi - lo).max(Vec3::splat(1e-6));
         let mut cell = sizes[sizes.len() / 2].max(extent.max_element() / 256.0);
+        self.sizes = sizes;
         if !(cell.is_finite() && cell > 0.0) {
             return;
         }
