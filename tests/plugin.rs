@@ -2197,3 +2197,129 @@ fn a_failed_surface_builds_once_its_mesh_is_fixed_or_swapped() {
     ready(&mut app, a);
     ready(&mut app, b);
 }
+
+/// Two balls 6 m apart, one with the default flames and one with gas flames (blue,
+/// short-lived): every particle takes its own emitter's colours and lifetime.
+/// Each particle's style is its emitter's; the default emitter's particles are style 0.
+#[test]
+fn two_flame_emitters_give_particles_of_their_own_colours_and_lifetimes() {
+    let mut app = app(quick());
+    let mesh = sphere(&mut app, 3);
+    let blue = FlameEmitter {
+        density: Some(8.0),
+        ..FlameEmitter::gas()
+    };
+    let plain = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh.clone()),
+            Transform::from_xyz(-3.0, 0.0, 0.0),
+            Flammable::default(),
+        ))
+        .id();
+    let torch = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh),
+            Transform::from_xyz(3.0, 0.0, 0.0),
+            Flammable::default(),
+            blue,
+        ))
+        .id();
+    // `Flammable` brings a default emitter along.
+    assert_eq!(
+        app.world().get::<FlameEmitter>(plain),
+        Some(&FlameEmitter::default())
+    );
+    app.update();
+    for e in [plain, torch] {
+        app.world_mut().trigger(Ignite {
+            entity: e,
+            at: IgnitionPoint::Vertex(0),
+        });
+    }
+    let (mut oldest, mut seen) = ([0.0f32; 2], [0usize; 2]);
+    for _ in 0..150 {
+        app.update();
+        let flames = app.world().resource::<FireFlames>();
+        let p = flames.particles();
+        for i in 0..p.len() {
+            let side = usize::from(p.position[i].x > 0.0);
+            let [r, _, b, _] = flames.particle_color(i).unwrap().to_linear().to_f32_array();
+            assert_eq!(
+                b > r,
+                side == 1,
+                "particle {i} of side {side}: red {r}, blue {b}"
+            );
+            assert_eq!(
+                p.style[i] != 0,
+                side == 1,
+                "particle {i}: style {}",
+                p.style[i]
+            );
+            oldest[side] = oldest[side].max(p.age[i]);
+            seen[side] += 1;
+        }
+    }
+    assert!(seen[0] > 1000 && seen[1] > 1000, "{seen:?}");
+    assert!(
+        oldest[1] <= 0.4 + 0.05,
+        "the blue flames live 0.4 s: {oldest:?}"
+    );
+    assert!(oldest[0] > 1.5, "the default flames live 2.5 s: {oldest:?}");
+    // A change to the emitter takes effect on the next particles.
+    app.world_mut().get_mut::<FlameEmitter>(torch).unwrap().size = Some(0.1);
+    for _ in 0..5 {
+        app.update();
+    }
+    let flames = app.world().resource::<FireFlames>();
+    let p = flames.particles();
+    assert!((0..p.len()).any(|i| p.position[i].x > 0.0 && p.age[i] < 0.05 && p.size[i] >= 0.1));
+}
+
+/// A look that changes again and again (a torch flaring: a new lifetime every 12 ticks, more
+/// looks over time than the style table holds) always gets a style of its own: the styles
+/// whose particles have died are reused.
+#[test]
+fn a_flame_look_that_keeps_changing_reuses_the_styles_of_dead_flames() {
+    let mut app = app(quick());
+    let mesh = sphere(&mut app, 2);
+    let e = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh),
+            Flammable {
+                burn_time: 60.0,
+                ..default()
+            },
+        ))
+        .id();
+    app.update();
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::Vertex(0),
+    });
+    let looks = bevy_mesh_fire::mesh_fire::MAX_FLAME_STYLES + 16;
+    for k in 0..looks {
+        let lifetime = 0.1 + 0.001 * k as f32;
+        app.world_mut().get_mut::<FlameEmitter>(e).unwrap().lifetime = Some(lifetime);
+        for _ in 0..12 {
+            app.update();
+        }
+        let flames = app.world().resource::<FireFlames>();
+        let core = flames.flames();
+        let want = core.settings().cooling_for_lifetime(lifetime);
+        let p = flames.particles();
+        let young: Vec<usize> = (0..p.len()).filter(|&i| p.age[i] < 0.05).collect();
+        assert!(!young.is_empty(), "look {k}: no new flames");
+        for i in young {
+            let style = core.style(p.style[i]).unwrap();
+            assert_eq!(
+                style.cooling, want,
+                "look {k}: particle {i} in style {}",
+                p.style[i]
+            );
+        }
+        assert!(core.styles().len() <= bevy_mesh_fire::mesh_fire::MAX_FLAME_STYLES);
+    }
+}

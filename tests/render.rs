@@ -1,9 +1,10 @@
 //! Render test (feature `demo`): a flammable plane seen from above, rendered offscreen
-//! before and after it is lit, pixels read back. Needs a Vulkan adapter (in CI the software
+//! before and after it is lit, and once more after its flame emitter turned blue, pixels
+//! read back. Needs a Vulkan adapter (in CI the software
 //! driver, lavapipe); without one the test prints SKIPPED and checks nothing.
 //!
 //! `cargo test --features demo --test render -- --nocapture`; the pictures are saved as
-//! `render-before.png` and `render-after.png` under the target dir's test scratch folder.
+//! `render-before.png`, `render-after.png` and `render-blue.png` under the target dir's test scratch folder.
 
 use std::sync::{Arc, Mutex};
 
@@ -25,6 +26,9 @@ const VIEW: (f32, f32) = (8.0, 6.0);
 const SHOT_BEFORE: u32 = 6;
 const IGNITE_AT: u32 = 8;
 const SHOT_AFTER: u32 = 80;
+/// The ground's flames turn blue here; by the last shot the orange ones (2.5 s) are gone.
+const TURN_BLUE_AT: u32 = 82;
+const SHOT_BLUE: u32 = 260;
 
 #[derive(Resource, Clone, Default)]
 struct Shots(Arc<Mutex<Vec<Vec<u8>>>>);
@@ -94,7 +98,7 @@ fn script(
     mut frame: Local<u32>,
     target: Res<Target>,
     shots: Res<Shots>,
-    ground: Query<Entity, With<Ground>>,
+    mut ground: Query<(Entity, &mut FlameEmitter), With<Ground>>,
 ) {
     *frame += 1;
     let shoot = |commands: &mut Commands, name: &str, last: bool| {
@@ -120,14 +124,24 @@ fn script(
     match *frame {
         SHOT_BEFORE => shoot(&mut commands, "before", false),
         IGNITE_AT => {
-            if let Ok(ground) = ground.single() {
+            if let Ok((ground, _)) = ground.single() {
                 commands.trigger(Ignite {
                     entity: ground,
                     at: IgnitionPoint::World(Vec3::ZERO),
                 });
             }
         }
-        SHOT_AFTER => shoot(&mut commands, "after", true),
+        SHOT_AFTER => shoot(&mut commands, "after", false),
+        TURN_BLUE_AT => {
+            if let Ok((_, mut emitter)) = ground.single_mut() {
+                *emitter = FlameEmitter {
+                    // (Gas flames are small: thicker, so they cover the burn as wood's do.)
+                    density: Some(12.0),
+                    ..FlameEmitter::gas()
+                };
+            }
+        }
+        SHOT_BLUE => shoot(&mut commands, "blue", true),
         _ => {}
     }
 }
@@ -163,6 +177,12 @@ fn fire_coloured(p: &[u8]) -> bool {
     r > 150 && r > g && g > b && r - b > 90
 }
 
+/// Bright blue: the blue flames (and their light), never grey ground or orange fire.
+fn blue_coloured(p: &[u8]) -> bool {
+    let (r, b) = (i32::from(p[0]), i32::from(p[2]));
+    b > 150 && b - r > 60
+}
+
 #[test]
 fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundings() {
     if !vulkan_available() {
@@ -184,8 +204,8 @@ fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundin
         .add_systems(Update, script)
         .run();
     let shots = shots.0.lock().unwrap();
-    assert_eq!(shots.len(), 2, "both screenshots taken");
-    let (before, after) = (&shots[0], &shots[1]);
+    assert_eq!(shots.len(), 3, "every screenshot taken");
+    let (before, after, blue) = (&shots[0], &shots[1], &shots[2]);
     let fire = |img: &[u8]| img.chunks(4).filter(|p| fire_coloured(p)).count();
     let (fire_before, fire_after) = (fire(before), fire(after));
     println!("fire-coloured pixels: before {fire_before}, after {fire_after}");
@@ -219,4 +239,28 @@ fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundin
         around_after > around_before + 5.0,
         "the fire does not light the ground beside it"
     );
+    // Each particle is drawn through its emitter's colours: once the emitter is blue (and
+    // the orange flames have died), the fire is blue.
+    let count = |img: &[u8], f: fn(&[u8]) -> bool| img.chunks(4).filter(|p| f(p)).count();
+    let (blue_px, orange_px) = (count(blue, blue_coloured), count(blue, fire_coloured));
+    let blue_over_fire = burning
+        .iter()
+        .filter(|&&k| blue_coloured(&blue[4 * k..4 * k + 4]))
+        .count();
+    println!(
+        "blue emitter: {blue_px} blue pixels ({blue_over_fire} of {} over the first burn), \
+         {orange_px} fire-coloured (before it: {} blue)",
+        burning.len(),
+        count(after, blue_coloured)
+    );
+    assert_eq!(
+        count(after, blue_coloured),
+        0,
+        "blue before the emitter turned blue"
+    );
+    assert!(
+        blue_over_fire * 10 > burning.len(),
+        "too few blue pixels over the burn"
+    );
+    assert!(orange_px * 10 < blue_px, "orange flames left: {orange_px}");
 }

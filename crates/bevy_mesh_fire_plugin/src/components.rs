@@ -32,7 +32,7 @@ use bevy::prelude::*;
 /// ```
 #[derive(Component, Reflect, Clone, Debug)]
 #[reflect(Component, Default, Clone, Debug)]
-#[require(FireState, Transform)]
+#[require(FireState, Transform, crate::FlameEmitter)]
 pub struct Flammable {
     /// Base front speed (world units per second); `None`: [`crate::FireSettings::speed`].
     pub speed: Option<f32>,

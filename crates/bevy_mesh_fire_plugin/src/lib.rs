@@ -76,6 +76,7 @@ mod body;
 mod clock;
 mod components;
 mod events;
+mod flame_emitter;
 mod fronts;
 mod igniters;
 #[cfg(feature = "render")]
@@ -97,6 +98,7 @@ pub use components::{
     Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, IgniteOnClick, SurfaceStatus,
 };
 pub use events::{Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint};
+pub use flame_emitter::FlameEmitter;
 pub use fronts::FireFront;
 pub use igniters::Igniter;
 pub use save::{FIRE_SAVE_FORMAT, FireSave, FireSaveError};
@@ -111,8 +113,9 @@ pub mod prelude {
     pub use crate::{
         Burning, Extinguish, Fire, FireFlames, FireFront, FireJumped, FireOut, FireSave,
         FireSaveError, FireSettings, FireSimulations, FireStarted, FireState, FireSystems,
-        FireTime, Flammable, Fuel, FullyBurnt, Ignite, IgniteOnClick, Igniter, IgnitionPoint,
-        MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence, WindVortex,
+        FireTime, FlameEmitter, Flammable, Fuel, FullyBurnt, Ignite, IgniteOnClick, Igniter,
+        IgnitionPoint, MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence,
+        WindVortex,
     };
 }
 
@@ -274,6 +277,7 @@ impl Plugin for MeshFirePlugin {
             .register_type::<Wind>()
             .register_type::<FireFlames>()
             .register_type::<Flammable>()
+            .register_type::<FlameEmitter>()
             .register_type::<FireState>()
             .register_type::<Burning>()
             .register_type::<IgniteOnClick>()

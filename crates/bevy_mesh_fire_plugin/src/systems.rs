@@ -6,8 +6,8 @@
 
 use bevy::prelude::*;
 use mesh_fire::{
-    EmberSource, FlameContact, FlameSettings, Flames, Ignition, IgnitionSite, LocalWind, NO_ORIGIN,
-    PlacedGrid, SurfacePoint,
+    EmberSource, Emission, FlameContact, FlameSettings, Flames, Ignition, IgnitionSite, LocalWind,
+    NO_ORIGIN, PlacedGrid, SurfacePoint,
 };
 
 use crate::Fire;
@@ -17,6 +17,7 @@ use crate::components::{Burning, FireState, Flammable, IgniteOnClick};
 use crate::events::{
     Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint,
 };
+use crate::flame_emitter::FlameEmitter;
 use crate::fronts;
 use crate::settings::FireSettings;
 use crate::wind::WorldWind;
@@ -45,6 +46,8 @@ pub struct FireFlames {
     /// How much of the motion runs beside the fronts (timing only: results never depend on
     /// it).
     pub(crate) balance: MotionBalance,
+    /// Which core style each [`crate::FlameEmitter`] look has.
+    pub(crate) styles: crate::flame_emitter::StyleTable,
 }
 
 /// Splits each tick's particle motion between `MoveFlames`, beside the front stages, and
@@ -134,6 +137,7 @@ impl FireFlames {
             flames,
             per_origin: Vec::new(),
             balance: MotionBalance::default(),
+            styles: Default::default(),
         }
     }
 
@@ -177,6 +181,11 @@ impl FireFlames {
     /// Live particles emitted by body `id` (after the latest count).
     pub(crate) fn live_on(&self, id: u32) -> u32 {
         self.per_origin.get(id as usize).copied().unwrap_or(0)
+    }
+
+    /// The core flame system, read-only (its style table, settings).
+    pub fn flames(&self) -> &Flames {
+        &self.flames
     }
 
     /// The core flame system, for gameplay sparks ([`Flames::spawn`]).
@@ -471,26 +480,50 @@ pub(crate) fn emit_flames(
     clock: Res<FrontsClock>,
     stepping: Res<FrontsStepping>,
     mut flames: ResMut<FireFlames>,
-    mut bodies: Query<(&mut FireBody, &FlameGrid, &GlobalTransform), With<Burning>>,
+    mut bodies: Query<
+        (
+            &mut FireBody,
+            &FlameGrid,
+            &GlobalTransform,
+            Option<&FlameEmitter>,
+        ),
+        With<Burning>,
+    >,
 ) {
     // (Only a tick whose fronts stepped says how long they take.)
     if let (true, Some(a), Some(b)) = (stepping.0, clock.started, clock.ended) {
         flames.balance.fronts_took((b - a).as_secs_f64());
     }
-    for (mut body, _, _) in &mut bodies {
+    for (mut body, ..) in &mut bodies {
         let landed_now = body.advanced && !body.steps_now;
         body.sim.capture_sites(landed_now);
     }
-    let mut sources: Vec<EmberSource<'_>> = bodies
+    let flames = &mut *flames;
+    let defaults = *flames.flames.settings();
+    let mut emitting: Vec<(EmberSource<'_>, Option<&FlameEmitter>)> = bodies
         .iter()
-        .map(|(body, grid, at)| EmberSource {
-            sites: &body.sim.sites,
-            transform: to_world(at),
-            id: grid.id,
+        .map(|(body, grid, at, emitter)| {
+            let source = EmberSource {
+                sites: &body.sim.sites,
+                transform: to_world(at),
+                id: grid.id,
+                emission: Emission::of(&defaults),
+            };
+            (source, emitter)
         })
         .collect();
-    // (Id order: deterministic whatever the query order.)
-    sources.sort_by_key(|s| s.id);
+    // (Id order: deterministic whatever the query order; styles are handed out in it.)
+    emitting.sort_by_key(|(s, _)| s.id);
+    flames.styles.begin();
+    let mut sources = Vec::with_capacity(emitting.len());
+    for (mut source, emitter) in emitting {
+        if let Some(emitter) = emitter {
+            let (emission, style) = emitter.resolve(&defaults);
+            let style = flames.styles.id_for(&mut flames.flames, style);
+            source.emission = Emission { style, ..emission };
+        }
+        sources.push(source);
+    }
     flames
         .flames
         .emit_from_sites(&sources, fire_time.delta_secs());

@@ -28,6 +28,7 @@ fn pool(n: usize) -> FlameParticles {
         p.age.push(rng.random_range(0.0..2.0));
         p.free.push(false);
         p.origin.push(0);
+        p.style.push(0);
     }
     p
 }
@@ -47,7 +48,7 @@ fn flame_view_benches(c: &mut Criterion) {
     group.throughput(Throughput::Elements(100_000));
     group.bench_function("8 light clusters of 100000 particles", |b| {
         b.iter(|| {
-            hottest_clusters(&particles, 1.5, 8, &mut scratch, &mut out);
+            hottest_clusters(&particles, &[], 1.5, 8, &mut scratch, &mut out);
             out.len()
         })
     });

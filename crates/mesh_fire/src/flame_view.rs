@@ -8,12 +8,12 @@
 
 use glam::{IVec3, Vec3};
 
-use crate::flames::FlameParticles;
+use crate::flames::{FlameParticles, FlameRamp, FlameStyle};
 
 /// Bytes before the particle records: the live count, padded to 16 (the records' alignment).
 pub const HEADER_BYTES: usize = 16;
-/// Bytes per particle record: position and size, then temperature, mass and age (and
-/// padding to the shader's 16-byte alignment).
+/// Bytes per particle record: position and size, then temperature, mass, age and style
+/// (the [`FlameStyleId`](crate::FlameStyleId) as an `f32`, exact for every style).
 pub const PARTICLE_BYTES: usize = 32;
 
 /// Writes the header and one record per live particle (up to `capacity`) into `out`, which
@@ -39,12 +39,13 @@ pub fn pack_particles(p: &FlameParticles, ahead: f32, capacity: usize, out: &mut
         .zip(&p.size[..n])
         .zip(&p.temperature[..n])
         .zip(&p.mass[..n])
-        .zip(&p.age[..n]);
-    for (record, (((((&at, &v), &size), &t), &m), &age)) in
+        .zip(&p.age[..n])
+        .zip(&p.style[..n]);
+    for (record, ((((((&at, &v), &size), &t), &m), &age), &style)) in
         records.chunks_exact_mut(PARTICLE_BYTES).zip(columns)
     {
         let at = at + v * ahead;
-        let values = [at.x, at.y, at.z, size, t, m, age, 0.0];
+        let values = [at.x, at.y, at.z, size, t, m, age, f32::from(style)];
         for (bytes, value) in record.chunks_exact_mut(4).zip(values) {
             bytes.copy_from_slice(&value.to_le_bytes());
         }
@@ -57,10 +58,13 @@ pub fn pack_particles(p: &FlameParticles, ahead: f32, capacity: usize, out: &mut
 pub const CLUSTER_SAMPLE: usize = 4096;
 /// Particles cooler than this give no light.
 pub const MIN_LIGHT_TEMPERATURE: f32 = 0.3;
+/// The coolest temperature a light's colour is taken at: dim clusters still light in their
+/// flames' colour, not their smoke's.
+pub const LIGHT_COLOUR_MIN_TEMPERATURE: f32 = 0.6;
 
 /// Working memory of [`hottest_clusters`], kept between frames.
 #[derive(Clone, Debug, Default)]
-pub struct ClusterScratch(Vec<(IVec3, f32, Vec3, f32)>);
+pub struct ClusterScratch(Vec<(IVec3, f32, Vec3, f32, Vec3)>);
 
 /// One light's worth of flames.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,15 +73,20 @@ pub struct LightCluster {
     pub position: Vec3,
     /// Summed temperature × mass (what the light's intensity follows).
     pub heat: f32,
-    /// Heat-weighted mean temperature (what its colour follows).
+    /// Heat-weighted mean temperature.
     pub temperature: f32,
+    /// Heat-weighted mean colour of its particles (linear RGB, each through its style's
+    /// ramp at no less than [`LIGHT_COLOUR_MIN_TEMPERATURE`]): the light's colour.
+    pub colour: [f32; 3],
 }
 
 /// The `max` hottest clusters of flames on a grid of `cell`-sized cubes, hottest first (ties
-/// in grid order, so the result never depends on anything but the pool). `scratch` and
-/// `out` keep their allocations between frames.
+/// in grid order, so the result never depends on anything but the pool). `styles` is the
+/// flames' style table ([`Flames::styles`](crate::Flames::styles)), for the colours.
+/// `scratch` and `out` keep their allocations between frames.
 pub fn hottest_clusters(
     p: &FlameParticles,
+    styles: &[FlameStyle],
     cell: f32,
     max: usize,
     scratch: &mut ClusterScratch,
@@ -96,17 +105,24 @@ pub fn hottest_clusters(
             continue;
         }
         let w = t * m.max(0.0) * stride as f32;
-        scratch.push(((at / cell).floor().as_ivec3(), w, at * w, t * w));
+        let ramp = p
+            .style
+            .get(i)
+            .and_then(|&k| styles.get(usize::from(k)))
+            .map_or(&FlameRamp::FIRE, |s| &s.ramp);
+        let colour = Vec3::from(ramp.colour(t.max(LIGHT_COLOUR_MIN_TEMPERATURE)));
+        scratch.push(((at / cell).floor().as_ivec3(), w, at * w, t * w, colour * w));
     }
     scratch.sort_unstable_by_key(|e| (e.0.x, e.0.y, e.0.z));
     let mut k = 0;
     while k < scratch.len() {
         let key = scratch[k].0;
-        let (mut heat, mut at, mut temp) = (0.0, Vec3::ZERO, 0.0);
+        let (mut heat, mut at, mut temp, mut colour) = (0.0, Vec3::ZERO, 0.0, Vec3::ZERO);
         while k < scratch.len() && scratch[k].0 == key {
             heat += scratch[k].1;
             at += scratch[k].2;
             temp += scratch[k].3;
+            colour += scratch[k].4;
             k += 1;
         }
         if heat > 0.0 {
@@ -114,6 +130,7 @@ pub fn hottest_clusters(
                 position: at / heat,
                 heat,
                 temperature: temp / heat,
+                colour: (colour / heat).to_array(),
             });
         }
     }
@@ -137,6 +154,7 @@ mod tests {
             p.age.push(0.25);
             p.free.push(false);
             p.origin.push(0);
+            p.style.push(0);
         }
         p
     }
@@ -181,6 +199,7 @@ mod tests {
         p.age.push(0.0);
         p.free.push(false);
         p.origin.push(0);
+        p.style.push(0);
     }
 
     #[test]
@@ -197,12 +216,12 @@ mod tests {
             add(&mut p, Vec3::new(0.5, 0.5, 0.5), 0.1);
         }
         let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
-        hottest_clusters(&p, 2.0, 8, &mut scratch, &mut out);
+        hottest_clusters(&p, &[], 2.0, 8, &mut scratch, &mut out);
         assert_eq!(out.len(), 2, "{out:?}");
         assert!(out[0].position.distance(Vec3::new(10.145, 0.5, 0.5)) < 1e-3);
         assert!((out[0].heat - 27.0).abs() < 1e-3 && (out[0].temperature - 0.9).abs() < 1e-5);
         assert!(out[1].position.distance(Vec3::new(-10.5, 0.5, 0.5)) < 1e-4);
-        hottest_clusters(&p, 2.0, 1, &mut scratch, &mut out);
+        hottest_clusters(&p, &[], 2.0, 1, &mut scratch, &mut out);
         assert_eq!(out.len(), 1);
         assert!(out[0].position.x > 9.0);
     }
@@ -218,10 +237,33 @@ mod tests {
             );
         }
         let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
-        hottest_clusters(&p, 1.0, 4, &mut scratch, &mut out);
+        hottest_clusters(&p, &[], 1.0, 4, &mut scratch, &mut out);
         assert!(scratch.0.len() <= CLUSTER_SAMPLE);
         assert_eq!(out.len(), 1);
         // 40,000 particles of heat 0.5, read one in ten, each standing for ten.
         assert!((out[0].heat - 20_000.0).abs() < 1.0, "{out:?}");
+    }
+
+    #[test]
+    fn a_light_takes_its_flames_colours() {
+        let mut p = FlameParticles::default();
+        for k in 0..20 {
+            add(&mut p, Vec3::new(0.5, 0.5, 0.5), 0.9);
+            add(&mut p, Vec3::new(5.5, 0.5, 0.5), 0.8);
+            p.style[2 * k + 1] = 1;
+        }
+        let blue = FlameStyle {
+            ramp: FlameRamp([[0.0, 0.0, 1.0]; 5]),
+            ..FlameStyle::default()
+        };
+        let styles = [FlameStyle::default(), blue];
+        let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
+        hottest_clusters(&p, &styles, 1.0, 8, &mut scratch, &mut out);
+        assert_eq!(out.len(), 2);
+        let want = FlameRamp::FIRE.colour(0.9);
+        for (c, w) in out[0].colour.iter().zip(want) {
+            assert!((c - w).abs() < 1e-5, "{:?}", out[0]);
+        }
+        assert_eq!(out[1].colour, [0.0, 0.0, 1.0]);
     }
 }

@@ -105,8 +105,9 @@ pub mod wind;
 pub use burn::BurnState;
 pub use cpt::{ClosestPointGrid, CptSample, CptSettings};
 pub use flames::{
-    EmberSites, EmberSource, FlameContact, FlameIgnition, FlameParticles, FlameSettings,
-    FlameStats, FlameTarget, Flames, NO_ORIGIN, PlacedGrid, flame_colour,
+    EmberSites, EmberSource, Emission, FlameContact, FlameIgnition, FlameParticles, FlameRamp,
+    FlameSettings, FlameStats, FlameStyle, FlameStyleError, FlameStyleId, FlameTarget, Flames,
+    MAX_FLAME_STYLES, NO_ORIGIN, PlacedGrid, flame_colour,
 };
 pub use front::speed::SpeedLaw;
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};

@@ -56,7 +56,7 @@ use crate::surface::{Surface, SurfacePoint};
 
 /// The snapshot layout this build writes and reads. Bumped whenever the layout changes;
 /// older snapshots are refused with [`RestoreError::Format`] rather than misread.
-pub const SNAPSHOT_FORMAT: u32 = 3;
+pub const SNAPSHOT_FORMAT: u32 = 4;
 
 /// Identifies a surface's geometry: welded vertex and face counts and a 64-bit FNV-1a hash
 /// of the welded positions and faces. Two surfaces built from the same mesh have the same
@@ -224,6 +224,8 @@ impl FireSnapshot {
 pub struct FlamesSnapshot {
     pub(crate) format: u32,
     pub(crate) settings: FlameSettings,
+    /// The style table ([`Flames::styles`](crate::Flames::styles)).
+    pub(crate) styles: Vec<crate::FlameStyle>,
     pub(crate) particles: FlameParticles,
     pub(crate) rng: Pcg64,
     pub(crate) stats: FlameStats,
@@ -244,6 +246,8 @@ pub struct FlamesSnapshot {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct MotionSnapshot {
     pub(crate) motion: Motion,
+    /// Per style, the step's constants.
+    pub(crate) styles: Vec<crate::flames::StyleMotion>,
     pub(crate) moved: u64,
     pub(crate) dead: Vec<bool>,
 }

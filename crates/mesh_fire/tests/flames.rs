@@ -757,3 +757,102 @@ fn a_flame_born_on_one_prop_lights_the_prop_beside_it_at_any_grid_resolution() {
 fn bits(v: &[Vec3]) -> Vec<[u32; 3]> {
     v.iter().map(|v| v.to_array().map(f32::to_bits)).collect()
 }
+
+/// One emitter's flames over the overhang scene (plates 0.5 apart, lit below): each step
+/// emits from the fire's sites with `emission`, then moves and lights as `Flames::step`.
+fn overhang_with_style(style: Option<mesh_fire::FlameStyle>, seconds: f32) -> Scene {
+    use glam::Affine3A;
+    use mesh_fire::{EmberSites, EmberSource, Emission, FlameTarget};
+    let mut s = scene(
+        &plates(0.5),
+        FireSimSettings::default(),
+        FlameSettings::default(),
+    );
+    let mut emission = Emission::of(s.flames.settings());
+    if let Some(style) = style {
+        s.flames.set_style(1, style).unwrap();
+        emission.style = 1;
+    }
+    s.fire
+        .ignite(IgnitionSite::Point(Vec3::new(0.05, 0.0, -0.02)))
+        .unwrap();
+    let wind = UniformWind(Vec3::Y);
+    let dt = s.fire.dt();
+    let mut sites = EmberSites::default();
+    while s.fire.time() < seconds {
+        s.fire.step();
+        sites.capture(&s.fire);
+        let source = EmberSource {
+            sites: &sites,
+            transform: Affine3A::IDENTITY,
+            id: 0,
+            emission,
+        };
+        s.flames.emit_from_sites(&[source], dt);
+        let mut targets = [FlameTarget {
+            fire: &mut s.fire,
+            grid: &s.grid,
+            transform: Affine3A::IDENTITY,
+            id: 0,
+        }];
+        let time = targets[0].fire.time();
+        s.flames.simulate(&targets, &wind, time, dt);
+        s.flames.ignite_touched(&mut targets);
+    }
+    s
+}
+
+#[test]
+fn a_style_sets_its_particles_lifetime_colour_and_whether_they_light_fires() {
+    use mesh_fire::{FlameRamp, FlameStyle};
+    let settings = FlameSettings::default();
+    let default_life = settings.lifetime(settings.cooling);
+    // Blue, short-lived flames that light nothing.
+    let blue = FlameStyle {
+        cooling: settings.cooling_for_lifetime(0.3),
+        ramp: FlameRamp([
+            [0.02, 0.04, 0.1],
+            [0.05, 0.1, 0.6],
+            [0.1, 0.3, 1.0],
+            [0.4, 0.6, 1.0],
+            [0.8, 0.9, 1.0],
+        ]),
+        lights_fires: false,
+        ..FlameStyle::of(&settings)
+    };
+    let plain = overhang_with_style(None, 2.0);
+    let styled = overhang_with_style(Some(blue), 2.0);
+    // The default style lights the plate above; the blue one does not.
+    assert!(plain.fire.front_count() > 1, "{:?}", plain.flames.stats());
+    assert_eq!(styled.fire.front_count(), 1, "{:?}", styled.flames.stats());
+    assert!(styled.flames.stats().emitted > 100);
+    let oldest = |s: &Scene| {
+        s.flames
+            .particles()
+            .age
+            .iter()
+            .copied()
+            .fold(0.0f32, f32::max)
+    };
+    let dt = styled.fire.dt();
+    assert!(oldest(&styled) <= 0.3 + 2.0 * dt, "{}", oldest(&styled));
+    assert!(
+        oldest(&plain) > 0.9 * default_life.min(1.5),
+        "{}",
+        oldest(&plain)
+    );
+    assert!(styled.flames.particles().style.iter().all(|&k| k == 1));
+    assert!(plain.flames.particles().style.iter().all(|&k| k == 0));
+    // Colours come from each particle's own ramp.
+    for (s, bluish) in [(&plain, false), (&styled, true)] {
+        for i in 0..s.flames.particles().len() {
+            let [r, _, b] = s.flames.particle_colour(i).unwrap();
+            assert_eq!(b > r, bluish, "particle {i}: {r} {b}");
+        }
+    }
+    // A saved system keeps its styles and continues identically.
+    let saved = styled.flames.snapshot();
+    let restored = Flames::from_snapshot(&saved).unwrap();
+    assert_eq!(restored.styles(), styled.flames.styles());
+    assert_eq!(restored.snapshot(), saved);
+}

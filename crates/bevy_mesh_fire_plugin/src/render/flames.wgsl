@@ -1,6 +1,6 @@
 // Flames and smoke: one camera-facing billboard per live particle, all in one draw.
 // Vertex i of the mesh carries (corner.x, corner.y, particle index); the particle comes
-// from the storage buffer the CPU fills each frame (render/pack.rs).
+// from the storage buffer the CPU fills each frame (`mesh_fire::flame_view::pack_particles`).
 #import bevy_pbr::{mesh_view_bindings::view, view_transformations::position_world_to_clip}
 #ifdef TONEMAP_IN_SHADER
 #import bevy_core_pipeline::tonemapping::tone_mapping
@@ -12,7 +12,7 @@
 struct Particle {
     // World position, billboard size.
     pos_size: vec4<f32>,
-    // Temperature (1 hottest), mass (opacity), age in seconds, padding.
+    // Temperature (1 hottest), mass (opacity), age in seconds, style.
     heat: vec4<f32>,
 }
 
@@ -32,8 +32,21 @@ struct Look {
     smoke: vec4<f32>,
 }
 
+// One flame style's look (`mesh_fire::FlameStyle`): its colour ramp at temperatures 0, 1/4,
+// 1/2, 3/4, 1 and (x) its smoke amount.
+struct StyleLook {
+    ramp: array<vec4<f32>, 5>,
+    smoke: vec4<f32>,
+}
+
+// As many as `mesh_fire::MAX_FLAME_STYLES`.
+struct StyleLooks {
+    styles: array<StyleLook, 64>,
+}
+
 @group(#{MATERIAL_BIND_GROUP}) @binding(0) var<storage, read> pool: Pool;
 @group(#{MATERIAL_BIND_GROUP}) @binding(1) var<uniform> look: Look;
+@group(#{MATERIAL_BIND_GROUP}) @binding(2) var<uniform> looks: StyleLooks;
 
 struct Vertex {
     @location(0) position: vec3<f32>,
@@ -43,6 +56,7 @@ struct Billboard {
     @builtin(position) clip: vec4<f32>,
     @location(0) corner: vec2<f32>,
     @location(1) heat: vec4<f32>,
+    @location(2) @interpolate(flat) style: u32,
 }
 
 @vertex
@@ -54,6 +68,7 @@ fn vertex(v: Vertex) -> Billboard {
         out.clip = vec4<f32>(0.0, 0.0, -2.0, 1.0);
         out.corner = vec2<f32>(0.0);
         out.heat = vec4<f32>(0.0);
+        out.style = 0u;
         return out;
     }
     let p = pool.items[i];
@@ -66,26 +81,16 @@ fn vertex(v: Vertex) -> Billboard {
     out.clip = position_world_to_clip(world);
     out.corner = v.position.xy;
     out.heat = p.heat;
+    out.style = min(u32(p.heat.w), 63u);
     return out;
 }
 
-// The colour ramp of `mesh_fire::flame_colour`: smoke, dark red, orange-red, orange,
-// white-yellow at temperatures 0, 1/4, 1/2, 3/4, 1.
-fn flame_colour(t: f32) -> vec3<f32> {
-    let c0 = vec3<f32>(0.08, 0.07, 0.07);
-    let c1 = vec3<f32>(0.45, 0.05, 0.02);
-    let c2 = vec3<f32>(0.95, 0.25, 0.03);
-    let c3 = vec3<f32>(1.0, 0.6, 0.1);
-    let c4 = vec3<f32>(1.0, 0.95, 0.7);
+// The colour at temperature `t` through style `style`'s ramp, as `mesh_fire::FlameRamp::colour`.
+fn flame_colour(style: u32, t: f32) -> vec3<f32> {
     let x = clamp(t, 0.0, 1.0) * 4.0;
-    if x < 1.0 {
-        return mix(c0, c1, x);
-    } else if x < 2.0 {
-        return mix(c1, c2, x - 1.0);
-    } else if x < 3.0 {
-        return mix(c2, c3, x - 2.0);
-    }
-    return mix(c3, c4, x - 3.0);
+    let k = min(u32(x), 3u);
+    // (Indexed in place: a copied array could not be indexed by a run-time value everywhere.)
+    return mix(looks.styles[style].ramp[k].rgb, looks.styles[style].ramp[k + 1u].rgb, x - f32(k));
 }
 
 @fragment
@@ -116,8 +121,8 @@ fn fragment(
     // Hot particles glow (added light, alpha 0 in premultiplied blending); cool ones are
     // smoke that hides what is behind it (alpha > 0).
     let hot = smoothstep(0.2, 0.6, t);
-    let glow = flame_colour(t) * look.glow.x * hot * mass * falloff;
-    let smoke = look.smoke.a * (1.0 - hot) * mass * falloff;
+    let glow = flame_colour(in.style, t) * look.glow.x * hot * mass * falloff;
+    let smoke = look.smoke.a * looks.styles[in.style].smoke.x * (1.0 - hot) * mass * falloff;
     var colour = vec4<f32>(glow + look.smoke.rgb * smoke, smoke);
 #ifdef TONEMAP_IN_SHADER
     colour = tone_mapping(colour, view.color_grading);

@@ -176,6 +176,54 @@ pub struct FlameMaterial {
     /// Glow and smoke parameters.
     #[uniform(1)]
     pub look: FlameLook,
+    /// Each flame style's colours and smoke ([`mesh_fire::FlameStyle`], one per
+    /// [`crate::FlameEmitter`] look), indexed by the particles' style.
+    #[uniform(2)]
+    pub styles: FlameStyleLooks,
+}
+
+/// One flame style as the shader draws it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct FlameStyleLook {
+    /// The colour ramp (rgb; a unused) at temperatures 0, ¼, ½, ¾, 1.
+    pub ramp: [Vec4; 5],
+    /// x: smoke amount (times [`FlameRenderSettings::smoke_opacity`]).
+    pub smoke: Vec4,
+}
+
+/// The style table, [`mesh_fire::MAX_FLAME_STYLES`] looks (`flames.wgsl` declares as many).
+#[derive(Clone, Copy, Debug, PartialEq, ShaderType)]
+pub struct FlameStyleLooks {
+    /// By style id.
+    pub styles: [FlameStyleLook; 64],
+}
+
+const _: () = assert!(
+    mesh_fire::MAX_FLAME_STYLES == 64,
+    "flames.wgsl's style table"
+);
+
+impl FlameStyleLooks {
+    /// The looks of `styles` (the rest as style 0).
+    fn of(styles: &[mesh_fire::FlameStyle]) -> Self {
+        let look = |s: &mesh_fire::FlameStyle| FlameStyleLook {
+            ramp: s.ramp.0.map(|[r, g, b]| Vec4::new(r, g, b, 1.0)),
+            smoke: Vec4::new(s.smoke, 0.0, 0.0, 0.0),
+        };
+        let first = styles.first().map(look).unwrap_or(FlameStyleLook {
+            ramp: mesh_fire::FlameRamp::FIRE
+                .0
+                .map(|[r, g, b]| Vec4::new(r, g, b, 1.0)),
+            smoke: Vec4::X,
+        });
+        let mut out = Self {
+            styles: [first; 64],
+        };
+        for (slot, s) in out.styles.iter_mut().zip(styles) {
+            *slot = look(s);
+        }
+        out
+    }
 }
 
 /// [`FlameMaterial`]'s uniform, from [`FlameRenderSettings`].
@@ -271,7 +319,8 @@ fn billboard_mesh(capacity: usize) -> Mesh {
     .with_inserted_indices(Indices::U32(indices))
 }
 
-/// Packs the live particles for the render world; makes the drawing entity the first time.
+/// Packs the live particles for the render world; makes the drawing entity the first time;
+/// passes style changes on to the material.
 #[allow(clippy::too_many_arguments)]
 fn pack_flames(
     mut commands: Commands,
@@ -286,13 +335,19 @@ fn pack_flames(
     mut meshes: ResMut<Assets<Mesh>>,
     mut buffers: ResMut<Assets<ShaderBuffer>>,
     mut materials: ResMut<Assets<FlameMaterial>>,
+    mut shown_styles: Local<Vec<mesh_fire::FlameStyle>>,
 ) {
+    let styles = flames.flames().styles();
     let capacity = match drawer.single() {
         Ok(d) => {
-            if settings.is_changed()
+            let restyled = *shown_styles != styles;
+            if (settings.is_changed() || restyled)
                 && let Some(mut m) = materials.get_mut(&d.material)
             {
                 m.look = FlameLook::from_settings(&settings);
+                m.styles = FlameStyleLooks::of(styles);
+                shown_styles.clear();
+                shown_styles.extend_from_slice(styles);
             }
             d.capacity
         }
@@ -308,7 +363,10 @@ fn pack_flames(
             let material = materials.add(FlameMaterial {
                 particles: buffer.clone(),
                 look: FlameLook::from_settings(&settings),
+                styles: FlameStyleLooks::of(styles),
             });
+            shown_styles.clear();
+            shown_styles.extend_from_slice(styles);
             commands.spawn((
                 Name::new("Fire flames"),
                 Mesh3d(meshes.add(billboard_mesh(capacity))),
@@ -368,6 +426,7 @@ fn place_fire_lights(
     let (grid, clusters) = &mut *scratch;
     flame_view::hottest_clusters(
         flames.particles(),
+        flames.flames().styles(),
         settings.light_cell,
         settings.max_lights,
         grid,
@@ -401,13 +460,9 @@ fn place_fire_lights(
     }
 }
 
-/// The coolest temperature a fire light's colour is taken at: dim clusters still light
-/// orange, not smoke-grey.
-const LIGHT_MIN_TEMPERATURE: f32 = 0.6;
-
 /// Colour, intensity and range of a fire light for cluster `c`.
 fn aim_light(light: &mut PointLight, c: &LightCluster, settings: &FlameRenderSettings) {
-    let [r, g, b] = mesh_fire::flame_colour(c.temperature.max(LIGHT_MIN_TEMPERATURE));
+    let [r, g, b] = c.colour;
     light.color = Color::linear_rgb(r, g, b);
     light.intensity = (c.heat * settings.light_per_heat).min(settings.max_light_intensity);
     light.range = settings.light_range;

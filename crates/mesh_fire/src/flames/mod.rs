@@ -40,7 +40,10 @@ use crate::snapshot::{
 use crate::wind::WindSource;
 
 mod broad_phase;
+mod style;
 use broad_phase::{BroadPhase, Candidates};
+pub(crate) use style::StyleMotion;
+pub use style::{Emission, FlameRamp, FlameStyle, FlameStyleError, FlameStyleId, MAX_FLAME_STYLES};
 
 /// Settings of the flame particles. Lengths in mesh units, times in seconds. Non-finite
 /// numbers fall back to the defaults ([`FlameSettings::or_defaults`]).
@@ -167,6 +170,8 @@ pub struct FlameParticles {
     /// The [`FlameTarget::id`] of the surface that emitted it ([`NO_ORIGIN`] for
     /// [`Flames::spawn`]ed ones).
     pub origin: Vec<u32>,
+    /// Its style ([`Flames::style`]): how it moves and looks.
+    pub style: Vec<FlameStyleId>,
 }
 
 /// [`FlameParticles::origin`] of a particle no surface emitted.
@@ -174,7 +179,7 @@ pub const NO_ORIGIN: u32 = u32::MAX;
 
 impl FlameParticles {
     /// Bytes of pool storage per particle.
-    pub const BYTES_PER_PARTICLE: usize = 3 * 4 + 3 * 4 + 4 + 4 + 4 + 4 + 1 + 4;
+    pub const BYTES_PER_PARTICLE: usize = 3 * 4 + 3 * 4 + 4 + 4 + 4 + 4 + 1 + 4 + 2;
 
     /// Live particles.
     pub fn len(&self) -> usize {
@@ -216,6 +221,7 @@ impl FlameParticles {
             self.age[hole] = self.age[last];
             self.free[hole] = self.free[last];
             self.origin[hole] = self.origin[last];
+            self.style[hole] = self.style[last];
             if with_extra {
                 extra[hole] = extra[last];
             }
@@ -230,6 +236,7 @@ impl FlameParticles {
         self.age.truncate(kept);
         self.free.truncate(kept);
         self.origin.truncate(kept);
+        self.style.truncate(kept);
         if with_extra {
             extra.truncate(kept);
         } else {
@@ -329,7 +336,8 @@ impl Placed for PlacedGrid<'_> {
 /// sites.capture(&fire);
 /// assert!(!sites.is_empty());
 /// let mut flames = Flames::new(FlameSettings::default());
-/// let source = EmberSource { sites: &sites, transform: Affine3A::IDENTITY, id: 0 };
+/// let emission = Emission::of(&FlameSettings::default());
+/// let source = EmberSource { sites: &sites, transform: Affine3A::IDENTITY, id: 0, emission };
 /// flames.emit_from_sites(&[source], 0.5);
 /// assert!(flames.particles().len() > 0);
 /// ```
@@ -376,6 +384,8 @@ pub struct EmberSource<'a> {
     pub transform: Affine3A,
     /// The caller's name for the surface ([`FlameTarget::id`]).
     pub id: u32,
+    /// How it emits (rate, size, style).
+    pub emission: Emission,
 }
 
 /// A hot particle that touched unburnt ground in the latest motion step, for hosts that
@@ -425,6 +435,10 @@ const CHUNKS_PER_THREAD: usize = 4;
 #[derive(Clone, Debug)]
 pub struct Flames {
     settings: FlameSettings,
+    /// The style table; style 0 is the settings' ([`FlameStyle::of`]).
+    styles: Vec<FlameStyle>,
+    /// Per style, this motion step's constants (from `styles` at its start).
+    style_motion: Vec<StyleMotion>,
     particles: FlameParticles,
     rng: Pcg64,
     stats: FlameStats,
@@ -467,6 +481,8 @@ impl Flames {
         Self {
             rng: Pcg64::seed_from_u64(settings.seed),
             settings,
+            styles: vec![FlameStyle::of(&settings)],
+            style_motion: Vec::new(),
             particles: FlameParticles::default(),
             stats: FlameStats::default(),
             ignited: Vec::new(),
@@ -512,6 +528,7 @@ impl Flames {
     /// tests that start from a prepared cloud).
     pub fn with_particles_of(mut self, other: &Flames) -> Self {
         self.particles = other.particles.clone();
+        self.styles.clone_from(&other.styles);
         self.clearance.clear();
         self
     }
@@ -537,6 +554,7 @@ impl Flames {
         FlamesSnapshot {
             format: SNAPSHOT_FORMAT,
             settings: self.settings,
+            styles: self.styles.clone(),
             particles: self.particles.clone(),
             rng: self.rng.clone(),
             stats: self.stats,
@@ -550,6 +568,7 @@ impl Flames {
                 .collect(),
             motion: self.motion.map(|motion| MotionSnapshot {
                 motion,
+                styles: self.style_motion.clone(),
                 moved: self.moved as u64,
                 dead: self.dead[..self.moved.min(self.dead.len())].to_vec(),
             }),
@@ -570,6 +589,7 @@ impl Flames {
         self.check_restore(snapshot)?;
         let s = snapshot;
         self.settings = s.settings;
+        self.styles.clone_from(&s.styles);
         self.particles.clone_from(&s.particles);
         self.clearance.clear();
         self.rng = s.rng.clone();
@@ -591,6 +611,7 @@ impl Flames {
         if let Some(m) = &s.motion {
             self.dead.extend_from_slice(&m.dead);
             self.moved = m.dead.len();
+            self.style_motion.clone_from(&m.styles);
         }
         Ok(())
     }
@@ -616,7 +637,24 @@ impl Flames {
                 p.age.len(),
                 p.free.len(),
                 p.origin.len(),
+                p.style.len(),
             ],
+        )?;
+        check(
+            !s.styles.is_empty()
+                && s.styles.len() <= MAX_FLAME_STYLES
+                && s.styles.iter().all(FlameStyle::is_finite)
+                && s.styles[0] == FlameStyle::of(&s.settings),
+            || {
+                format!(
+                    "{} flame styles, or one not finite, or style 0 not the settings'",
+                    s.styles.len()
+                )
+            },
+        )?;
+        check(
+            p.style.iter().all(|&k| usize::from(k) < s.styles.len()),
+            || "a particle has a style past the table".into(),
         )?;
         check(
             p.position.iter().all(|v| v.is_finite()) && p.velocity.iter().all(|v| v.is_finite()),
@@ -647,6 +685,13 @@ impl Flames {
             check(m.motion.dt > 0.0 && m.motion.dt.is_finite(), || {
                 format!("a motion step has time step {}", m.motion.dt)
             })?;
+            check(m.styles.len() == s.styles.len(), || {
+                format!(
+                    "a motion step has constants of {} styles for {}",
+                    m.styles.len(),
+                    s.styles.len()
+                )
+            })?;
         }
         Ok(())
     }
@@ -657,6 +702,59 @@ impl Flames {
     pub fn set_settings(&mut self, settings: FlameSettings) {
         let seed = self.settings.seed;
         self.settings = FlameSettings { seed, ..settings }.or_defaults();
+        self.styles[0] = FlameStyle::of(&self.settings);
+    }
+
+    /// Puts `style` in the table at `id` (1 to [`MAX_FLAME_STYLES`] − 1; the table grows to
+    /// it, gaps taking style 0). Particles of that style move and look by it from the next
+    /// motion step on, those alive included.
+    ///
+    /// ```
+    /// use mesh_fire::*;
+    /// let mut flames = Flames::new(FlameSettings::default());
+    /// let blue = FlameStyle { ramp: FlameRamp([[0.0, 0.0, 0.1]; 5]), ..Default::default() };
+    /// flames.set_style(3, blue).unwrap();
+    /// assert_eq!(flames.styles().len(), 4);
+    /// assert_eq!(flames.style(3), Some(&blue));
+    /// assert_eq!(flames.set_style(0, blue), Err(FlameStyleError::Reserved));
+    /// ```
+    pub fn set_style(
+        &mut self,
+        id: FlameStyleId,
+        style: FlameStyle,
+    ) -> Result<(), FlameStyleError> {
+        let k = usize::from(id);
+        if k == 0 {
+            return Err(FlameStyleError::Reserved);
+        }
+        if k >= MAX_FLAME_STYLES {
+            return Err(FlameStyleError::OutOfRange(id));
+        }
+        if !style.is_finite() {
+            return Err(FlameStyleError::NonFinite);
+        }
+        if self.styles.len() <= k {
+            self.styles.resize(k + 1, self.styles[0]);
+        }
+        self.styles[k] = style;
+        Ok(())
+    }
+
+    /// The style at `id`, if the table has one.
+    pub fn style(&self, id: FlameStyleId) -> Option<&FlameStyle> {
+        self.styles.get(usize::from(id))
+    }
+
+    /// The style table (style 0 first: the settings').
+    pub fn styles(&self) -> &[FlameStyle] {
+        &self.styles
+    }
+
+    /// The colour of particle `i` (linear RGB): its temperature through its style's ramp.
+    pub fn particle_colour(&self, i: usize) -> Option<[f32; 3]> {
+        let p = &self.particles;
+        let style = self.style(*p.style.get(i)?)?;
+        Some(style.ramp.colour(p.temperature[i]))
     }
 
     /// The settings in force.
@@ -704,15 +802,17 @@ impl Flames {
     }
 
     /// Stage 1: every target emits `emission_rate · dt` particles per burning vertex (on
-    /// average; the fraction is drawn from the seeded RNG).
+    /// average; the fraction is drawn from the seeded RNG), in style 0 (sources of their own
+    /// rate, size and style: [`Flames::emit_from_sites`]).
     pub fn emit(&mut self, targets: &[FlameTarget<'_>], dt: f32) {
         if dt.is_nan() || dt <= 0.0 || !dt.is_finite() {
             return;
         }
         let mut sites = std::mem::take(&mut self.sites);
+        let emission = Emission::of(&self.settings);
         for t in targets {
             sites.capture(t.fire);
-            self.emit_sites(&sites, t.transform, t.id, dt);
+            self.emit_sites(&sites, t.transform, t.id, emission, dt);
         }
         self.sites = sites;
     }
@@ -724,7 +824,7 @@ impl Flames {
             return;
         }
         for s in sources {
-            self.emit_sites(s.sites, s.transform, s.id, dt);
+            self.emit_sites(s.sites, s.transform, s.id, s.emission, dt);
         }
     }
 
@@ -894,10 +994,12 @@ impl Flames {
             self.clearance.clear();
         }
         let s = self.settings;
+        self.style_motion.clear();
+        self.style_motion
+            .extend(self.styles.iter().map(|style| StyleMotion::new(style, dt)));
         self.motion = Some(Motion {
             up: s.up.normalize_or(Vec3::Y),
             relax: 1.0 - (-s.drag * dt).exp(),
-            cool: (-s.cooling * dt).exp(),
             fade: (-s.fading * dt).exp(),
             jitter: s.diffusion * dt.sqrt(),
             dt,
@@ -995,6 +1097,7 @@ impl Flames {
                 .zip(self.contacts[first_list..].iter_mut())
                 .enumerate();
             let (boxes, shared, origins): (&[_], &[P], &[u32]) = (&boxes, targets, &p.origin);
+            let styles = (&self.style_motion[..], &p.style[..]);
             let boxes = (boxes, broad);
             let consts = &consts;
             let mut works = [const { None }; MAX_CHUNKS];
@@ -1008,7 +1111,7 @@ impl Flames {
                         dead,
                         found,
                         start,
-                        (&s, consts, boxes, shared, wind, origins),
+                        (&s, consts, boxes, shared, wind, origins, styles),
                     );
                 };
                 works[c] = Some(work);
@@ -1118,22 +1221,47 @@ impl Flames {
             self.stats.dropped += 1;
             return false;
         }
-        let s = self.settings;
-        let p = &mut self.particles;
-        p.position.push(position);
-        p.velocity.push(velocity);
-        p.temperature.push(s.initial_temperature);
-        p.mass.push(1.0);
-        p.size.push(s.initial_size);
-        p.age.push(0.0);
-        p.free.push(false);
-        p.origin.push(NO_ORIGIN);
+        let size = self.settings.initial_size;
+        self.push_particle(position, velocity, size, NO_ORIGIN, 0);
         self.stats.emitted += 1;
         true
     }
 
-    fn emit_sites(&mut self, sites: &EmberSites, transform: Affine3A, origin: u32, dt: f32) {
-        let expected = self.settings.emission_rate * dt;
+    /// Appends a particle at the initial temperature and full mass.
+    fn push_particle(
+        &mut self,
+        position: Vec3,
+        velocity: Vec3,
+        size: f32,
+        origin: u32,
+        style: FlameStyleId,
+    ) {
+        let p = &mut self.particles;
+        p.position.push(position);
+        p.velocity.push(velocity);
+        p.temperature.push(self.settings.initial_temperature);
+        p.mass.push(1.0);
+        p.size.push(size);
+        p.age.push(0.0);
+        p.free.push(false);
+        p.origin.push(origin);
+        // (A style past the table moves and looks as style 0.)
+        p.style.push(if usize::from(style) < self.styles.len() {
+            style
+        } else {
+            0
+        });
+    }
+
+    fn emit_sites(
+        &mut self,
+        sites: &EmberSites,
+        transform: Affine3A,
+        origin: u32,
+        emission: Emission,
+        dt: f32,
+    ) {
+        let expected = emission.rate * dt;
         if !(expected > 0.0 && expected.is_finite()) {
             return;
         }
@@ -1142,7 +1270,7 @@ impl Flames {
         let frac = f64::from(expected - whole as f32);
         if whole > 0 {
             for k in 0..count {
-                self.emit_at(sites, k, whole, transform, origin);
+                self.emit_at(sites, k, whole, transform, (origin, emission));
             }
         }
         // One more particle with probability `frac` per burning vertex: the vertices that
@@ -1160,14 +1288,21 @@ impl Flames {
                     break;
                 }
                 k += gap as usize;
-                self.emit_at(sites, k, 1, transform, origin);
+                self.emit_at(sites, k, 1, transform, (origin, emission));
                 k += 1;
             }
         }
     }
 
     /// Emits `n` particles just off burning site `k`.
-    fn emit_at(&mut self, sites: &EmberSites, k: usize, n: u32, transform: Affine3A, origin: u32) {
+    fn emit_at(
+        &mut self,
+        sites: &EmberSites,
+        k: usize,
+        n: u32,
+        transform: Affine3A,
+        (origin, emission): (u32, Emission),
+    ) {
         let (Some(&base), Some(&normal)) = (sites.positions.get(k), sites.normals.get(k)) else {
             return;
         };
@@ -1186,11 +1321,18 @@ impl Flames {
                 self.rng.random_range(-1.0..1.0),
             ) * (0.5 * s.contact_distance);
             let position = base + normal * (2.0 * s.contact_distance) + offset;
-            if self.spawn(position, normal * 0.1)
-                && let Some(o) = self.particles.origin.last_mut()
-            {
-                *o = origin;
+            let velocity = normal * 0.1;
+            if !position.is_finite() || !velocity.is_finite() {
+                self.stats.dropped += 1;
+                continue;
             }
+            let size = if emission.size.is_finite() {
+                emission.size
+            } else {
+                s.initial_size
+            };
+            self.push_particle(position, velocity, size, origin, emission.style);
+            self.stats.emitted += 1;
         }
     }
 }
@@ -1203,8 +1345,6 @@ pub(crate) struct Motion {
     // (Whatever the settings make of these, NaN included, is what the step uses: saved as is.)
     #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
     relax: f32,
-    #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
-    cool: f32,
     #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
     fade: f32,
     #[cfg_attr(feature = "serde", serde(with = "crate::snapshot::nonfinite::scalar"))]
@@ -1244,7 +1384,7 @@ type ChunkColumns<'a> = (
 );
 
 /// What every chunk of a pass reads: settings, motion constants, target bounds, targets,
-/// wind, particle origins.
+/// wind, particle origins, and the style constants with the particles' styles.
 type ChunkShared<'a, P> = (
     &'a FlameSettings,
     &'a Motion,
@@ -1252,6 +1392,7 @@ type ChunkShared<'a, P> = (
     &'a [P],
     &'a dyn WindSource,
     &'a [u32],
+    (&'a [StyleMotion], &'a [FlameStyleId]),
 );
 
 /// Moves the particles of one chunk (pool index `start` on), marking the dead and recording
@@ -1259,11 +1400,43 @@ type ChunkShared<'a, P> = (
 /// arguments, which lets the compiler keep them apart (it reloads less in the loop).
 #[inline(never)]
 fn move_chunk<P: Placed>(
+    columns: ChunkColumns<'_>,
+    dead: &mut [bool],
+    found: &mut Vec<(u32, usize, crate::SurfacePoint)>,
+    start: usize,
+    (s, consts, boxes, targets, wind, origins, (styles, style_of)): ChunkShared<'_, P>,
+) {
+    let shared = (s, consts, boxes, targets, wind, origins);
+    // (One style, the usual case, is read once rather than per particle.)
+    match styles {
+        [] => {}
+        [only] => move_styled(columns, dead, found, start, shared, |_| only),
+        [first, ..] => move_styled(columns, dead, found, start, shared, |index| {
+            style_of
+                .get(index)
+                .and_then(|&k| styles.get(usize::from(k)))
+                .unwrap_or(first)
+        }),
+    }
+}
+
+/// [`move_chunk`]'s loop, with `style_at` giving a particle's style constants by pool index.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn move_styled<'s, P: Placed>(
     (pos, vel, temp, mass, size, age, free, clear): ChunkColumns<'_>,
     dead: &mut [bool],
     found: &mut Vec<(u32, usize, crate::SurfacePoint)>,
     start: usize,
-    (s, consts, boxes, targets, wind, origins): ChunkShared<'_, P>,
+    (s, consts, boxes, targets, wind, origins): (
+        &FlameSettings,
+        &Motion,
+        (&[GridBounds], &BroadPhase),
+        &[P],
+        &dyn WindSource,
+        &[u32],
+    ),
+    style_at: impl Fn(usize) -> &'s StyleMotion,
 ) {
     for k in 0..pos.len() {
         let particle = Particle {
@@ -1282,7 +1455,7 @@ fn move_chunk<P: Placed>(
             index,
             origins[index],
             s,
-            consts,
+            (consts, style_at(index)),
             boxes,
             targets,
             wind,
@@ -1321,19 +1494,19 @@ fn advance_particle<P: Placed>(
     index: usize,
     origin: u32,
     s: &FlameSettings,
-    m: &Motion,
+    (m, style): (&Motion, &StyleMotion),
     (boxes, broad): (&[GridBounds], &BroadPhase),
     targets: &[P],
     wind: &dyn WindSource,
 ) -> Fate {
     let w = m.wind.unwrap_or_else(|| wind.sample(*p.pos, m.time));
     let mut v = *p.vel;
-    v += (w - v) * m.relax + m.up * (s.buoyancy * *p.temp * m.dt);
+    v += (w - v) * m.relax + m.up * (style.buoyancy * *p.temp * m.dt);
     let walk = unit_cube(mix(
         m.stream ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03)
     )) * m.jitter;
     let mut pos = *p.pos + v * m.dt + walk;
-    *p.temp *= m.cool;
+    *p.temp *= style.cool;
     *p.mass *= m.fade;
     *p.size += s.growth * m.dt;
     *p.age += m.dt;
@@ -1420,7 +1593,10 @@ fn advance_particle<P: Placed>(
         }
         clearance = 0.0;
         // Only a free, hot particle can light the ground: look up where only then.
-        let touched = if *p.free && *p.temp >= s.ignition_temperature && matches!(fate, Fate::Lives)
+        let touched = if *p.free
+            && style.lights_fires
+            && *p.temp >= s.ignition_temperature
+            && matches!(fate, Fate::Lives)
         {
             grid.sample(local).map(|c| c.closest)
         } else {
@@ -1526,8 +1702,9 @@ fn unit_cube(bits: u64) -> Vec3 {
     Vec3::new(unit(0), unit(21), unit(42))
 }
 
-/// Colour of a flame particle at temperature `t` (linear RGB): white-yellow when hottest,
-/// through orange and red, to dark smoke as it cools (a lookup table, linearly interpolated).
+/// Colour of a flame particle of the default style at temperature `t` (linear RGB):
+/// white-yellow when hottest, through orange and red, to dark smoke as it cools
+/// ([`FlameRamp::FIRE`]).
 ///
 /// ```
 /// let hot = mesh_fire::flame_colour(1.0);
@@ -1536,26 +1713,7 @@ fn unit_cube(bits: u64) -> Vec3 {
 /// assert!(smoke.iter().all(|&c| c < 0.2));
 /// ```
 pub fn flame_colour(t: f32) -> [f32; 3] {
-    const TABLE: [(f32, [f32; 3]); 5] = [
-        (0.0, [0.08, 0.07, 0.07]),  // smoke
-        (0.25, [0.45, 0.05, 0.02]), // dark red
-        (0.5, [0.95, 0.25, 0.03]),  // orange-red
-        (0.75, [1.0, 0.6, 0.1]),    // orange
-        (1.0, [1.0, 0.95, 0.7]),    // white-yellow
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    for w in TABLE.windows(2) {
-        let ((t0, c0), (t1, c1)) = (w[0], w[1]);
-        if t <= t1 {
-            let f = (t - t0) / (t1 - t0);
-            return std::array::from_fn(|k| c0[k] + (c1[k] - c0[k]) * f);
-        }
-    }
-    TABLE[4].1
+    FlameRamp::FIRE.colour(t)
 }
 
 #[cfg(test)]
@@ -1589,6 +1747,7 @@ mod tests {
                     pool.age.push(x + 0.0625);
                     pool.free.push(i % 3 == 0);
                     pool.origin.push(i as u32);
+                    pool.style.push((i % 5) as FlameStyleId);
                 }
                 let mut extra: Vec<f32> = (0..n).map(|i| i as f32 * 10.0).collect();
                 pool.retain_alive(&dead, &mut extra);
@@ -1605,6 +1764,7 @@ mod tests {
                     assert_eq!(pool.mass[k], x + 0.25);
                     assert_eq!(pool.size[k], x + 0.125);
                     assert_eq!(pool.age[k], x + 0.0625);
+                    assert_eq!(pool.style[k], (i % 5) as FlameStyleId);
                     assert_eq!(pool.free[k], i % 3 == 0);
                     assert_eq!(extra[k], x * 10.0);
                 }
