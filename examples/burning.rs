@@ -167,13 +167,13 @@ fn setup(
 
 fn keys(
     input: Res<ButtonInput<KeyCode>>,
-    mut settings: ResMut<FireSettings>,
+    mut gizmos: ResMut<GizmoConfigStore>,
     mut wind: ResMut<Wind>,
     meadow: Query<Entity, With<Meadow>>,
     mut commands: Commands,
 ) {
     if input.just_pressed(KeyCode::KeyF) {
-        settings.debug_fronts = !settings.debug_fronts;
+        gizmos.config_mut::<FireGizmos>().1.draw_fronts ^= true;
     }
     if input.just_pressed(KeyCode::KeyW) {
         wind.velocity = if wind.velocity == Vec3::ZERO {

@@ -36,7 +36,7 @@ fn main() {
             turbulence: None,
         })
         .add_systems(Startup, setup)
-        .add_systems(FixedUpdate, carry_torch.before(FireSystems::Igniters))
+        .add_systems(FixedUpdate, carry_torch.before(FireStepSystems::Igniters))
         .add_systems(Update, report)
         .add_observer(|e: On<FireStarted>, names: Query<&Name>| {
             let by = e

@@ -351,12 +351,14 @@ fn fire_jumps_to_a_close_box_and_not_a_far_one() {
 
 #[test]
 fn fronts_follow_a_moving_entity() {
-    let mut app = app(FireSettings {
-        debug_fronts: true,
-        ..quick()
-    });
+    let mut app = app(quick());
     // The debug view draws through gizmos when they are there.
     app.add_plugins(bevy::gizmos::GizmoPlugin);
+    // (What `App::run` does once every plugin is in: the fire's gizmo group joins there.)
+    app.finish();
+    app.cleanup();
+    let mut store = app.world_mut().resource_mut::<GizmoConfigStore>();
+    store.config_mut::<FireGizmos>().1.draw_fronts = true;
     let mesh = sphere(&mut app, 3);
     let e = spawn_lit(&mut app, mesh, IgnitionPoint::World(Vec3::Y));
     for _ in 0..20 {
@@ -483,12 +485,12 @@ fn systems_after_mark_burnt_see_this_ticks_burn() {
             (|q: Query<&FireState>, mut seen: ResMut<Seen>| {
                 seen.before.extend(q.iter().map(FireState::burnt_fraction));
             })
-            .after(FireSystems::AdvanceFronts)
-            .before(FireSystems::MarkBurnt),
+            .after(FireStepSystems::AdvanceFronts)
+            .before(FireStepSystems::MarkBurnt),
             (|q: Query<&FireState>, mut seen: ResMut<Seen>| {
                 seen.after.extend(q.iter().map(FireState::burnt_fraction));
             })
-            .after(FireSystems::MarkBurnt),
+            .after(FireStepSystems::MarkBurnt),
         ),
     );
     let mesh = sphere(&mut app, 4);
@@ -531,8 +533,8 @@ fn flame_motion_starts_in_move_flames_and_ends_in_simulate_flames() {
                     seen.threads.push(f.settings().threads);
                 }
             })
-            .after(FireSystems::MoveFlames)
-            .before(FireSystems::EmitFlames),
+            .after(FireStepSystems::MoveFlames)
+            .before(FireStepSystems::EmitFlames),
             (|mut flames: ResMut<FireFlames>, mut seen: ResMut<MotionSeen>| {
                 let moving = flames.flames_mut().is_moving();
                 seen.after.push(moving);
@@ -541,7 +543,7 @@ fn flame_motion_starts_in_move_flames_and_ends_in_simulate_flames() {
                         .push(flames.flames_mut().settings().threads);
                 }
             })
-            .after(FireSystems::SimulateFlames),
+            .after(FireStepSystems::SimulateFlames),
         ),
     );
     let mesh = sphere(&mut app, 4);
@@ -1051,6 +1053,8 @@ fn the_wind_resource_and_emitters_push_the_fire_downwind() {
 }
 
 #[test]
+/// Every public type is in the type registry although the tests build Bevy without
+/// `reflect_auto_register`: the plugin registers its types, so games need not turn it on.
 fn public_types_are_registered_for_reflection() {
     let app = app(quick());
     let registry = app.world().resource::<AppTypeRegistry>().read();
@@ -1063,11 +1067,26 @@ fn public_types_are_registered_for_reflection() {
         ("Wind", TypeId::of::<Wind>()),
         ("WindVortex", TypeId::of::<WindVortex>()),
         ("WindGust", TypeId::of::<WindGust>()),
+        ("WindSource", TypeId::of::<WindSource>()),
+        ("WindTurbulence", TypeId::of::<WindTurbulence>()),
         ("IgniteOnClick", TypeId::of::<IgniteOnClick>()),
         ("Ignite", TypeId::of::<Ignite>()),
+        ("Extinguish", TypeId::of::<Extinguish>()),
+        ("FireStarted", TypeId::of::<FireStarted>()),
+        ("FireJumped", TypeId::of::<FireJumped>()),
         ("FullyBurnt", TypeId::of::<FullyBurnt>()),
+        ("FireOut", TypeId::of::<FireOut>()),
         ("FireFlames", TypeId::of::<FireFlames>()),
         ("FireFront", TypeId::of::<FireFront>()),
+        ("FlameEmitter", TypeId::of::<FlameEmitter>()),
+        ("Igniter", TypeId::of::<Igniter>()),
+        ("FireGizmos", TypeId::of::<FireGizmos>()),
+        ("Time<Fire>", TypeId::of::<Time<Fire>>()),
+        // Field types come along with the types that hold them.
+        ("Fuel", TypeId::of::<Fuel>()),
+        ("ColorChannel", TypeId::of::<ColorChannel>()),
+        ("SurfaceStatus", TypeId::of::<SurfaceStatus>()),
+        ("IgnitionPoint", TypeId::of::<IgnitionPoint>()),
     ] {
         assert!(registry.get(id).is_some(), "{name} is not registered");
     }

@@ -3,7 +3,7 @@
 //! ≥ 100,000 flame particles. Target: ≤ 4 ms per tick on the 2-core reference machine.
 //! Criterion's figure is the mean tick (each of its samples times a run of ticks). After
 //! it, the whole ticks' mean, median, 99th percentile and extremes are printed, and the
-//! split across the `FireSystems` stages (medians), apart for the ticks whose fronts
+//! split across the `FireStepSystems` stages (medians), apart for the ticks whose fronts
 //! stepped (every few ticks: `FireSettings::max_front_step`; `FIXED_TICK_FRONT_STEP=0`
 //! steps them every tick) and the others. `MoveFlames` runs beside the front stages, so it is listed apart
 //! (whatever of it outlasts them shows as waiting before `EmitFlames`).
@@ -48,15 +48,15 @@ struct Marks {
     measuring: bool,
 }
 
-const STAGES: [FireSystems; 8] = [
-    FireSystems::SampleWind,
-    FireSystems::AdvanceFronts,
-    FireSystems::MarkBurnt,
-    FireSystems::PruneSwallowTails,
-    FireSystems::Resample,
-    FireSystems::EmitFlames,
-    FireSystems::SimulateFlames,
-    FireSystems::RemoteIgnition,
+const STAGES: [FireStepSystems; 8] = [
+    FireStepSystems::SampleWind,
+    FireStepSystems::AdvanceFronts,
+    FireStepSystems::MarkBurnt,
+    FireStepSystems::PruneSwallowTails,
+    FireStepSystems::Resample,
+    FireStepSystems::EmitFlames,
+    FireStepSystems::SimulateFlames,
+    FireStepSystems::RemoteIgnition,
 ];
 
 fn mark<const K: usize>(mut marks: ResMut<Marks>, states: Query<&FireState>) {
@@ -188,7 +188,9 @@ impl Scene {
         app.add_systems(FixedUpdate, mark::<8>.after(STAGES[7]));
         app.add_systems(
             FixedUpdate,
-            mark::<9>.after(FireSystems::MoveFlames).before(STAGES[5]),
+            mark::<9>
+                .after(FireStepSystems::MoveFlames)
+                .before(STAGES[5]),
         );
         let mut mesh = shapes::icosphere(7);
         mesh.positions.iter_mut().for_each(|p| *p *= 10.0);

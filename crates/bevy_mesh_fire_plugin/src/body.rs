@@ -99,7 +99,7 @@ impl FireBody {
 }
 
 /// A body's closest-point grid and id: what flame particles read of it. Kept apart from
-/// [`FireBody`] so that moving the particles ([`crate::FireSystems::MoveFlames`]) can run
+/// [`FireBody`] so that moving the particles ([`crate::FireStepSystems::MoveFlames`]) can run
 /// while the front stages change the fire.
 #[derive(Component)]
 pub(crate) struct FlameGrid {

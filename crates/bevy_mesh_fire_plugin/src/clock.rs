@@ -120,6 +120,7 @@ pub(crate) fn fire_runs(
 }
 
 /// Puts the fire clock at `elapsed` (a loaded save), keeping its pause and speed.
+#[cfg(feature = "serialize")]
 pub(crate) fn set_fire_clock(fire: &mut Time<Fire>, elapsed: Duration) {
     let mut restored = Time::new_with(*fire.context());
     restored.advance_to(elapsed);

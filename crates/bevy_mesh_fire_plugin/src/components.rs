@@ -1,4 +1,4 @@
-//! The components games put on entities ([`Flammable`], [`IgniteOnClick`]) and the ones the
+//! The components games put on entities ([`Flammable`]) and the ones the
 //! plugin maintains ([`FireState`], [`Burning`]).
 
 use std::sync::Arc;
@@ -239,31 +239,3 @@ impl FireState {
 #[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[reflect(Component, Default, Clone, Debug)]
 pub struct Burning;
-
-/// Lights the clicked point of this entity (needs a picking backend such as Bevy's
-/// `MeshPickingPlugin`, which the game adds). Requires [`Flammable`].
-///
-/// ```
-/// use bevy::prelude::*;
-/// use bevy_mesh_fire_plugin::IgniteOnClick;
-///
-/// fn spawn(mut commands: Commands, mesh: Handle<Mesh>) {
-///     commands.spawn((Mesh3d(mesh), IgniteOnClick::default()));
-/// }
-/// # let _ = spawn;
-/// ```
-#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
-#[reflect(Component, Default, Clone, Debug)]
-#[require(Flammable)]
-pub struct IgniteOnClick {
-    /// Which button lights it.
-    pub button: PointerButton,
-}
-
-impl Default for IgniteOnClick {
-    fn default() -> Self {
-        Self {
-            button: PointerButton::Primary,
-        }
-    }
-}

@@ -1,9 +1,9 @@
 //! [`FlameEmitter`]: the emission and look of one entity's flames (a torch and a haystack
 //! burn differently), and how emitters map onto the core's flame styles.
 //!
-//! Particles stay in the one world-wide structure-of-arrays pool of [`FireFlames`] (tens of
-//! thousands live and die every tick: an entity each would cost the ECS more than the whole
-//! simulation). Each particle carries its emitter's id (`origin`) and the index of its
+//! Particles stay in the one world-wide structure-of-arrays pool of
+//! [`FireFlames`](crate::FireFlames) (tens of thousands live and die every tick: an entity
+//! each would cost the ECS more than the whole simulation). Each particle carries its emitter's id (`origin`) and the index of its
 //! style ([`mesh_fire::FlameStyle`]); emitters with equal settings share a style, and a
 //! style no particle uses any more is reused for the next new look.
 
@@ -11,8 +11,6 @@ use bevy::prelude::*;
 use mesh_fire::{
     Emission, FlameRamp, FlameSettings, FlameStyle, FlameStyleId, Flames, MAX_FLAME_STYLES,
 };
-
-use crate::systems::FireFlames;
 
 /// The flames of one flammable entity: how many, how long they live, how large, how fast
 /// they rise, their colours, their smoke, and whether they light other things. Required by
@@ -192,14 +190,5 @@ impl StyleTable {
         }
         self.claimed[k] = true;
         id
-    }
-}
-
-impl FireFlames {
-    /// The colour of particle `i` (its temperature through its emitter's colours), as a
-    /// renderer of its own would draw it.
-    pub fn particle_color(&self, i: usize) -> Option<Color> {
-        let [r, g, b] = self.flames.particle_colour(i)?;
-        Some(Color::linear_rgb(r, g, b))
     }
 }

@@ -4,7 +4,7 @@
 //! front with an ordinary query. Its `Transform` sits at the front's centroid in the
 //! parent's frame, so spatial audio and lights follow the fire line.
 //!
-//! Synced at the end of every run of the fire schedule ([`crate::FireSystems::RemoteIgnition`]):
+//! Synced at the end of every run of the fire schedule ([`crate::FireStepSystems::RemoteIgnition`]):
 //! the statistics once per front step, deaths every run (fronts are few; the samples stay
 //! in the core's pool).
 

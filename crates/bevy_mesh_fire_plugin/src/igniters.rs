@@ -2,7 +2,7 @@
 //! area. (Not to be confused with flame emitters: an igniter lights surfaces, flames rise
 //! from burning ground.)
 //!
-//! Every run of the fire schedule ([`crate::FireSystems::Igniters`], while the fire clock
+//! Every run of the fire schedule ([`crate::FireStepSystems::Igniters`], while the fire clock
 //! moves), each active [`Igniter`] lights every flammable surface within its radius at the
 //! surface point closest to it (read from the surface's closest-point grid), once per
 //! region: not again within [`Igniter::spacing`] of a point it lit on that surface before.

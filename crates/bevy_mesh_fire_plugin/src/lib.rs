@@ -29,17 +29,17 @@
 //! ```
 //!
 //! # Schedule and clock
-//! In `PreUpdate`, [`FireSystems::PrepareSurfaces`] builds surfaces for new flammable
+//! In `PreUpdate`, [`FireSystems::Prepare`] builds surfaces for new flammable
 //! entities and rebuilds changed ones. In the fire schedule (`FixedUpdate` unless the game
 //! picks another with [`MeshFirePlugin::new`]), once per run, at the rate the game set:
-//! [`FireSystems::AdvanceClock`] advances the fire's own clock [`Time<Fire>`] (which the
+//! [`FireStepSystems::AdvanceClock`] advances the fire's own clock [`Time<Fire>`] (which the
 //! game can pause or speed up, see [`FireTime`]; the plugin never changes `Time<Fixed>`),
-//! then one system per stage, chained in this order: [`FireSystems::SampleWind`], [`FireSystems::AdvanceFronts`],
-//! [`FireSystems::MarkBurnt`], [`FireSystems::PruneSwallowTails`],
-//! [`FireSystems::Resample`], [`FireSystems::EmitFlames`], [`FireSystems::SimulateFlames`],
-//! [`FireSystems::RemoteIgnition`]. The burn is committed before the fronts are resampled
+//! then one system per stage, chained in this order: [`FireStepSystems::SampleWind`], [`FireStepSystems::AdvanceFronts`],
+//! [`FireStepSystems::MarkBurnt`], [`FireStepSystems::PruneSwallowTails`],
+//! [`FireStepSystems::Resample`], [`FireStepSystems::EmitFlames`], [`FireStepSystems::SimulateFlames`],
+//! [`FireStepSystems::RemoteIgnition`]. The burn is committed before the fronts are resampled
 //! (resampling reads what has burnt), and swallow tails are found before resampling
-//! removes them. In `PostUpdate`, [`FireSystems::SyncVisuals`] writes the burn into vertex
+//! removes them. In `PostUpdate`, [`FireSystems::Writeback`] writes the burn into vertex
 //! colours and draws the debug fronts. Front stages run over all entities in parallel on
 //! the compute task pool.
 //!
@@ -75,12 +75,17 @@ mod background;
 mod body;
 mod clock;
 mod components;
+#[cfg(feature = "debug")]
+mod debug;
 mod events;
 mod flame_emitter;
 mod fronts;
 mod igniters;
+#[cfg(feature = "picking")]
+mod picking;
 #[cfg(feature = "render")]
 pub mod render;
+#[cfg(feature = "serialize")]
 mod save;
 mod settings;
 mod systems;
@@ -94,13 +99,16 @@ pub use mesh_fire;
 
 pub use access::{FireSimulations, to_bevy_mesh};
 pub use clock::{Fire, FireTime};
-pub use components::{
-    Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, IgniteOnClick, SurfaceStatus,
-};
+pub use components::{Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, SurfaceStatus};
+#[cfg(feature = "debug")]
+pub use debug::{FireDebugPlugin, FireGizmos};
 pub use events::{Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint};
 pub use flame_emitter::FlameEmitter;
 pub use fronts::FireFront;
 pub use igniters::Igniter;
+#[cfg(feature = "picking")]
+pub use picking::{FirePickingPlugin, IgniteOnClick};
+#[cfg(feature = "serialize")]
 pub use save::{FIRE_SAVE_FORMAT, FireSave, FireSaveError};
 pub use settings::FireSettings;
 pub use systems::FireFlames;
@@ -108,18 +116,54 @@ pub use wind::{Wind, WindGust, WindSource, WindTurbulence, WindVortex};
 
 /// Everything a game needs: `use bevy_mesh_fire_plugin::prelude::*;`.
 pub mod prelude {
+    #[cfg(feature = "debug")]
+    pub use crate::FireGizmos;
+    #[cfg(feature = "picking")]
+    pub use crate::IgniteOnClick;
     #[cfg(feature = "render")]
     pub use crate::render::FlameRenderSettings;
     pub use crate::{
-        Burning, Extinguish, Fire, FireFlames, FireFront, FireJumped, FireOut, FireSave,
-        FireSaveError, FireSettings, FireSimulations, FireStarted, FireState, FireSystems,
-        FireTime, FlameEmitter, Flammable, Fuel, FullyBurnt, Ignite, IgniteOnClick, Igniter,
-        IgnitionPoint, MeshFirePlugin, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence,
-        WindVortex,
+        Burning, Extinguish, Fire, FireFlames, FireFront, FireJumped, FireOut, FireSettings,
+        FireSimulations, FireStarted, FireState, FireStepSystems, FireSystems, FireTime,
+        FlameEmitter, Flammable, Fuel, FullyBurnt, Ignite, Igniter, IgnitionPoint, MeshFirePlugin,
+        SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence, WindVortex,
     };
+    #[cfg(feature = "serialize")]
+    pub use crate::{FireSave, FireSaveError};
 }
 
-/// The fire stages, as system sets games can order against.
+/// The fire's three phases, as system sets games order against (as avian's
+/// `PhysicsSystems`): [`Prepare`](Self::Prepare) builds surfaces, [`Step`](Self::Step)
+/// runs the simulation, [`Writeback`](Self::Writeback) shows it. The stages inside `Step`
+/// are [`FireStepSystems`].
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::prelude::*;
+///
+/// fn after_the_fire(states: Query<&FireState>) {
+///     for s in &states {
+///         let _ = s.burnt_fraction(); // this run's burn, every stage done
+///     }
+/// }
+/// App::new().add_systems(FixedUpdate, after_the_fire.after(FireSystems::Step));
+/// // (In the schedule the plugin was given: `FixedUpdate` by default.)
+/// ```
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash, Reflect)]
+pub enum FireSystems {
+    /// `PreUpdate`: build surfaces of new flammable entities, rebuild changed ones.
+    Prepare,
+    /// The fire schedule (`FixedUpdate` unless [`MeshFirePlugin::new`] names another): the
+    /// fire clock, igniters, fronts, flames and remote ignition, once per run
+    /// ([`FireStepSystems`], in order).
+    Step,
+    /// `PostUpdate`: burn colours on the meshes, debug gizmos, the flames packed for the
+    /// renderer.
+    Writeback,
+}
+
+/// The stages of [`FireSystems::Step`], chained in this order (`MoveFlames` beside the
+/// front stages), for systems that must sit between two of them.
 ///
 /// ```
 /// use bevy::prelude::*;
@@ -130,13 +174,10 @@ pub mod prelude {
 ///         let _ = s.burnt_fraction(); // this tick's burn
 ///     }
 /// }
-/// App::new().add_systems(FixedUpdate, react_to_burn.after(FireSystems::MarkBurnt));
-/// // (In the schedule the plugin was given: `FixedUpdate` by default.)
+/// App::new().add_systems(FixedUpdate, react_to_burn.after(FireStepSystems::MarkBurnt));
 /// ```
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash, Reflect)]
-pub enum FireSystems {
-    /// `PreUpdate`: build surfaces of new flammable entities, rebuild changed ones.
-    PrepareSurfaces,
+pub enum FireStepSystems {
     /// First in the fire schedule: [`Time<Fire>`] advances by the schedule's delta times its
     /// speed. The stages after it run only when it moved (not while paused) and something
     /// burns or flames fly.
@@ -174,8 +215,6 @@ pub enum FireSystems {
     /// front entities; large fires' front steps leave for the background (see
     /// [`FireSettings::background_step_samples`]).
     RemoteIgnition,
-    /// `PostUpdate`: burn colours on the meshes, debug gizmos.
-    SyncVisuals,
 }
 
 /// Fire spreading over flammable meshes.
@@ -199,7 +238,7 @@ pub enum FireSystems {
 /// ```
 ///
 /// Bevy runs systems on its compute pool only; on 2 cores it gives that pool one thread, so
-/// [`FireSystems::MoveFlames`] cannot run beside the front stages. A game that targets 2
+/// [`FireStepSystems::MoveFlames`] cannot run beside the front stages. A game that targets 2
 /// cores can give the pool both (here with `MinimalPlugins`; `DefaultPlugins.set(pools)`
 /// likewise):
 ///
@@ -280,7 +319,6 @@ impl Plugin for MeshFirePlugin {
             .register_type::<FlameEmitter>()
             .register_type::<FireState>()
             .register_type::<Burning>()
-            .register_type::<IgniteOnClick>()
             .register_type::<WindVortex>()
             .register_type::<WindSource>()
             .register_type::<WindGust>()
@@ -299,52 +337,57 @@ impl Plugin for MeshFirePlugin {
             .configure_sets(
                 schedule,
                 (
-                    FireSystems::AdvanceClock,
-                    FireSystems::Igniters,
-                    FireSystems::SampleWind,
-                    FireSystems::AdvanceFronts,
-                    FireSystems::MarkBurnt,
-                    FireSystems::PruneSwallowTails,
-                    FireSystems::Resample,
-                    FireSystems::EmitFlames,
-                    FireSystems::SimulateFlames,
-                    FireSystems::RemoteIgnition,
+                    FireStepSystems::AdvanceClock,
+                    FireStepSystems::Igniters,
+                    FireStepSystems::SampleWind,
+                    FireStepSystems::AdvanceFronts,
+                    FireStepSystems::MarkBurnt,
+                    FireStepSystems::PruneSwallowTails,
+                    FireStepSystems::Resample,
+                    FireStepSystems::EmitFlames,
+                    FireStepSystems::SimulateFlames,
+                    FireStepSystems::RemoteIgnition,
                 )
-                    .chain(),
+                    .chain()
+                    .in_set(FireSystems::Step),
+            )
+            .configure_sets(
+                schedule,
+                FireStepSystems::MoveFlames.in_set(FireSystems::Step),
             )
             .configure_sets(
                 schedule,
                 (
-                    FireSystems::SampleWind,
-                    FireSystems::AdvanceFronts,
-                    FireSystems::MarkBurnt,
-                    FireSystems::PruneSwallowTails,
-                    FireSystems::Resample,
-                    FireSystems::MoveFlames,
-                    FireSystems::EmitFlames,
-                    FireSystems::SimulateFlames,
-                    FireSystems::RemoteIgnition,
+                    FireStepSystems::SampleWind,
+                    FireStepSystems::AdvanceFronts,
+                    FireStepSystems::MarkBurnt,
+                    FireStepSystems::PruneSwallowTails,
+                    FireStepSystems::Resample,
+                    FireStepSystems::MoveFlames,
+                    FireStepSystems::EmitFlames,
+                    FireStepSystems::SimulateFlames,
+                    FireStepSystems::RemoteIgnition,
                 )
                     .distributive_run_if(clock::fire_runs),
             )
             .configure_sets(
                 schedule,
-                FireSystems::MoveFlames
-                    .after(FireSystems::SampleWind)
-                    .before(FireSystems::EmitFlames),
+                FireStepSystems::MoveFlames
+                    .after(FireStepSystems::SampleWind)
+                    .before(FireStepSystems::EmitFlames),
             )
             .add_systems(
                 PreUpdate,
                 (body::queue_surface_builds, body::prepare_surfaces)
                     .chain()
-                    .in_set(FireSystems::PrepareSurfaces),
+                    .in_set(FireSystems::Prepare),
             )
             .add_systems(
                 schedule,
                 (
-                    clock::advance_fire_clock.in_set(FireSystems::AdvanceClock),
+                    clock::advance_fire_clock.in_set(FireStepSystems::AdvanceClock),
                     igniters::apply_igniters
-                        .in_set(FireSystems::Igniters)
+                        .in_set(FireStepSystems::Igniters)
                         .run_if(igniters::fire_clock_moved),
                     (
                         background::count_run,
@@ -352,14 +395,14 @@ impl Plugin for MeshFirePlugin {
                         systems::sample_wind,
                     )
                         .chain()
-                        .in_set(FireSystems::SampleWind),
-                    systems::advance_fronts.in_set(FireSystems::AdvanceFronts),
-                    systems::mark_burnt.in_set(FireSystems::MarkBurnt),
-                    systems::prune_swallow_tails.in_set(FireSystems::PruneSwallowTails),
-                    systems::resample.in_set(FireSystems::Resample),
-                    systems::move_flames.in_set(FireSystems::MoveFlames),
-                    systems::emit_flames.in_set(FireSystems::EmitFlames),
-                    systems::simulate_flames.in_set(FireSystems::SimulateFlames),
+                        .in_set(FireStepSystems::SampleWind),
+                    systems::advance_fronts.in_set(FireStepSystems::AdvanceFronts),
+                    systems::mark_burnt.in_set(FireStepSystems::MarkBurnt),
+                    systems::prune_swallow_tails.in_set(FireStepSystems::PruneSwallowTails),
+                    systems::resample.in_set(FireStepSystems::Resample),
+                    systems::move_flames.in_set(FireStepSystems::MoveFlames),
+                    systems::emit_flames.in_set(FireStepSystems::EmitFlames),
+                    systems::simulate_flames.in_set(FireStepSystems::SimulateFlames),
                     (
                         systems::remote_ignition,
                         systems::update_burning,
@@ -367,24 +410,23 @@ impl Plugin for MeshFirePlugin {
                         background::launch_front_steps,
                     )
                         .chain()
-                        .in_set(FireSystems::RemoteIgnition),
+                        .in_set(FireStepSystems::RemoteIgnition),
                 ),
             )
             .add_systems(
                 PostUpdate,
-                (
-                    visuals::sync_burn_colors,
-                    visuals::draw_fronts.run_if(visuals::gizmos_available),
-                )
-                    .in_set(FireSystems::SyncVisuals),
+                visuals::sync_burn_colors.in_set(FireSystems::Writeback),
             )
             .add_observer(systems::on_ignite)
             .add_observer(systems::on_extinguish)
-            .add_observer(systems::on_click)
             .add_observer(body::on_flammable_removed)
             .add_observer(body::on_body_removed)
             .add_observer(body::on_build_removed)
             .add_observer(fronts::on_body_replaced);
+        #[cfg(feature = "picking")]
+        app.add_plugins(picking::FirePickingPlugin);
+        #[cfg(feature = "debug")]
+        app.add_plugins(debug::FireDebugPlugin);
         #[cfg(feature = "render")]
         app.add_plugins(render::FlameRenderPlugin {
             fixed_schedule: {

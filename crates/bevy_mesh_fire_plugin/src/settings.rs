@@ -14,7 +14,7 @@ use bevy::prelude::*;
 /// use bevy_mesh_fire_plugin::FireSettings;
 ///
 /// let mut app = App::new();
-/// app.insert_resource(FireSettings { speed: 0.5, debug_fronts: true, ..default() });
+/// app.insert_resource(FireSettings { speed: 0.5, ..default() });
 /// assert_eq!(app.world().resource::<FireSettings>().speed, 0.5);
 /// ```
 #[derive(Resource, Reflect, Clone, Debug, PartialEq)]
@@ -75,13 +75,13 @@ pub struct FireSettings {
     /// main thread); smaller ones at once.
     pub async_build_triangles: usize,
     /// Threads the flame particles move on, in
-    /// [`FireSystems::MoveFlames`](crate::FireSystems::MoveFlames) (beside the fronts) and
-    /// [`FireSystems::SimulateFlames`](crate::FireSystems::SimulateFlames) (the result does
+    /// [`FireStepSystems::MoveFlames`](crate::FireStepSystems::MoveFlames) (beside the fronts) and
+    /// [`FireStepSystems::SimulateFlames`](crate::FireStepSystems::SimulateFlames) (the result does
     /// not depend on it). While `MoveFlames` runs beside the fronts (a compute pool of two
     /// threads or more), it takes at most half the pool's threads.
     pub flame_threads: usize,
     /// *Live.* Threads a large fire's samples move on in
-    /// [`FireSystems::AdvanceFronts`](crate::FireSystems::AdvanceFronts), on top of the
+    /// [`FireStepSystems::AdvanceFronts`](crate::FireStepSystems::AdvanceFronts), on top of the
     /// entities moving in parallel (only fires of thousands of samples use more than one;
     /// the result does not depend on it). See `mesh_fire::FireSim::set_threads`. With a
     /// compute pool of two threads or more, at most what the pool has left beside
@@ -89,8 +89,6 @@ pub struct FireSettings {
     pub front_threads: usize,
     /// Seed of the flames' random draws (emission, random walk).
     pub seed: u64,
-    /// *Live.* Draw every live front as a gizmo line strip (needs `GizmoPlugin`).
-    pub debug_fronts: bool,
 }
 
 impl Default for FireSettings {
@@ -118,14 +116,13 @@ impl Default for FireSettings {
             flame_threads: default_threads(),
             front_threads: default_threads(),
             seed: 0,
-            debug_fronts: false,
         }
     }
 }
 
 impl FireSettings {
     /// Threads `(fronts, flames)` while the front stages and
-    /// [`FireSystems::MoveFlames`](crate::FireSystems::MoveFlames) run side by side on a
+    /// [`FireStepSystems::MoveFlames`](crate::FireStepSystems::MoveFlames) run side by side on a
     /// compute pool of `compute_threads` (Bevy's systems run on that pool): the flames take at
     /// most half of it, the fronts at most the rest, each at least one, so neither
     /// oversubscribes the cores the other is using. `None` for a pool of one thread: there

@@ -13,7 +13,7 @@ use mesh_fire::{
 use crate::Fire;
 use crate::background::{self, LitBy};
 use crate::body::{BodyIndex, FireBody, FlameGrid, PendingIgnitions};
-use crate::components::{Burning, FireState, Flammable, IgniteOnClick};
+use crate::components::{Burning, FireState, Flammable};
 use crate::events::{
     Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint,
 };
@@ -181,6 +181,13 @@ impl FireFlames {
     /// Live particles emitted by body `id` (after the latest count).
     pub(crate) fn live_on(&self, id: u32) -> u32 {
         self.per_origin.get(id as usize).copied().unwrap_or(0)
+    }
+
+    /// The colour of particle `i` (its temperature through its emitter's colours), as a
+    /// renderer of its own would draw it.
+    pub fn particle_color(&self, i: usize) -> Option<Color> {
+        let [r, g, b] = self.flames.particle_colour(i)?;
+        Some(Color::linear_rgb(r, g, b))
     }
 
     /// The core flame system, read-only (its style table, settings).
@@ -926,25 +933,4 @@ pub(crate) fn on_extinguish(
             .extinguish(local, local_radius, settings.wet_time);
     }
     flames.flames.extinguish(center, radius);
-}
-
-/// Lights clicked points of [`IgniteOnClick`] entities.
-pub(crate) fn on_click(
-    mut click: On<Pointer<Click>>,
-    clickable: Query<&IgniteOnClick>,
-    mut commands: Commands,
-) {
-    let entity = click.entity;
-    let (Ok(on_click), Some(position)) = (clickable.get(entity), click.hit.position) else {
-        return;
-    };
-    if click.button != on_click.button {
-        return;
-    }
-    // Mesh picking reports world positions; lighting there projects onto the surface.
-    commands.trigger(Ignite {
-        entity,
-        at: IgnitionPoint::World(position),
-    });
-    click.propagate(false);
 }

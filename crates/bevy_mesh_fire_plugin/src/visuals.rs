@@ -1,4 +1,4 @@
-//! Burn visuals (`FireSystems::SyncVisuals`, in `PostUpdate`).
+//! Burn visuals (`FireSystems::Writeback`, in `PostUpdate`).
 //!
 //! Burnt ground darkens through **vertex colours** of each flammable entity's own mesh copy
 //! (made when it first burns; props that never burn keep sharing the game's mesh):
@@ -9,13 +9,9 @@
 //! coarsely). A material extension reading a burn buffer is the GPU renderer's job. Fires
 //! stepping in the background ([`crate::background`]) have their colours painted by the step
 //! task; only the buffer swap happens here.
-//!
-//! The debug view ([`crate::FireSettings::debug_fronts`]) draws every live front as a gizmo
-//! line strip in world space.
 
 use std::sync::Arc;
 
-use bevy::gizmos::config::GizmoConfigStore;
 use bevy::mesh::VertexAttributeValues;
 use bevy::prelude::*;
 
@@ -23,7 +19,6 @@ use mesh_fire::FireSim;
 
 use crate::body::FireBody;
 use crate::components::Flammable;
-use crate::settings::FireSettings;
 
 /// What burn colours are painted from: the charred and ember colours and the mesh's own
 /// vertex colours (input order).
@@ -144,42 +139,4 @@ pub(crate) fn sync_burn_colors(
         body.shown_steps = steps;
         body.colors_dirty = false;
     }
-}
-
-/// Draws live fronts as line strips (debug view).
-pub(crate) fn draw_fronts(
-    settings: Res<FireSettings>,
-    mut gizmos: Gizmos,
-    mut bodies: Query<(&mut FireBody, &GlobalTransform)>,
-) {
-    if !settings.debug_fronts {
-        return;
-    }
-    let colour = Color::srgb(1.0, 0.8, 0.1);
-    // (A step away is waited for, not landed: the debug view never changes the fire.)
-    for (mut body, at) in &mut bodies {
-        for front in body.sim.get().fronts() {
-            // Break the strip at dead samples; close loops.
-            let mut strip: Vec<Vec3> = Vec::new();
-            let n = front.positions.len();
-            for k in 0..n {
-                if front.alive[k] {
-                    strip.push(at.transform_point(front.positions[k]));
-                } else if !strip.is_empty() {
-                    gizmos.linestrip(strip.drain(..), colour);
-                }
-            }
-            if front.front.closed && n > 2 && front.alive[0] && front.alive[n - 1] {
-                strip.push(at.transform_point(front.positions[0]));
-            }
-            if strip.len() > 1 {
-                gizmos.linestrip(strip, colour);
-            }
-        }
-    }
-}
-
-/// Run condition: gizmos are available (`GizmoPlugin` added).
-pub(crate) fn gizmos_available(store: Option<Res<GizmoConfigStore>>) -> bool {
-    store.is_some()
 }

@@ -90,7 +90,7 @@ impl Plugin for FlameRenderPlugin {
             .insert_resource(staging.clone())
             .add_systems(
                 PostUpdate,
-                (pack_flames, place_fire_lights).in_set(FireSystems::SyncVisuals),
+                (pack_flames, place_fire_lights).in_set(FireSystems::Writeback),
             );
         app.sub_app_mut(RenderApp)
             .insert_resource(staging)
