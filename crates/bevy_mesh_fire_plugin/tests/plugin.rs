@@ -1,5 +1,5 @@
 //! The plugin as a game meets it, headless (`MinimalPlugins` + assets, meshes, transforms):
-//! the one test binary that links Bevy.
+//! the plugin's one test binary (`cargo test -p bevy_mesh_fire_plugin`).
 
 use std::time::Duration;
 
@@ -12,9 +12,9 @@ use bevy::picking::events::{Click, Pointer};
 use bevy::picking::pointer::{Location, PointerButton, PointerId};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
-use bevy_mesh_fire::mesh_fire::{Surface, TraceStop, shapes};
-use bevy_mesh_fire::prelude::*;
-use bevy_mesh_fire::{ColorChannel, FireSaveError, FireSimulations, to_bevy_mesh};
+use bevy_mesh_fire_plugin::mesh_fire::{Surface, TraceStop, shapes};
+use bevy_mesh_fire_plugin::prelude::*;
+use bevy_mesh_fire_plugin::{ColorChannel, FireSaveError, FireSimulations, to_bevy_mesh};
 
 /// Every outgoing event, in order.
 #[derive(Resource, Default, Debug)]
@@ -859,7 +859,7 @@ fn every_kind_of_broken_bevy_mesh_fails_cleanly() {
         .spawn((
             Mesh3d(h),
             Flammable {
-                fuel: Fuel::Function(bevy_mesh_fire::FuelFn::new(|_| -1.0)),
+                fuel: Fuel::Function(bevy_mesh_fire_plugin::FuelFn::new(|_| -1.0)),
                 ..default()
             },
         ))
@@ -1274,7 +1274,7 @@ fn restoring_onto_another_mesh_or_an_unbuilt_entity_is_an_error_that_changes_not
             err,
             FireSaveError::Restore {
                 entity,
-                error: bevy_mesh_fire::mesh_fire::RestoreError::DifferentSurface { .. }
+                error: bevy_mesh_fire_plugin::mesh_fire::RestoreError::DifferentSurface { .. }
             } if entity == ob
         ),
         "{err}"
@@ -2318,7 +2318,7 @@ fn a_flame_look_that_keeps_changing_reuses_the_styles_of_dead_flames() {
         entity: e,
         at: IgnitionPoint::Vertex(0),
     });
-    let looks = bevy_mesh_fire::mesh_fire::MAX_FLAME_STYLES + 16;
+    let looks = bevy_mesh_fire_plugin::mesh_fire::MAX_FLAME_STYLES + 16;
     for k in 0..looks {
         let lifetime = 0.1 + 0.001 * k as f32;
         app.world_mut().get_mut::<FlameEmitter>(e).unwrap().lifetime = Some(lifetime);
@@ -2339,6 +2339,6 @@ fn a_flame_look_that_keeps_changing_reuses_the_styles_of_dead_flames() {
                 p.style[i]
             );
         }
-        assert!(core.styles().len() <= bevy_mesh_fire::mesh_fire::MAX_FLAME_STYLES);
+        assert!(core.styles().len() <= bevy_mesh_fire_plugin::mesh_fire::MAX_FLAME_STYLES);
     }
 }
