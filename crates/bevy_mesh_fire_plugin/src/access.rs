@@ -8,7 +8,7 @@ use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 use mesh_fire::{FireSim, TriangleMesh};
 
-use crate::body::FireBody;
+use crate::body::{BodyIndex, FireBody};
 
 /// Read-only access to every flammable entity's fire simulation (fronts, burn state) and
 /// where it is in the world — for debug views, renderers and gameplay queries.
@@ -39,6 +39,7 @@ use crate::body::FireBody;
 #[derive(SystemParam)]
 pub struct FireSimulations<'w, 's> {
     bodies: Query<'w, 's, (Entity, &'static mut FireBody, &'static GlobalTransform)>,
+    index: Res<'w, BodyIndex>,
 }
 
 impl FireSimulations<'_, '_> {
@@ -57,6 +58,14 @@ impl FireSimulations<'_, '_> {
         self.bodies
             .iter()
             .filter_map(|(entity, body, at)| Some((entity, body.sim.here()?, at.affine())))
+    }
+
+    /// The flammable entity whose flames carry `origin` (a particle's
+    /// [`FlameParticles::origin`](mesh_fire::FlameParticles::origin)): which entity emitted
+    /// a particle of [`FireFlames`](crate::FireFlames). `None` for a spark spawned by
+    /// gameplay and for entities that are gone.
+    pub fn emitter_of(&self, origin: u32) -> Option<Entity> {
+        self.index.entities.get(&origin).copied()
     }
 
     /// World positions of the live front samples on `entity`, front by front.

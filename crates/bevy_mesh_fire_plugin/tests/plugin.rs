@@ -2281,6 +2281,27 @@ fn two_flame_emitters_give_particles_of_their_own_colours_and_lifetimes() {
         }
     }
     assert!(seen[0] > 1000 && seen[1] > 1000, "{seen:?}");
+    // Each particle knows its emitter.
+    let origins = app
+        .world()
+        .resource::<FireFlames>()
+        .particles()
+        .origin
+        .clone();
+    let xs: Vec<f32> = app
+        .world()
+        .resource::<FireFlames>()
+        .particles()
+        .position
+        .iter()
+        .map(|p| p.x)
+        .collect();
+    let mut param: SystemState<FireSimulations> = SystemState::new(app.world_mut());
+    let fires = param.get_mut(app.world_mut()).unwrap();
+    for (origin, x) in origins.into_iter().zip(xs) {
+        let want = if x > 0.0 { torch } else { plain };
+        assert_eq!(fires.emitter_of(origin), Some(want));
+    }
     assert!(
         oldest[1] <= 0.4 + 0.05,
         "the blue flames live 0.4 s: {oldest:?}"
