@@ -38,13 +38,10 @@ use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, block_on};
-use mesh_fire::{EmberSites, FireSim, FrontId, Ignition, IgnitionSite, LocalWind, SurfacePoint};
+use mesh_fire::{EmberSites, FireSim, FrontId, Ignition, IgnitionSite, SurfacePoint};
 
-use crate::body::FireBody;
-use crate::components::{Burning, Flammable};
+use crate::paint::{BurnPalette, paint_burn};
 use crate::settings::FireSettings;
-use crate::visuals::{BurnPalette, paint_burn};
-use crate::wind::WorldWind;
 
 /// A fire's simulation: here, or away on a background step.
 pub(crate) struct SimSlot {
@@ -260,7 +257,7 @@ impl SimSlot {
     /// Sends the fire's next front step (its `dt` and wind set) to the async compute pool,
     /// painting `palette`'s colours when it is done, its work paced over `runs` runs of the
     /// fire schedule.
-    fn launch(&mut self, palette: BurnPalette, pace: &Arc<RunPace>, runs: u32) {
+    pub(crate) fn launch(&mut self, palette: BurnPalette, pace: &Arc<RunPace>, runs: u32) {
         let Some(mut sim) = self.here.take() else {
             return;
         };
@@ -282,7 +279,7 @@ impl SimSlot {
             sim.prune_swallow_tails();
             pacing.wait_turn();
             sim.resample();
-            sim.set_job_pool(Some(Arc::new(crate::systems::ComputePoolJobs)));
+            sim.set_job_pool(Some(Arc::new(crate::pools::ComputePoolJobs)));
             paint_burn(&sim, &palette, &mut out);
             let colors = Some((sim.steps(), out));
             sites.capture(&sim);
@@ -406,26 +403,4 @@ pub(crate) fn steps_in_background(settings: &FireSettings, sim: &FireSim, subste
             .background_step_samples
             .is_some_and(|least| sim.live_samples() >= least as usize)
         && AsyncComputeTaskPool::try_get().is_some()
-}
-
-/// End of the fire schedule's run: launches the front steps [`crate::systems::sample_wind`]
-/// set aside for the background, with the wind of this run.
-pub(crate) fn launch_front_steps(
-    wind: Res<WorldWind>,
-    pace: Res<StepPace>,
-    mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform), With<Burning>>,
-) {
-    for (mut body, flammable, at) in &mut bodies {
-        if !std::mem::take(&mut body.launch) {
-            continue;
-        }
-        let body = &mut *body;
-        let sim = body.sim.get();
-        if sim.live_samples() > 0 {
-            let local = LocalWind::new(&wind.field, at.affine(), wind.time);
-            sim.sample_wind_from(&local, wind.time);
-        }
-        let palette = BurnPalette::new(flammable, Arc::clone(&body.base_colors));
-        body.sim.launch(palette, &pace.0, body.launch_runs);
-    }
 }

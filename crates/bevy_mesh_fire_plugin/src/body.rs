@@ -624,7 +624,7 @@ fn install(
         ..FireState::default()
     };
     let mut sim = built.sim;
-    sim.set_job_pool(Some(Arc::new(crate::systems::ComputePoolJobs)));
+    sim.set_job_pool(Some(Arc::new(crate::pools::ComputePoolJobs)));
     let grid = Arc::clone(&built.shared.grid);
     let body = FireBody {
         id,

@@ -81,8 +81,10 @@ mod events;
 mod flame_emitter;
 mod fronts;
 mod igniters;
+mod paint;
 #[cfg(feature = "picking")]
 mod picking;
+mod pools;
 #[cfg(feature = "render")]
 pub mod render;
 #[cfg(feature = "serialize")]
@@ -407,7 +409,7 @@ impl Plugin for MeshFirePlugin {
                         systems::remote_ignition,
                         systems::update_burning,
                         fronts::sync_fronts,
-                        background::launch_front_steps,
+                        systems::launch_front_steps,
                     )
                         .chain()
                         .in_set(FireStepSystems::RemoteIgnition),

@@ -4,6 +4,8 @@
 //! Fronts live in each mesh's local frame (so moving entities carry their fire); wind,
 //! gravity and flame particles live in world space and are mapped per entity.
 
+use std::sync::Arc;
+
 use bevy::prelude::*;
 use mesh_fire::{
     EmberSource, Emission, FlameContact, FlameSettings, Flames, Ignition, IgnitionSite, LocalWind,
@@ -19,6 +21,8 @@ use crate::events::{
 };
 use crate::flame_emitter::FlameEmitter;
 use crate::fronts;
+use crate::paint::BurnPalette;
+use crate::pools::ComputePoolJobs;
 use crate::settings::FireSettings;
 use crate::wind::WorldWind;
 
@@ -104,29 +108,6 @@ pub(crate) struct FrontsStepping(pub bool);
 pub(crate) struct FrontsClock {
     started: Option<bevy::platform::time::Instant>,
     ended: Option<bevy::platform::time::Instant>,
-}
-
-/// Bevy's compute pool as the fires' and flames' [`mesh_fire::JobPool`]: their chunks run on its
-/// threads rather than on threads spawned per pass (which the scheduler was seen to queue
-/// on the busy core, beside the system's own thread, while the other core idled). Scoped
-/// threads still serve a pool of one thread.
-pub(crate) struct ComputePoolJobs;
-
-impl mesh_fire::JobPool for ComputePoolJobs {
-    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
-        match bevy::tasks::ComputeTaskPool::try_get() {
-            Some(pool) if pool.thread_num() > 1 => {
-                pool.scope(|scope| {
-                    for c in 1..count {
-                        scope.spawn(async move { job(c) });
-                    }
-                    // (The first chunk here, while the pool takes the others.)
-                    job(0);
-                });
-            }
-            _ => mesh_fire::ScopedThreads.run(count, job),
-        }
-    }
 }
 
 impl FireFlames {
@@ -933,4 +914,26 @@ pub(crate) fn on_extinguish(
             .extinguish(local, local_radius, settings.wet_time);
     }
     flames.flames.extinguish(center, radius);
+}
+
+/// End of the fire schedule's run: launches the front steps [`sample_wind`]
+/// set aside for the background, with the wind of this run.
+pub(crate) fn launch_front_steps(
+    wind: Res<WorldWind>,
+    pace: Res<background::StepPace>,
+    mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform), With<Burning>>,
+) {
+    for (mut body, flammable, at) in &mut bodies {
+        if !std::mem::take(&mut body.launch) {
+            continue;
+        }
+        let body = &mut *body;
+        let sim = body.sim.get();
+        if sim.live_samples() > 0 {
+            let local = LocalWind::new(&wind.field, at.affine(), wind.time);
+            sim.sample_wind_from(&local, wind.time);
+        }
+        let palette = BurnPalette::new(flammable, Arc::clone(&body.base_colors));
+        body.sim.launch(palette, &pace.0, body.launch_runs);
+    }
 }
