@@ -312,8 +312,7 @@ fn build_fire(input: BuildInput) -> Result<Built, BuildError> {
         }
     };
     let surface = &shared.surface;
-    let [lo, hi] = surface.bounds();
-    let h_max = (input.spacing * surface.mean_edge_length()).min((hi - lo).length() / 20.0);
+    let h_max = FireSimSettings::spacing_for(surface, input.spacing);
     let mut sim = FireSim::new(
         Arc::clone(surface),
         FireSimSettings {
@@ -342,10 +341,11 @@ pub(crate) fn sim_settings(
     flammable: &Flammable,
     to_local: Quat,
 ) -> FireSimSettings {
+    let (speed, k_wind, k_slope) = flammable.spread(settings);
     FireSimSettings {
-        speed: flammable.speed.unwrap_or(settings.speed),
-        k_wind: flammable.k_wind.unwrap_or(settings.k_wind),
-        k_slope: flammable.k_slope.unwrap_or(settings.k_slope),
+        speed,
+        k_wind,
+        k_slope,
         gravity: to_local * settings.gravity,
         // (Set before every front step, from the fire time the step covers.)
         dt: None,

@@ -51,6 +51,18 @@ pub struct Flammable {
     pub ember_color: Color,
 }
 
+impl Flammable {
+    /// Its base speed, wind coupling and slope coupling: its own where it sets them,
+    /// otherwise the `settings`' (the one place the overrides are resolved).
+    pub fn spread(&self, settings: &crate::FireSettings) -> (f32, f32, f32) {
+        (
+            self.speed.unwrap_or(settings.speed),
+            self.k_wind.unwrap_or(settings.k_wind),
+            self.k_slope.unwrap_or(settings.k_slope),
+        )
+    }
+}
+
 impl Default for Flammable {
     fn default() -> Self {
         Self {

@@ -261,9 +261,7 @@ pub(crate) fn sample_wind(
         let sim = body.sim.get();
         let (_, rotation, _) = at.to_scale_rotation_translation();
         sim.set_gravity(rotation.inverse() * settings.gravity);
-        let speed = flammable.speed.unwrap_or(settings.speed);
-        let k_wind = flammable.k_wind.unwrap_or(settings.k_wind);
-        let k_slope = flammable.k_slope.unwrap_or(settings.k_slope);
+        let (speed, k_wind, k_slope) = flammable.spread(&settings);
         if sim.settings().speed != speed
             || sim.settings().k_wind != k_wind
             || sim.settings().k_slope != k_slope

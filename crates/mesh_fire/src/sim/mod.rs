@@ -220,16 +220,30 @@ impl std::fmt::Debug for FireSim {
     }
 }
 
+impl FireSimSettings {
+    /// The largest sample spacing on `surface` for `edges` mean edge lengths, but at least
+    /// 20 spacings across its bounding-box diagonal (a coarse mesh still gets a front of
+    /// several samples): what `h_max: None` gives with ¾ of an edge.
+    ///
+    /// ```
+    /// use mesh_fire::{FireSimSettings, Surface, shapes};
+    /// let surface = Surface::from_mesh(&shapes::icosphere(3)).unwrap();
+    /// let h = FireSimSettings::spacing_for(&surface, 0.75);
+    /// assert!((h - 0.75 * surface.mean_edge_length()).abs() < 1e-6);
+    /// ```
+    pub fn spacing_for(surface: &Surface, edges: f32) -> f32 {
+        let [lo, hi] = surface.bounds();
+        (edges * surface.mean_edge_length()).min((hi - lo).length() / DEFAULT_SPACINGS_ACROSS)
+    }
+}
+
 impl FireSim {
     /// A fire simulation on `surface`; nothing burns until [`FireSim::ignite`].
     pub fn new(surface: Arc<Surface>, settings: FireSimSettings) -> Result<Self, FireError> {
         check_settings(&settings)?;
-        let [lo, hi] = surface.bounds();
-        let diagonal = (hi - lo).length();
         let h_max = match settings.h_max {
             Some(h) => h,
-            None => (DEFAULT_SPACING_EDGES * surface.mean_edge_length())
-                .min(diagonal / DEFAULT_SPACINGS_ACROSS),
+            None => FireSimSettings::spacing_for(&surface, DEFAULT_SPACING_EDGES),
         };
         let dt = match settings.dt {
             Some(dt) => dt,
