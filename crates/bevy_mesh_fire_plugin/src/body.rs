@@ -358,6 +358,27 @@ pub(crate) fn sim_settings(
     }
 }
 
+/// Surfaces for flammable entities (`PreUpdate`, [`crate::FireSystems::Prepare`]): builds,
+/// rebuilds, sharing between entities on one mesh, and clean-up when an entity stops being
+/// flammable. Added by `MeshFirePlugin`.
+pub(crate) struct FireSurfacesPlugin;
+
+impl Plugin for FireSurfacesPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<BodyIndex>()
+            .init_resource::<SharedSurfaces>()
+            .add_systems(
+                PreUpdate,
+                (queue_surface_builds, prepare_surfaces)
+                    .chain()
+                    .in_set(crate::FireSystems::Prepare),
+            )
+            .add_observer(on_flammable_removed)
+            .add_observer(on_body_removed)
+            .add_observer(on_build_removed);
+    }
+}
+
 /// Queues builds for new flammable entities (and failed ones whose mesh changed) and
 /// rebuilds for ones whose mesh was swapped or whose source asset changed (the fire
 /// restarts on the new geometry). Only entities whose `Flammable` or `Mesh3d` changed are

@@ -307,8 +307,6 @@ impl Plugin for MeshFirePlugin {
         app.init_resource::<Time<Fire>>()
             .init_resource::<Wind>()
             .init_resource::<wind::WorldWind>()
-            .init_resource::<body::BodyIndex>()
-            .init_resource::<body::SharedSurfaces>()
             .init_resource::<background::StepPace>()
             .init_resource::<systems::FrontsClock>()
             .init_resource::<systems::FrontsStepping>()
@@ -379,12 +377,6 @@ impl Plugin for MeshFirePlugin {
                     .before(FireStepSystems::EmitFlames),
             )
             .add_systems(
-                PreUpdate,
-                (body::queue_surface_builds, body::prepare_surfaces)
-                    .chain()
-                    .in_set(FireSystems::Prepare),
-            )
-            .add_systems(
                 schedule,
                 (
                     clock::advance_fire_clock.in_set(FireStepSystems::AdvanceClock),
@@ -415,16 +407,10 @@ impl Plugin for MeshFirePlugin {
                         .in_set(FireStepSystems::RemoteIgnition),
                 ),
             )
-            .add_systems(
-                PostUpdate,
-                visuals::sync_burn_colors.in_set(FireSystems::Writeback),
-            )
             .add_observer(systems::on_ignite)
             .add_observer(systems::on_extinguish)
-            .add_observer(body::on_flammable_removed)
-            .add_observer(body::on_body_removed)
-            .add_observer(body::on_build_removed)
-            .add_observer(fronts::on_body_replaced);
+            .add_observer(fronts::on_body_replaced)
+            .add_plugins((body::FireSurfacesPlugin, visuals::FireVisualsPlugin));
         #[cfg(feature = "picking")]
         app.add_plugins(picking::FirePickingPlugin);
         #[cfg(feature = "debug")]

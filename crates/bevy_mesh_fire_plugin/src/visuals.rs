@@ -19,6 +19,19 @@ use crate::body::FireBody;
 use crate::components::Flammable;
 use crate::paint::{BurnPalette, paint_burn};
 
+/// Burn colours on the meshes (`PostUpdate`, [`crate::FireSystems::Writeback`]). Added by
+/// `MeshFirePlugin`.
+pub(crate) struct FireVisualsPlugin;
+
+impl Plugin for FireVisualsPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            PostUpdate,
+            sync_burn_colors.in_set(crate::FireSystems::Writeback),
+        );
+    }
+}
+
 /// Writes the burn into each burning entity's vertex colours (only when it changed): the
 /// colours a background step painted when it lands ([`crate::background`]), otherwise
 /// painted here from the simulation. An entity's own copy of its mesh is made the first
