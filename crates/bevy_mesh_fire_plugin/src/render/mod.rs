@@ -210,14 +210,9 @@ impl FlameStyleLooks {
             ramp: s.ramp.0.map(|[r, g, b]| Vec4::new(r, g, b, 1.0)),
             smoke: Vec4::new(s.smoke, 0.0, 0.0, 0.0),
         };
-        let first = styles.first().map(look).unwrap_or(FlameStyleLook {
-            ramp: mesh_fire::FlameRamp::FIRE
-                .0
-                .map(|[r, g, b]| Vec4::new(r, g, b, 1.0)),
-            smoke: Vec4::X,
-        });
+        let first = styles.first().copied().unwrap_or_default();
         let mut out = Self {
-            styles: [first; 64],
+            styles: [look(&first); 64],
         };
         for (slot, s) in out.styles.iter_mut().zip(styles) {
             *slot = look(s);

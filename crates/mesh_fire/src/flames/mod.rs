@@ -1214,20 +1214,12 @@ impl Flames {
     /// Adds one particle (a spark from gameplay, say) at `position` with `velocity`, at the
     /// initial temperature. Returns false (and counts a drop) when the pool is full.
     pub fn spawn(&mut self, position: Vec3, velocity: Vec3) -> bool {
-        if self.particles.len() >= self.settings.capacity
-            || !position.is_finite()
-            || !velocity.is_finite()
-        {
-            self.stats.dropped += 1;
-            return false;
-        }
         let size = self.settings.initial_size;
-        self.push_particle(position, velocity, size, NO_ORIGIN, 0);
-        self.stats.emitted += 1;
-        true
+        self.push_particle(position, velocity, size, NO_ORIGIN, 0)
     }
 
-    /// Appends a particle at the initial temperature and full mass.
+    /// Appends a particle at the initial temperature and full mass, and counts it; false
+    /// (and a drop counted) when the pool is full or a value is not finite.
     fn push_particle(
         &mut self,
         position: Vec3,
@@ -1235,7 +1227,15 @@ impl Flames {
         size: f32,
         origin: u32,
         style: FlameStyleId,
-    ) {
+    ) -> bool {
+        if self.particles.len() >= self.settings.capacity
+            || !position.is_finite()
+            || !velocity.is_finite()
+        {
+            self.stats.dropped += 1;
+            return false;
+        }
+        self.stats.emitted += 1;
         let p = &mut self.particles;
         p.position.push(position);
         p.velocity.push(velocity);
@@ -1251,6 +1251,7 @@ impl Flames {
         } else {
             0
         });
+        true
     }
 
     fn emit_sites(
@@ -1265,6 +1266,14 @@ impl Flames {
         if !(expected > 0.0 && expected.is_finite()) {
             return;
         }
+        let emission = Emission {
+            size: if emission.size.is_finite() {
+                emission.size
+            } else {
+                self.settings.initial_size
+            },
+            ..emission
+        };
         let count = sites.len();
         let whole = expected as u32; // positive: truncation is floor
         let frac = f64::from(expected - whole as f32);
@@ -1321,18 +1330,8 @@ impl Flames {
                 self.rng.random_range(-1.0..1.0),
             ) * (0.5 * s.contact_distance);
             let position = base + normal * (2.0 * s.contact_distance) + offset;
-            let velocity = normal * 0.1;
-            if !position.is_finite() || !velocity.is_finite() {
-                self.stats.dropped += 1;
-                continue;
-            }
-            let size = if emission.size.is_finite() {
-                emission.size
-            } else {
-                s.initial_size
-            };
-            self.push_particle(position, velocity, size, origin, emission.style);
-            self.stats.emitted += 1;
+            let (size, style) = (emission.size, emission.style);
+            self.push_particle(position, normal * 0.1, size, origin, style);
         }
     }
 }
