@@ -33,8 +33,8 @@
 //!   committed.
 //! - **Limits.** The relaxation alone is first-order (about 0.5% of the largest distance
 //!   on average, `tests/accuracy`): it is the fallback, the fronts are the method. Accepted
-//!   lateness (under a quarter spacing) can add up ring after ring where fronts lag along a
-//!   wavy boundary.
+//!   lateness (under a quarter spacing) can add up ring after ring where no front passes,
+//!   which is why the fronts grow into strips they leave (`front::chain_ends`).
 //!
 //! With wind or slope the speed law is anisotropic: fronts move at the speed of their
 //! heading (the paper's normal speed), and a point reached along a path at each piece's own

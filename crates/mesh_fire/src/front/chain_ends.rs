@@ -2,6 +2,8 @@
 //! rejoin while the ground between them is unburnt; an end beside unburnt shadow grows a
 //! sample into it (Huygens), so fronts wrap around holes and along boundaries.
 
+use glam::Vec3;
+
 use crate::front::FrontSamples;
 use crate::sim::FireSim;
 
@@ -27,8 +29,8 @@ impl FireSim {
     /// Huygens at a chain end: when live sample `end` has moved more than h_max from its
     /// dead neighbour `dead` and the ground beside it on that open side has not burnt (the
     /// shadow behind an obstacle or a hole, a strip along a boundary, a gap between two
-    /// fronts), a new sample starts there, 3/4 h_max to the side, heading 45° toward the
-    /// open side. Fronts so wrap around obstacles instead of leaving their shadow unburnt.
+    /// fronts), a new sample starts there (see [`Self::grow_beside`]). Fronts so wrap around
+    /// obstacles instead of leaving their shadow unburnt.
     pub(crate) fn grow_chain_end(
         &mut self,
         end: usize,
@@ -40,9 +42,37 @@ impl FireSim {
         if gap <= self.h_max || !gap.is_finite() {
             return 0;
         }
+        self.grow_beside(end, pd - pe, out)
+    }
+
+    /// Huygens at an open front's end (a front lit on a boundary vertex): the end has no
+    /// neighbour on its open side, which faces the boundary it started on. Where its
+    /// straightest geodesic curves away from that boundary (a wavy terrain edge, a rim
+    /// that is no geodesic), the strip between them is ground no sample would cross: when
+    /// the ground 3/4 h_max beyond the end, away from its one neighbour `inner`, is on the
+    /// surface and unburnt, a sample grows there. Right at the boundary that point is off
+    /// the surface and nothing grows, so an end running along a straight rim stays alone.
+    pub(crate) fn grow_open_end(
+        &mut self,
+        end: usize,
+        inner: usize,
+        out: &mut FrontSamples,
+    ) -> u32 {
+        let side = self.samples.position[end] - self.samples.position[inner];
+        self.grow_beside(end, side, out)
+    }
+
+    /// The growth both chain-end rules share: a new sample 3/4 h_max from live sample `end`
+    /// toward `side` (perpendicular to its heading), heading 45° toward that side, at the
+    /// end's speed — if that point is on the surface (not over a hole or past a boundary)
+    /// and unburnt.
+    fn grow_beside(&mut self, end: usize, side: Vec3, out: &mut FrontSamples) -> u32 {
+        let pe = self.samples.position[end];
         let d = self.samples.direction[end];
-        let side = pd - pe;
         let side = (side - d * side.dot(d)).normalize_or_zero();
+        if side == Vec3::ZERO {
+            return 0;
+        }
         let q = pe + side * (GROW_SIDE_SPACINGS * self.h_max);
         let point = self.project_near(q, end, end, self.h_max);
         // Off the surface (over a hole or past a boundary), or already burnt: nothing to do.
@@ -73,7 +103,8 @@ mod tests {
     #[test]
     fn chain_ends_rejoin_over_unburnt_ground_only() {
         for burnt in [false, true] {
-            let mut fire = plane(40, 4.0);
+            // The plane's edges at x = ±0.6 hold the front's open ends (which grow nothing).
+            let mut fire = plane(12, 1.2);
             let fi = add_front(
                 &mut fire,
                 &line(9, (-0.6, 0.0), (0.15, 0.0)),
@@ -105,7 +136,8 @@ mod tests {
     #[test]
     fn a_chain_end_grows_into_unburnt_shadow() {
         for burnt in [false, true] {
-            let mut fire = plane(40, 4.0);
+            // The first sample, an open end, sits on the plane's edge at x = -0.6.
+            let mut fire = plane(12, 1.2);
             // Live samples along x heading +z; the last one, dead, lags 0.5 to the side.
             let mut points = line(5, (-0.6, 0.0), (0.15, 0.0));
             points.push((0.5, -0.3));
@@ -127,6 +159,43 @@ mod tests {
                     (grown.0 - 0.75 * H_MAX).abs() < 0.02 && grown.1.abs() < 0.02,
                     "{grown:?}"
                 );
+            }
+        }
+    }
+
+    /// An open front's end (lit on a boundary) that has left the boundary grows a sample
+    /// into the unburnt strip between them, at either end of the chain; an end within 3/4
+    /// of a spacing of the boundary, or beside burnt ground, grows none.
+    #[test]
+    fn an_open_end_that_left_the_boundary_grows_toward_it() {
+        // (the end's x, the strip burnt, a sample grows); the plane's edges are at x = ±0.8,
+        // and the front's other end sits on the one at -0.8.
+        for (end_x, burnt, grows) in [
+            (0.55, false, true),
+            (0.72, false, false),
+            (0.55, true, false),
+        ] {
+            for end_first in [true, false] {
+                let mut fire = plane(16, 1.6);
+                let mut points = line(11, (-0.8, 0.0), ((end_x + 0.8) / 10.0, 0.0));
+                if end_first {
+                    points.reverse();
+                }
+                let fi = add_front(&mut fire, &points, &[Vec3::Z; 11], false);
+                if burnt {
+                    burn_around(&mut fire, (end_x + 0.15, 0.0), 0.12, 7, Vec3::Z);
+                }
+                fire.resample();
+                let after = samples_of(&fire, fi);
+                let case = format!("end at {end_x}, burnt {burnt}, first {end_first}: {after:?}");
+                assert_eq!(after.len(), if grows { 12 } else { 11 }, "{case}");
+                if grows {
+                    let grown = if end_first { after[0] } else { after[11] };
+                    assert!(
+                        (grown.0 - (end_x + 0.75 * H_MAX)).abs() < 0.02 && grown.1.abs() < 0.02,
+                        "{case}"
+                    );
+                }
             }
         }
     }

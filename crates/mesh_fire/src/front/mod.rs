@@ -32,7 +32,8 @@ pub struct Front {
     pub id: FrontId,
     /// Simulated time at which it was ignited.
     pub ignited_at: f32,
-    /// True for a closed loop (the last sample neighbours the first).
+    /// True for a closed loop (the last sample neighbours the first). An open front was
+    /// lit on a boundary vertex: its two ends face that boundary (or burnt ground).
     pub closed: bool,
     pub(crate) start: u32,
     pub(crate) len: u32,

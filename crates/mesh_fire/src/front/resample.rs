@@ -134,6 +134,14 @@ impl FireSim {
             // Kept samples are copied in runs of consecutive indices (column by column), cut
             // where samples are inserted.
             let mut run = 0..0;
+            // An open front's live ends face the boundary it was lit on (`grow_open_end`).
+            let open_ends = !front.closed && keep.len() > 1;
+            if open_ends {
+                let (first, second) = (keep[0].0 as usize, keep[1].0 as usize);
+                if self.samples.alive[first] && self.samples.alive[second] {
+                    live += self.grow_open_end(first, second, &mut next);
+                }
+            }
             for k in 0..keep.len() {
                 let a = keep[k].0 as usize;
                 if run.end == a {
@@ -176,6 +184,12 @@ impl FireSim {
                 }
             }
             next.extend_from_range(&self.samples, run);
+            if open_ends {
+                let (last, inner) = (keep[keep.len() - 1].0 as usize, keep[keep.len() - 2].0);
+                if self.samples.alive[last] && self.samples.alive[inner as usize] {
+                    live += self.grow_open_end(last, inner as usize, &mut next);
+                }
+            }
             let f = &mut self.fronts[fi];
             f.start = start;
             f.len = next.len() as u32 - start;
@@ -257,7 +271,7 @@ impl FireSim {
 mod tests {
     use glam::Vec3;
 
-    use crate::sim::testing::{H_MAX, add_front, kill, line, plane, samples_of};
+    use crate::sim::testing::{H_MAX, add_front, fence_open_ends, kill, line, plane, samples_of};
 
     /// A gap wider than `h_max` is split into pieces of at most `h_max` (samples on the
     /// chord of a straight front), and a sample closer than `h_min` to the one before it
@@ -273,6 +287,7 @@ mod tests {
         points.push((0.37, 0.0));
         points.extend(line(3, (0.5, 0.0), (0.15, 0.0)));
         let fi = add_front(&mut fire, &points, &vec![Vec3::Z; points.len()], false);
+        fence_open_ends(&mut fire, fi);
         let ids: Vec<u32> = samples_of(&fire, fi).iter().map(|s| s.3).collect();
         fire.resample();
         let after = samples_of(&fire, fi);
@@ -309,6 +324,7 @@ mod tests {
             &[Vec3::Z; 5],
             false,
         );
+        fence_open_ends(&mut fire, fi);
         fire.resample();
         assert_eq!(fire.fronts[fi].live, 4);
     }

@@ -284,7 +284,7 @@ pub(crate) fn segments_cross(a: glam::Vec2, b: glam::Vec2, c: glam::Vec2, d: gla
 mod tests {
     use glam::Vec3;
 
-    use crate::sim::testing::{add_front, line, plane, samples_of};
+    use crate::sim::testing::{add_front, fence_open_ends, line, plane, samples_of};
 
     /// Two neighbours heading into each other, more than the threshold angle apart, are a
     /// swallow tail: both are flagged and resampling removes them. The same pair heading
@@ -300,6 +300,7 @@ mod tests {
                 .map(|k| if k <= 5 { first } else { second })
                 .collect();
             let fi = add_front(&mut fire, &points, &dirs, false);
+            fence_open_ends(&mut fire, fi);
             let ids: Vec<u32> = samples_of(&fire, fi).iter().map(|s| s.3).collect();
             let flagged = fire.prune_swallow_tails();
             fire.resample();
@@ -345,6 +346,7 @@ mod tests {
             })
             .collect();
         let fi = add_front(&mut fire, &points, &dirs, false);
+        fence_open_ends(&mut fire, fi);
         let before = samples_of(&fire, fi);
         assert!(crosses(&before), "the hand-built front folds over itself");
         assert!(fire.prune_swallow_tails() >= 2);

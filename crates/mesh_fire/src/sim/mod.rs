@@ -28,7 +28,8 @@
 //!    arc their directions define, projected onto the surface), reconnect
 //!    ([`crate::front::chain_ends`]) two chain ends
 //!    separated by dead samples when the ground between them is still unburnt, and grow chain
-//!    ends sideways into unburnt shadow (behind holes, along boundaries).
+//!    ends sideways into unburnt shadow (behind holes, along boundaries, and between an
+//!    open front's end and the boundary it was lit on).
 //! 5. **Untangle** ([`crate::front::untangle`]): live segments anywhere that cross another live segment (arms of fronts
 //!    that ran into each other) kill their endpoints, so every front stays a simple curve.
 //!

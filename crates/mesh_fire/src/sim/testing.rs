@@ -112,3 +112,18 @@ pub(crate) fn burn_around_at(
         }
     }
 }
+
+/// Burns the ground just beyond each end of open front `fi` (3/4 of a spacing to its open side,
+/// square to its heading): a real open front's ends face the boundary it was lit on or burnt ground,
+/// where they grow nothing ([`FireSim::grow_open_end`]). Hand-built fronts lying in the
+/// middle of a plane call this to be in that state.
+pub(crate) fn fence_open_ends(fire: &mut FireSim, fi: usize) {
+    let r = fire.fronts[fi].range();
+    for (end, inner) in [(r.start, r.start + 1), (r.end - 1, r.end - 2)] {
+        let (p, d) = (fire.samples.position[end], fire.samples.direction[end]);
+        // Where the end would grow: to the side, square to its heading.
+        let side = p - fire.samples.position[inner];
+        let beyond = p + (side - d * side.dot(d)).normalize() * (0.75 * H_MAX);
+        burn_around(fire, (beyond.x, beyond.z), 0.6 * H_MAX, 99, Vec3::Z);
+    }
+}

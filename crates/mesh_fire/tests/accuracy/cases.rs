@@ -222,16 +222,9 @@ pub const TARGET: Limits = Limits {
 /// known gap's measured bound with its reason.
 pub fn limits(family: &str, site: &str, scale: u32) -> Limits {
     match (family, site) {
-        // Lit on its wavy boundary, the chain end heading along it dies within a few
-        // spacings; the relaxation burns that side, and the fronts arriving beside it later
-        // are accepted up to a quarter spacing late per ring of vertices.
-        ("terrain", "vertex on the boundary") => Limits {
-            mean: 0.01,
-            max_over_tolerance: 3.5,
-            ..TARGET
-        },
-        // Rough ground: samples behind its bumps lag by up to a spacing.
-        ("terrain", _) => Limits {
+        // Rough ground: samples behind its bumps lag by up to a spacing (at twice the
+        // resolution the bumps are resolved: 0.69 of the tolerance at worst, seeds 1-3).
+        ("terrain", _) if scale == 1 => Limits {
             max_over_tolerance: 1.25,
             ..TARGET
         },
