@@ -8,7 +8,7 @@ use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 use mesh_fire::{FireSim, TriangleMesh};
 
-use crate::body::{BodyIndex, FireBody};
+use crate::surfaces::{BodyIndex, FireBody};
 
 /// Read-only access to every flammable entity's fire simulation (fronts, burn state) and
 /// where it is in the world — for debug views, renderers and gameplay queries.

@@ -40,8 +40,8 @@ use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, block_on};
 use mesh_fire::{EmberSites, FireSim, FrontId, Ignition, IgnitionSite, SurfacePoint};
 
-use crate::paint::{BurnPalette, paint_burn};
 use crate::settings::FireSettings;
+use crate::visuals::{BurnPalette, paint_burn};
 
 /// A fire's simulation: here, or away on a background step.
 pub(crate) struct SimSlot {

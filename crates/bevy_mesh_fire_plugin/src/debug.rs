@@ -5,7 +5,7 @@ use bevy::gizmos::config::GizmoConfigGroup;
 use bevy::prelude::*;
 
 use crate::FireSystems;
-use crate::body::FireBody;
+use crate::surfaces::FireBody;
 
 /// Draws the fronts when [`FireGizmos::draw_fronts`] is on. Added by `MeshFirePlugin` with
 /// the `debug` feature; it draws in apps with Bevy's `GizmoPlugin` (part of

@@ -144,3 +144,13 @@ pub struct FireOut {
     /// The entity.
     pub entity: Entity,
 }
+
+/// Sends an event the plugin reports both ways: to observers (`On<E>`) and as a message
+/// (`MessageReader<E>`).
+pub(crate) fn announce<E>(commands: &mut Commands, event: E)
+where
+    E: Message + Copy + for<'a> Event<Trigger<'a> = bevy::ecs::event::EntityTrigger>,
+{
+    commands.write_message(event);
+    commands.trigger(event);
+}

@@ -72,16 +72,15 @@
 
 mod access;
 mod background;
-mod body;
 mod clock;
 mod components;
 #[cfg(feature = "debug")]
 mod debug;
 mod events;
-mod flame_emitter;
+mod flames;
+mod frames;
 mod fronts;
-mod igniters;
-mod paint;
+mod lifecycle;
 #[cfg(feature = "picking")]
 mod picking;
 mod pools;
@@ -90,7 +89,7 @@ pub mod render;
 #[cfg(feature = "serialize")]
 mod save;
 mod settings;
-mod systems;
+mod surfaces;
 mod visuals;
 mod wind;
 
@@ -105,15 +104,13 @@ pub use components::{Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, 
 #[cfg(feature = "debug")]
 pub use debug::{FireDebugPlugin, FireGizmos};
 pub use events::{Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint};
-pub use flame_emitter::FlameEmitter;
-pub use fronts::FireFront;
-pub use igniters::Igniter;
+pub use flames::{FireFlames, FlameEmitter};
+pub use fronts::{FireFront, Igniter};
 #[cfg(feature = "picking")]
 pub use picking::{FirePickingPlugin, IgniteOnClick};
 #[cfg(feature = "serialize")]
 pub use save::{FIRE_SAVE_FORMAT, FireSave, FireSaveError};
 pub use settings::FireSettings;
-pub use systems::FireFlames;
 pub use wind::{Wind, WindGust, WindSource, WindTurbulence, WindVortex};
 
 /// Everything a game needs: `use bevy_mesh_fire_plugin::prelude::*;`.
@@ -302,15 +299,10 @@ impl Plugin for MeshFirePlugin {
         if !app.world().contains_resource::<FireSettings>() {
             app.insert_resource(self.settings.clone());
         }
-        let settings = app.world().resource::<FireSettings>().clone();
         let schedule = self.schedule;
         app.init_resource::<Time<Fire>>()
             .init_resource::<Wind>()
             .init_resource::<wind::WorldWind>()
-            .init_resource::<background::StepPace>()
-            .init_resource::<systems::FrontsClock>()
-            .init_resource::<systems::FrontsStepping>()
-            .insert_resource(systems::FireFlames::new(&settings))
             .register_type::<FireSettings>()
             .register_type::<Time<Fire>>()
             .register_type::<Wind>()
@@ -380,37 +372,21 @@ impl Plugin for MeshFirePlugin {
                 schedule,
                 (
                     clock::advance_fire_clock.in_set(FireStepSystems::AdvanceClock),
-                    igniters::apply_igniters
-                        .in_set(FireStepSystems::Igniters)
-                        .run_if(igniters::fire_clock_moved),
-                    (
-                        background::count_run,
-                        wind::gather_wind,
-                        systems::sample_wind,
-                    )
-                        .chain()
-                        .in_set(FireStepSystems::SampleWind),
-                    systems::advance_fronts.in_set(FireStepSystems::AdvanceFronts),
-                    systems::mark_burnt.in_set(FireStepSystems::MarkBurnt),
-                    systems::prune_swallow_tails.in_set(FireStepSystems::PruneSwallowTails),
-                    systems::resample.in_set(FireStepSystems::Resample),
-                    systems::move_flames.in_set(FireStepSystems::MoveFlames),
-                    systems::emit_flames.in_set(FireStepSystems::EmitFlames),
-                    systems::simulate_flames.in_set(FireStepSystems::SimulateFlames),
-                    (
-                        systems::remote_ignition,
-                        systems::update_burning,
-                        fronts::sync_fronts,
-                        systems::launch_front_steps,
-                    )
-                        .chain()
+                    // Within `RemoteIgnition`: particles light fronts, then the burning
+                    // bookkeeping, then front entities and background launches.
+                    lifecycle::update_burning
+                        .after(flames::remote_ignition::remote_ignition)
+                        .before(fronts::entities::sync_fronts)
                         .in_set(FireStepSystems::RemoteIgnition),
                 ),
             )
-            .add_observer(systems::on_ignite)
-            .add_observer(systems::on_extinguish)
-            .add_observer(fronts::on_body_replaced)
-            .add_plugins((body::FireSurfacesPlugin, visuals::FireVisualsPlugin));
+            .add_observer(lifecycle::on_extinguish)
+            .add_plugins((
+                surfaces::FireSurfacesPlugin,
+                fronts::FireFrontsPlugin { schedule },
+                flames::FireFlamesPlugin { schedule },
+                visuals::FireVisualsPlugin,
+            ));
         #[cfg(feature = "picking")]
         app.add_plugins(picking::FirePickingPlugin);
         #[cfg(feature = "debug")]

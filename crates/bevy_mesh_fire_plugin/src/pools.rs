@@ -1,6 +1,8 @@
 //! Bevy's task pools as the core's [`mesh_fire::JobPool`]: where the fires' and flames'
 //! parallel chunks run.
 
+use crate::settings::FireSettings;
+
 /// Bevy's compute pool as the fires' and flames' [`mesh_fire::JobPool`]: their chunks run on its
 /// threads rather than on threads spawned per pass (which the scheduler was seen to queue
 /// on the busy core, beside the system's own thread, while the other core idled). Scoped
@@ -22,4 +24,9 @@ impl mesh_fire::JobPool for ComputePoolJobs {
             _ => mesh_fire::ScopedThreads.run(count, job),
         }
     }
+}
+
+/// [`FireSettings::threads_side_by_side`] for Bevy's compute pool (which runs systems).
+pub(crate) fn side_by_side_threads(settings: &FireSettings) -> Option<(usize, usize)> {
+    settings.threads_side_by_side(bevy::tasks::ComputeTaskPool::try_get()?.thread_num())
 }

@@ -9,9 +9,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::Fire;
-use crate::body::FireBody;
 use crate::components::{Burning, FireState, SurfaceStatus};
-use crate::systems::FireFlames;
+use crate::flames::FireFlames;
+use crate::surfaces::FireBody;
 use crate::wind::WorldWind;
 
 /// Layout version of [`FireSave`]; saves of another version are refused. (5: the wind's

@@ -413,6 +413,19 @@ fn despawn_remove_and_mesh_changes_mid_burn() {
     assert!(app.world().get::<Burning>(plain).is_none());
     assert!(app.world().get::<FireState>(plain).is_none());
     assert!(samples_world(&mut app, plain).is_empty());
+    // Flammable again, on a mesh unchanged for many frames (so only the `On<Add, Flammable>`
+    // observer sees it): a new surface, and it lights again.
+    app.world_mut()
+        .entity_mut(plain)
+        .insert(Flammable::default());
+    ready(&mut app, plain);
+    app.world_mut().trigger(Ignite {
+        entity: plain,
+        at: IgnitionPoint::Vertex(0),
+    });
+    app.update();
+    assert!(app.world().get::<Burning>(plain).is_some());
+    app.world_mut().despawn(plain);
     // The source asset changed: rebuilt from it, the fire starts over.
     let (edited, source) = spawn(&mut app);
     if let Some(VertexAttributeValues::Float32x3(p)) = app

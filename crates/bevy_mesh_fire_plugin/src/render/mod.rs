@@ -59,8 +59,8 @@ use bevy::shader::ShaderRef;
 
 use crate::FireSystems;
 use crate::clock::{Fire, FireTime};
+use crate::flames::FireFlames;
 use crate::settings::FireSettings;
-use crate::systems::FireFlames;
 
 use mesh_fire::flame_view::{self, ClusterScratch, HEADER_BYTES, LightCluster, PARTICLE_BYTES};
 

@@ -12,9 +12,10 @@
 use bevy::prelude::*;
 
 use crate::Fire;
-use crate::body::FlameGrid;
 use crate::events::IgnitionPoint;
-use crate::systems::{Lit, Placed, light, placement};
+use crate::frames::{Placed, placement};
+use crate::fronts::{Lit, light};
+use crate::surfaces::FlameGrid;
 
 /// Lights flammable surfaces within `radius` of the entity's position (module docs).
 ///

@@ -15,9 +15,9 @@ use std::sync::Arc;
 use bevy::mesh::VertexAttributeValues;
 use bevy::prelude::*;
 
-use crate::body::FireBody;
 use crate::components::Flammable;
-use crate::paint::{BurnPalette, paint_burn};
+use crate::surfaces::FireBody;
+use crate::visuals::{BurnPalette, paint_burn};
 
 /// Burn colours on the meshes (`PostUpdate`, [`crate::FireSystems::Writeback`]). Added by
 /// `MeshFirePlugin`.

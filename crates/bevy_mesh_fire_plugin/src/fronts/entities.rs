@@ -11,7 +11,7 @@
 use bevy::prelude::*;
 use mesh_fire::FrontView;
 
-use crate::body::FireBody;
+use crate::surfaces::FireBody;
 
 /// One live fire front on a flammable entity (a child entity of it): what it is and where.
 /// The plugin writes it; games read it.
