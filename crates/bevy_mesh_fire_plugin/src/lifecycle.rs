@@ -45,7 +45,7 @@ pub(crate) fn update_burning(
                 .any(|&v| sim.burn().is_burning(v, now));
         if burning != body.burning {
             body.burning = burning;
-            body.colors_dirty = true;
+            body.touch();
             if burning {
                 commands.entity(entity).insert(Burning);
             } else {
@@ -80,7 +80,7 @@ pub(crate) fn on_extinguish(
         if local.clamp(lo, hi).distance(local) > local_radius {
             continue;
         }
-        body.colors_dirty = true;
+        body.touch();
         if body.sim.landing() {
             // (Applied when the step away lands, in order with what else waits for it.)
             body.sim

@@ -11,7 +11,9 @@ use thiserror::Error;
 use crate::Fire;
 use crate::components::{Burning, FireState, SurfaceStatus};
 use crate::flames::FireFlames;
+use crate::fronts::FrontCadence;
 use crate::surfaces::FireBody;
+use crate::visuals::BurnColors;
 use crate::wind::WorldWind;
 
 /// Layout version of [`FireSave`]; saves of another version are refused. (5: the wind's
@@ -119,27 +121,30 @@ impl FireSave {
         let clock = world
             .get_resource::<Time<Fire>>()
             .map_or(std::time::Duration::ZERO, Time::elapsed);
-        let mut query = world.query::<(Entity, &mut FireBody, &FireState)>();
+        let mut query = world.query::<(Entity, &mut FireBody, &FrontCadence, &FireState)>();
         let mut bodies: Vec<SavedBody> = query
             .iter_mut(world)
-            .map(|(entity, mut body, state)| {
+            .map(|(entity, mut body, cadence, state)| {
                 // A front step away lands first: a save holds no work in flight.
                 body.sim.land();
-                (entity, body, state)
+                let gathered = cadence.gathered(body.wakes);
+                (entity, body, gathered, state)
             })
-            .map(|(entity, mut body, state)| SavedBody {
-                entity: entity.to_bits(),
-                id: body.id,
-                fully_burnt: body.fully_burnt,
-                scanned_fronts: body.scanned_fronts as u64,
-                burning: body.burning,
-                burnt_fraction: state.burnt_fraction,
-                front_ticks: body.front_ticks,
-                front_secs: body.front_secs,
-                idle_since: body.idle_since,
-                shown_time: state.time(),
-                fire: body.sim.get().snapshot(),
-            })
+            .map(
+                |(entity, mut body, (front_ticks, front_secs), state)| SavedBody {
+                    entity: entity.to_bits(),
+                    id: body.id,
+                    fully_burnt: body.fully_burnt,
+                    scanned_fronts: body.scanned_fronts as u64,
+                    burning: body.burning,
+                    burnt_fraction: state.burnt_fraction,
+                    front_ticks,
+                    front_secs,
+                    idle_since: body.idle_since,
+                    shown_time: state.time(),
+                    fire: body.sim.get().snapshot(),
+                },
+            )
             .collect();
         // Query order is not a save format.
         bodies.sort_by_key(|b| b.id);
@@ -218,15 +223,20 @@ impl FireSave {
             body.fully_burnt = saved.fully_burnt;
             body.scanned_fronts = saved.scanned_fronts as usize;
             body.burning = saved.burning;
-            body.front_ticks = saved.front_ticks;
-            body.front_secs = saved.front_secs;
             body.idle_since = saved.idle_since;
             // Repaint the burn colours from the restored state (an entity with nothing
             // burnt or scorched keeps showing the game's mesh).
-            body.colors_dirty = body.burn_mesh.is_some()
-                || saved.burning
-                || body.sim.get().burn().level.iter().any(|&l| l > 0.0);
-            body.shown_steps = u64::MAX;
+            let has_copy = world
+                .get::<BurnColors>(entity)
+                .is_some_and(|c| c.burn_mesh.is_some());
+            let Some(mut body) = world.get_mut::<FireBody>(entity) else {
+                continue;
+            };
+            let dirty =
+                has_copy || saved.burning || body.sim.get().burn().level.iter().any(|&l| l > 0.0);
+            if dirty {
+                body.touch();
+            }
             body.sim.landed_colors = None;
             let sim = body.sim.get();
             let state = FireState {
@@ -237,13 +247,21 @@ impl FireSave {
                 front_count: sim.front_count() as u32,
                 time: saved.shown_time,
             };
-            let burning = saved.burning;
+            let (burning, wakes) = (saved.burning, body.wakes);
             let mut e = world.entity_mut(entity);
             e.insert(state);
             if burning {
                 e.insert(Burning);
             } else {
                 e.remove::<Burning>();
+            }
+            if let Some(mut cadence) = e.get_mut::<FrontCadence>() {
+                (cadence.front_ticks, cadence.front_secs) = (saved.front_ticks, saved.front_secs);
+                cadence.wakes_seen = wakes;
+            }
+            // Whatever was on screen is not the restored burn.
+            if let Some(mut colors) = e.get_mut::<BurnColors>() {
+                colors.shown_steps = u64::MAX;
             }
         }
         // (Sorted for a lookup per particle.)

@@ -122,7 +122,7 @@ fn light_remote(
     if !body.burning {
         body.wake(now);
         body.burning = true;
-        body.colors_dirty = true;
+        body.touch();
         commands.entity(to).insert(Burning);
     }
     let entity = fronts::spawn_front(commands, to, front, true, at);

@@ -9,7 +9,7 @@ use crate::Fire;
 use crate::components::Burning;
 use crate::flames::{FireFlames, FlameEmitter, flame_settings};
 use crate::frames::to_world;
-use crate::fronts::{FrontsClock, FrontsStepping};
+use crate::fronts::{FrontCadence, FrontsClock, FrontsStepping};
 use crate::pools::side_by_side_threads;
 use crate::settings::FireSettings;
 use crate::surfaces::{FireBody, FlameGrid};
@@ -96,6 +96,7 @@ fn apply_flame_settings(flames: &mut Flames, wanted: FlameSettings) {
 
 /// `EmitFlames`: from each burning body's [`mesh_fire::EmberSites`], captured now (or when
 /// its front step left for the background).
+#[allow(clippy::type_complexity)] // Bevy queries
 pub(crate) fn emit_flames(
     fire_time: Res<Time<Fire>>,
     clock: Res<FrontsClock>,
@@ -104,6 +105,7 @@ pub(crate) fn emit_flames(
     mut bodies: Query<
         (
             &mut FireBody,
+            &FrontCadence,
             &FlameGrid,
             &GlobalTransform,
             Option<&FlameEmitter>,
@@ -115,15 +117,15 @@ pub(crate) fn emit_flames(
     if let (true, Some(a), Some(b)) = (stepping.0, clock.started, clock.ended) {
         flames.balance.fronts_took((b - a).as_secs_f64());
     }
-    for (mut body, ..) in &mut bodies {
-        let landed_now = body.advanced && !body.steps_now;
+    for (mut body, cadence, ..) in &mut bodies {
+        let landed_now = cadence.advanced && !cadence.steps_now;
         body.sim.capture_sites(landed_now);
     }
     let flames = &mut *flames;
     let defaults = *flames.flames.settings();
     let mut emitting: Vec<(EmberSource<'_>, Option<&FlameEmitter>)> = bodies
         .iter()
-        .map(|(body, grid, at, emitter)| {
+        .map(|(body, _, grid, at, emitter)| {
             let source = EmberSource {
                 sites: &body.sim.sites,
                 transform: to_world(at),

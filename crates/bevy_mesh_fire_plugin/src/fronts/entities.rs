@@ -11,6 +11,7 @@
 use bevy::prelude::*;
 use mesh_fire::FrontView;
 
+use super::cadence::FrontCadence;
 use crate::surfaces::FireBody;
 
 /// One live fire front on a flammable entity (a child entity of it): what it is and where.
@@ -135,12 +136,13 @@ pub(crate) fn sync_fronts(
     mut bodies: Query<(
         Entity,
         &FireBody,
+        &FrontCadence,
         &GlobalTransform,
         Option<&mut FrontEntities>,
     )>,
     mut fronts: Query<(&mut FireFront, &mut Transform)>,
 ) {
-    for (parent, body, at, known) in &mut bodies {
+    for (parent, body, cadence, at, known) in &mut bodies {
         // (A step away: its fronts stay as they were until it lands.)
         let (Some(sim), false) = (body.sim.here(), body.sim.landing()) else {
             continue;
@@ -166,7 +168,7 @@ pub(crate) fn sync_fronts(
                 }
                 Some(front) => {
                     if let Ok((mut info, mut local)) = fronts.get_mut(front)
-                        && (body.advanced || info.live_samples == 0)
+                        && (cadence.advanced || info.live_samples == 0)
                     {
                         local.translation = describe(&view, at, &mut info);
                     }

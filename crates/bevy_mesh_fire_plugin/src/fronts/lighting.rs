@@ -123,7 +123,7 @@ pub(crate) fn light(
     let site = ignition_site(body, at, to_world)?;
     if body.sim.landing() {
         body.sim.defer_ignite(site, igniter);
-        body.colors_dirty = true;
+        body.touch();
         return Ok(Lit::Later);
     }
     body.wake(now);
@@ -134,7 +134,7 @@ pub(crate) fn light(
     let Ignition::Started(front_id) = lit? else {
         return Ok(Lit::Nothing);
     };
-    body.colors_dirty = true;
+    body.touch();
     if !body.burning {
         body.burning = true;
         commands.entity(entity).insert(Burning);

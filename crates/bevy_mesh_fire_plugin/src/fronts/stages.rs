@@ -10,6 +10,7 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use mesh_fire::LocalWind;
 
+use super::cadence::FrontCadence;
 use crate::Fire;
 use crate::background::{self};
 use crate::components::{Burning, FireState, Flammable};
@@ -17,7 +18,7 @@ use crate::frames::to_world;
 use crate::pools::side_by_side_threads;
 use crate::settings::FireSettings;
 use crate::surfaces::FireBody;
-use crate::visuals::BurnPalette;
+use crate::visuals::{BurnColors, BurnPalette};
 use crate::wind::WorldWind;
 
 /// Whether any entity's fronts step this tick (set in `SampleWind`; apart from
@@ -42,84 +43,95 @@ pub(crate) fn sample_wind(
     wind: Res<WorldWind>,
     mut clock: ResMut<FrontsClock>,
     mut stepping: ResMut<FrontsStepping>,
-    mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform), With<Burning>>,
+    mut bodies: Query<
+        (
+            &mut FireBody,
+            &mut FrontCadence,
+            &Flammable,
+            &GlobalTransform,
+        ),
+        With<Burning>,
+    >,
 ) {
     let tick = fire_time.delta_secs_f64();
     let front_threads =
         side_by_side_threads(&settings).map_or(settings.front_threads, |(fronts, _)| fronts);
-    bodies.par_iter_mut().for_each(|(mut body, flammable, at)| {
-        let body = &mut *body;
-        (body.steps_now, body.advanced) = (false, false);
-        if body.sim.landing() {
-            // A step away keeps the cadence it left with, and lands when the next is due.
-            let gathered = body.front_secs + tick;
-            if settings
-                .front_substeps(gathered, tick, body.sim.spacing_dt())
-                .is_none()
+    bodies
+        .par_iter_mut()
+        .for_each(|(mut body, mut cadence, flammable, at)| {
+            let (body, cadence) = (&mut *body, &mut *cadence);
+            cadence.follow_wakes(body.wakes);
+            (cadence.steps_now, cadence.advanced) = (false, false);
+            if body.sim.landing() {
+                // A step away keeps the cadence it left with, and lands when the next is due.
+                let gathered = cadence.front_secs + tick;
+                if settings
+                    .front_substeps(gathered, tick, body.sim.spacing_dt())
+                    .is_none()
+                {
+                    cadence.front_ticks = cadence.front_ticks.saturating_add(1);
+                    cadence.front_secs = gathered;
+                    return;
+                }
+                cadence.advanced = body.sim.land().1;
+            }
+            let sim = body.sim.get();
+            let (_, rotation, _) = at.to_scale_rotation_translation();
+            sim.set_gravity(rotation.inverse() * settings.gravity);
+            let (speed, k_wind, k_slope) = flammable.spread(&settings);
+            if sim.settings().speed != speed
+                || sim.settings().k_wind != k_wind
+                || sim.settings().k_slope != k_slope
             {
-                body.front_ticks = body.front_ticks.saturating_add(1);
-                body.front_secs = gathered;
+                // Rejected values keep the old ones; the flammable's docs say which are valid.
+                let _ = sim.set_spread(speed, k_wind, k_slope);
+            }
+            // Fronts step once enough runs have gathered, by exactly the time gathered.
+            cadence.front_ticks = cadence.front_ticks.saturating_add(1);
+            cadence.front_secs += tick;
+            let substeps = settings.front_substeps(cadence.front_secs, tick, sim.spacing_dt());
+            let Some(substeps) = substeps else {
+                return;
+            };
+            let dt = (cadence.front_secs / f64::from(substeps)) as f32;
+            cadence.launch_runs = cadence.front_ticks;
+            (cadence.front_ticks, cadence.front_secs) = (0, 0.0);
+            if sim.dt() != dt {
+                let _ = sim.set_dt(dt);
+            }
+            if background::steps_in_background(&settings, sim, substeps) {
+                // (Its wind is sampled at launch, after this run's ignitions.)
+                cadence.launch = true;
                 return;
             }
-            body.advanced = body.sim.land().1;
-        }
-        let sim = body.sim.get();
-        let (_, rotation, _) = at.to_scale_rotation_translation();
-        sim.set_gravity(rotation.inverse() * settings.gravity);
-        let (speed, k_wind, k_slope) = flammable.spread(&settings);
-        if sim.settings().speed != speed
-            || sim.settings().k_wind != k_wind
-            || sim.settings().k_slope != k_slope
-        {
-            // Rejected values keep the old ones; the flammable's docs say which are valid.
-            let _ = sim.set_spread(speed, k_wind, k_slope);
-        }
-        // Fronts step once enough runs have gathered, by exactly the time gathered.
-        body.front_ticks = body.front_ticks.saturating_add(1);
-        body.front_secs += tick;
-        let substeps = settings.front_substeps(body.front_secs, tick, sim.spacing_dt());
-        let Some(substeps) = substeps else {
-            return;
-        };
-        let dt = (body.front_secs / f64::from(substeps)) as f32;
-        body.launch_runs = body.front_ticks;
-        (body.front_ticks, body.front_secs) = (0, 0.0);
-        if sim.dt() != dt {
-            let _ = sim.set_dt(dt);
-        }
-        if background::steps_in_background(&settings, sim, substeps) {
-            // (Its wind is sampled at launch, after this run's ignitions.)
-            body.launch = true;
-            return;
-        }
-        (body.steps_now, body.advanced) = (true, true);
-        sim.set_threads(front_threads);
-        let local = LocalWind::new(&wind.field, to_world(at), wind.time);
-        for _ in 1..substeps {
+            (cadence.steps_now, cadence.advanced) = (true, true);
+            sim.set_threads(front_threads);
+            let local = LocalWind::new(&wind.field, to_world(at), wind.time);
+            for _ in 1..substeps {
+                if sim.live_samples() > 0 {
+                    sim.sample_wind_from(&local, wind.time);
+                }
+                sim.advance_fronts();
+                sim.mark_burnt();
+                sim.prune_swallow_tails();
+                sim.resample();
+            }
             if sim.live_samples() > 0 {
                 sim.sample_wind_from(&local, wind.time);
             }
-            sim.advance_fronts();
-            sim.mark_burnt();
-            sim.prune_swallow_tails();
-            sim.resample();
-        }
-        if sim.live_samples() > 0 {
-            sim.sample_wind_from(&local, wind.time);
-        }
-    });
-    stepping.0 = bodies.iter().any(|(body, ..)| body.steps_now);
+        });
+    stepping.0 = bodies.iter().any(|(_, cadence, ..)| cadence.steps_now);
     clock.started = Some(bevy::platform::time::Instant::now());
     clock.ended = None;
 }
 
 /// Bodies the front stages step: burning ones (idle ones cost nothing per run).
-type Stepped<'w, 's> = Query<'w, 's, &'static mut FireBody, With<Burning>>;
+type Stepped<'w, 's> = Query<'w, 's, (&'static mut FireBody, &'static FrontCadence), With<Burning>>;
 
 /// `AdvanceFronts`.
 pub(crate) fn advance_fronts(mut bodies: Stepped) {
-    bodies.par_iter_mut().for_each(|mut body| {
-        if body.steps_now {
+    bodies.par_iter_mut().for_each(|(mut body, cadence)| {
+        if cadence.steps_now {
             body.sim.get().advance_fronts();
         }
     });
@@ -128,13 +140,16 @@ pub(crate) fn advance_fronts(mut bodies: Stepped) {
 /// `MarkBurnt`: commits the burn, then updates [`FireState`]; a fully burnt entity's
 /// [`FullyBurnt`] is sent at the end of the tick ([`update_burning`]). (No commands here: a
 /// sync point after this stage would stall the flame motion running beside the fronts.)
-pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState), With<Burning>>) {
-    bodies.par_iter_mut().for_each(|(mut body, _)| {
-        if body.steps_now {
+#[allow(clippy::type_complexity)] // Bevy queries
+pub(crate) fn mark_burnt(
+    mut bodies: Query<(&mut FireBody, &FrontCadence, &mut FireState), With<Burning>>,
+) {
+    bodies.par_iter_mut().for_each(|(mut body, cadence, _)| {
+        if cadence.steps_now {
             body.sim.get().mark_burnt();
         }
     });
-    for (mut body, mut state) in &mut bodies {
+    for (mut body, _, mut state) in &mut bodies {
         // (A step away: the state it left from stands.)
         if body.sim.landing() {
             continue;
@@ -168,8 +183,8 @@ pub(crate) fn mark_burnt(mut bodies: Query<(&mut FireBody, &mut FireState), With
 
 /// `PruneSwallowTails`.
 pub(crate) fn prune_swallow_tails(mut bodies: Stepped) {
-    bodies.par_iter_mut().for_each(|mut body| {
-        if body.steps_now {
+    bodies.par_iter_mut().for_each(|(mut body, cadence)| {
+        if cadence.steps_now {
             body.sim.get().prune_swallow_tails();
         }
     });
@@ -177,8 +192,8 @@ pub(crate) fn prune_swallow_tails(mut bodies: Stepped) {
 
 /// `Resample`.
 pub(crate) fn resample(mut bodies: Stepped, mut clock: ResMut<FrontsClock>) {
-    bodies.par_iter_mut().for_each(|mut body| {
-        if body.steps_now {
+    bodies.par_iter_mut().for_each(|(mut body, cadence)| {
+        if cadence.steps_now {
             body.sim.get().resample();
         }
     });
@@ -190,10 +205,19 @@ pub(crate) fn resample(mut bodies: Stepped, mut clock: ResMut<FrontsClock>) {
 pub(crate) fn launch_front_steps(
     wind: Res<WorldWind>,
     pace: Res<background::StepPace>,
-    mut bodies: Query<(&mut FireBody, &Flammable, &GlobalTransform), With<Burning>>,
+    mut bodies: Query<
+        (
+            &mut FireBody,
+            &mut FrontCadence,
+            &BurnColors,
+            &Flammable,
+            &GlobalTransform,
+        ),
+        With<Burning>,
+    >,
 ) {
-    for (mut body, flammable, at) in &mut bodies {
-        if !std::mem::take(&mut body.launch) {
+    for (mut body, mut cadence, colors, flammable, at) in &mut bodies {
+        if !std::mem::take(&mut cadence.launch) {
             continue;
         }
         let body = &mut *body;
@@ -202,7 +226,7 @@ pub(crate) fn launch_front_steps(
             let local = LocalWind::new(&wind.field, at.affine(), wind.time);
             sim.sample_wind_from(&local, wind.time);
         }
-        let palette = BurnPalette::new(flammable, Arc::clone(&body.base_colors));
-        body.sim.launch(palette, &pace.0, body.launch_runs);
+        let palette = BurnPalette::new(flammable, Arc::clone(&colors.base_colors));
+        body.sim.launch(palette, &pace.0, cadence.launch_runs);
     }
 }

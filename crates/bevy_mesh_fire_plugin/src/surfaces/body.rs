@@ -11,25 +11,22 @@ use mesh_fire::{ClosestPointGrid, Surface};
 use crate::background::SimSlot;
 use crate::events::IgnitionPoint;
 
-/// The fire of one flammable entity (private: games read [`FireState`]).
+/// The fire of one flammable entity and where it is in its life (private: games read
+/// [`crate::FireState`]). Beside it, each concern keeps its own component: the burn's look
+/// ([`crate::visuals::BurnColors`]), when the fronts step ([`crate::fronts::FrontCadence`])
+/// and what the flames read ([`FlameGrid`]).
 #[derive(Component)]
 pub(crate) struct FireBody {
     /// Stable id, carried by the flame particles this entity emits.
     pub id: u32,
     /// The mesh asset the surface was built from (the game's).
     pub source: Handle<Mesh>,
-    /// The entity's own copy of it, whose vertex colours show the burn (in `Mesh3d`): made
-    /// when the entity first burns, so props that never burn share the game's mesh.
-    pub burn_mesh: Option<Handle<Mesh>>,
     /// The surface and closest-point grid, shared with every entity on the same mesh (held
     /// here: [`SharedSurfaces`] keeps only weak references, so it dies with its last user).
     #[allow(dead_code)]
     pub shared: Arc<SharedSurface>,
     /// The simulation, here or away on a background front step ([`crate::background`]).
     pub sim: SimSlot,
-    /// Vertex colours of the source mesh (white when it has none), input order; read when
-    /// the burn mesh is made and when burn colours are painted.
-    pub base_colors: Arc<Vec<[f32; 4]>>,
     /// Whether the entity is fully burnt ([`crate::FullyBurnt`] sent or about to be).
     pub fully_burnt: bool,
     /// [`crate::FullyBurnt`] is due at the end of this tick.
@@ -38,24 +35,12 @@ pub(crate) struct FireBody {
     pub scanned_fronts: usize,
     /// Whether the entity counted as burning after the last tick.
     pub burning: bool,
-    /// Fixed steps already shown on the mesh's colours.
-    pub shown_steps: u64,
-    /// Colours need one more write (the fire just went out, or was relit).
-    pub colors_dirty: bool,
-    /// Runs of the fire schedule since the fronts last stepped (see
-    /// [`FireSettings::max_front_step`]), and the fire seconds they add up to (runs may
-    /// differ in length).
-    pub front_ticks: u32,
-    pub front_secs: f64,
-    /// Whether the fronts step this tick in the front stages (decided in `SampleWind`).
-    pub steps_now: bool,
-    /// Whether the fronts step this tick in the background: launched at the end of the run.
-    pub launch: bool,
-    /// Runs the step launched gathered (the runs it may take to land).
-    pub launch_runs: u32,
-    /// Whether the fire's state moved this tick (stepped in the stages, or a background
-    /// step landed).
-    pub advanced: bool,
+    /// Bumped when the burn's look changes outside a front step (lit, relit, gone out,
+    /// restored): the visuals ([`crate::visuals::BurnColors`]) repaint once more.
+    pub revision: u32,
+    /// Times the body woke from idle: its fronts' cadence ([`crate::fronts::FrontCadence`])
+    /// gathers afresh after each.
+    pub wakes: u32,
     /// The fire clock ([`Time<Fire>`](crate::Fire), seconds) when the body went idle (not
     /// [`Burning`]: the fire systems leave it alone); `None` while it burns. Its simulation's
     /// clock is caught up from here when something wakes it or reads it.
@@ -81,8 +66,13 @@ impl FireBody {
         if self.idle_since.is_some() {
             self.catch_up(now);
             self.idle_since = None;
-            (self.front_ticks, self.front_secs) = (0, 0.0);
+            self.wakes = self.wakes.wrapping_add(1);
         }
+    }
+
+    /// Marks the burn's look changed outside a step (see [`FireBody::revision`]).
+    pub(crate) fn touch(&mut self) {
+        self.revision = self.revision.wrapping_add(1);
     }
 
     /// Puts a body that is not burning back to sleep at fire clock `now`.

@@ -12,7 +12,9 @@ use super::body::*;
 use super::build::*;
 use crate::background::SimSlot;
 use crate::components::{Burning, FireState, Flammable, Fuel, SurfaceStatus};
+use crate::fronts::FrontCadence;
 use crate::settings::FireSettings;
+use crate::visuals::BurnColors;
 
 /// Surfaces for flammable entities (`PreUpdate`, [`crate::FireSystems::Prepare`]): builds,
 /// rebuilds, sharing between entities on one mesh, and clean-up when an entity stops being
@@ -47,7 +49,7 @@ pub(crate) fn queue_surface_builds(
     mut mesh_events: MessageReader<AssetEvent<Mesh>>,
     mut shared: ResMut<SharedSurfaces>,
     new: Query<(Entity, Ref<Mesh3d>), (With<Flammable>, Without<FireBody>, Without<SurfaceBuild>)>,
-    mut bodies: Query<(Entity, &FireBody, Ref<Mesh3d>, &mut FireState)>,
+    mut bodies: Query<(Entity, &FireBody, &BurnColors, Ref<Mesh3d>, &mut FireState)>,
 ) {
     let modified: Vec<AssetId<Mesh>> = mesh_events
         .read()
@@ -67,11 +69,11 @@ pub(crate) fn queue_surface_builds(
                 .insert(SurfaceBuild::of(mesh.0.clone()));
         }
     }
-    for (entity, body, mesh, mut state) in &mut bodies {
+    for (entity, body, colors, mesh, mut state) in &mut bodies {
         if !mesh.is_changed() && !modified.contains(&body.source.id()) {
             continue;
         }
-        let shown = body.burn_mesh.as_ref().unwrap_or(&body.source);
+        let shown = colors.burn_mesh.as_ref().unwrap_or(&body.source);
         let swapped = mesh.0.id() != shown.id();
         if swapped || modified.contains(&body.source.id()) {
             let source = if swapped {
@@ -83,7 +85,7 @@ pub(crate) fn queue_surface_builds(
             // (The game's mesh shows again: the fire starts over, its copy is dropped.)
             commands
                 .entity(entity)
-                .remove::<(FireBody, FlameGrid, Burning)>()
+                .remove::<(FireBody, BurnColors, FrontCadence, FlameGrid, Burning)>()
                 .insert((SurfaceBuild::of(source.clone()), Mesh3d(source)));
         }
     }
@@ -305,22 +307,14 @@ fn install(
     let body = FireBody {
         id,
         source,
-        burn_mesh: None,
         shared: built.shared,
         sim: SimSlot::new(sim),
-        base_colors,
         fully_burnt: false,
         announce_fully_burnt: false,
         scanned_fronts: 0,
         burning: false,
-        shown_steps: 0,
-        colors_dirty: false,
-        front_ticks: 0,
-        front_secs: 0.0,
-        steps_now: false,
-        launch: false,
-        launch_runs: 0,
-        advanced: false,
+        revision: 0,
+        wakes: 0,
         idle_since: Some(now),
     };
     let pending = pending
@@ -329,7 +323,12 @@ fn install(
     commands
         .entity(entity)
         .remove::<(SurfaceBuild, PendingIgnitions)>()
-        .insert((body, FlameGrid { id, grid }));
+        .insert((
+            body,
+            BurnColors::new(base_colors),
+            FrontCadence::default(),
+            FlameGrid { id, grid },
+        ));
     for at in pending {
         commands.trigger(crate::events::Ignite { entity, at });
     }
@@ -355,6 +354,8 @@ pub(crate) fn on_flammable_added(
 pub(crate) fn on_flammable_removed(remove: On<Remove, Flammable>, mut commands: Commands) {
     commands.entity(remove.entity).try_remove::<(
         FireBody,
+        BurnColors,
+        FrontCadence,
         FlameGrid,
         SurfaceBuild,
         PendingIgnitions,

@@ -15,9 +15,10 @@ use std::sync::Arc;
 use bevy::mesh::VertexAttributeValues;
 use bevy::prelude::*;
 
+use super::colors::BurnColors;
+use super::paint::{BurnPalette, paint_burn};
 use crate::components::Flammable;
 use crate::surfaces::FireBody;
-use crate::visuals::{BurnPalette, paint_burn};
 
 /// Burn colours on the meshes (`PostUpdate`, [`crate::FireSystems::Writeback`]). Added by
 /// `MeshFirePlugin`.
@@ -43,11 +44,11 @@ pub(crate) fn sync_burn_colors(
     mut meshes: ResMut<Assets<Mesh>>,
     // (Bodies that burn, or changed since: idle props are not looked at.)
     mut bodies: Query<
-        (Entity, &mut FireBody, &Flammable),
+        (Entity, &mut FireBody, &mut BurnColors, &Flammable),
         Or<(With<crate::components::Burning>, Changed<FireBody>)>,
     >,
 ) {
-    for (entity, mut body, flammable) in &mut bodies {
+    for (entity, mut body, mut shown, flammable) in &mut bodies {
         // (Read first: bodies with nothing to show are neither written nor marked changed.)
         let landed = body.sim.landed_colors.is_some();
         let steps = match body.sim.here() {
@@ -55,21 +56,22 @@ pub(crate) fn sync_burn_colors(
             _ if landed => 0,
             _ => continue,
         };
-        if !landed && (steps == body.shown_steps || !(body.burning || body.colors_dirty)) {
+        let dirty = body.revision != shown.shown_revision;
+        if !landed && (steps == shown.shown_steps || !(body.burning || dirty)) {
             continue;
         }
-        let body = &mut *body;
-        let handle = match &body.burn_mesh {
+        let (body, shown) = (&mut *body, &mut *shown);
+        let handle = match &shown.burn_mesh {
             Some(handle) => handle.clone(),
             None => {
                 let Some(source) = meshes.get(&body.source) else {
                     continue;
                 };
                 let mut copy = source.clone();
-                copy.insert_attribute(Mesh::ATTRIBUTE_COLOR, (*body.base_colors).clone());
+                copy.insert_attribute(Mesh::ATTRIBUTE_COLOR, (*shown.base_colors).clone());
                 let handle = meshes.add(copy);
                 commands.entity(entity).insert(Mesh3d(handle.clone()));
-                body.burn_mesh = Some(handle.clone());
+                shown.burn_mesh = Some(handle.clone());
                 handle
             }
         };
@@ -84,7 +86,7 @@ pub(crate) fn sync_burn_colors(
                 body.sim.spare_colors = old;
             }
             mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colors);
-            body.shown_steps = painted;
+            shown.shown_steps = painted;
             continue;
         }
         let Ok(VertexAttributeValues::Float32x4(colors)) =
@@ -98,11 +100,11 @@ pub(crate) fn sync_burn_colors(
         let mut painted = std::mem::take(colors);
         paint_burn(
             sim,
-            &BurnPalette::new(flammable, Arc::clone(&body.base_colors)),
+            &BurnPalette::new(flammable, Arc::clone(&shown.base_colors)),
             &mut painted,
         );
         *colors = painted;
-        body.shown_steps = steps;
-        body.colors_dirty = false;
+        shown.shown_steps = steps;
+        shown.shown_revision = body.revision;
     }
 }
