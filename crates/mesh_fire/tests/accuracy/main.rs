@@ -7,7 +7,8 @@
 //! (`cargo test`), and in the larger sweep from `MESH_FIRE_SEED` (CI fixes it; unset, each
 //! run draws a new seed and prints it). The sweep and the table:
 //! `cargo test --release -p mesh_fire --test accuracy -- --ignored --nocapture`;
-//! `MESH_FIRE_SCALE`, `MESH_FIRE_FAMILY` and `MESH_FIRE_SITE` narrow the table, and
+//! `MESH_FIRE_SCALE`, `MESH_FIRE_FAMILY` and `MESH_FIRE_SITE` narrow the table (a site
+//! name after `=` matches exactly), and
 //! `MESH_FIRE_DUMP=file` writes each case's per-vertex `x y z arrival distance`.
 
 mod cases;
@@ -225,10 +226,14 @@ fn table() {
             continue;
         }
         let only_site = std::env::var("MESH_FIRE_SITE").unwrap_or_default();
-        for (site, sites) in family
-            .sites
-            .iter()
-            .filter(|(s, _)| s.contains(only_site.as_str()))
+        for (site, sites) in
+            family
+                .sites
+                .iter()
+                .filter(|(s, _)| match only_site.strip_prefix('=') {
+                    Some(exact) => s == exact,
+                    None => s.contains(only_site.as_str()),
+                })
         {
             let o = family.case.burn(sites, None);
             println!("{}", row(&family.case.name, site, &o));
