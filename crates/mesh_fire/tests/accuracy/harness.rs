@@ -149,8 +149,31 @@ impl Case {
             }
         }
         let limit = 200_000;
+        let trace = std::env::var("MESH_FIRE_TRACE").ok();
+        let mut traced = String::new();
         while !fire.is_finished() && fire.steps() < limit {
             fire.step();
+            if trace.is_some() {
+                let s = fire.samples();
+                for k in 0..s.alive.len() {
+                    if s.alive[k] {
+                        let (p, d) = (s.position[k], s.direction[k]);
+                        traced += &format!(
+                            "{} {} {} {} {} {} {}\n",
+                            fire.steps(),
+                            p.x,
+                            p.y,
+                            p.z,
+                            d.x,
+                            d.z,
+                            s.id[k]
+                        );
+                    }
+                }
+            }
+        }
+        if let Some(path) = trace {
+            std::fs::write(path, traced).ok();
         }
         let sources: Vec<Source> = sites
             .iter()

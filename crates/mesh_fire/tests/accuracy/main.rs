@@ -9,7 +9,8 @@
 //! `cargo test --release -p mesh_fire --test accuracy -- --ignored --nocapture`;
 //! `MESH_FIRE_SCALE`, `MESH_FIRE_FAMILY` and `MESH_FIRE_SITE` narrow the table (a site
 //! name after `=` matches exactly), and
-//! `MESH_FIRE_DUMP=file` writes each case's per-vertex `x y z arrival distance`.
+//! `MESH_FIRE_DUMP=file` writes each case's per-vertex `x y z arrival distance`, and
+//! `MESH_FIRE_TRACE=file` every live sample after each step (`step x y z dx dz id`).
 
 mod cases;
 mod harness;
