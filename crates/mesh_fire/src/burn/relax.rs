@@ -382,6 +382,46 @@ impl ArrivalRelaxation {
     }
 }
 
+/// Boundary vertices whose corner angles add up to more than this (radians) are reflex
+/// corners of the domain: a wave passing one wraps round it as a circle about it (a
+/// notch's corner, a hole's). A wavy or straight rim's vertices sum to about π.
+pub(crate) const REFLEX_CORNER_ANGLE: f64 = 1.25 * std::f64::consts::PI;
+
+/// When the wave can reach point `q` round the burnt reflex corners ([`REFLEX_CORNER_ANGLE`])
+/// among the corners of `faces` within `reach` of it: the earliest of a corner's time plus
+/// the straight distance from it, the exact geodesic distance in a corner's shadow on flat
+/// ground; infinite when there is no such corner. Chain ends grow new samples in a
+/// corner's shadow no earlier than this ([`crate::front::chain_ends`]).
+pub(crate) fn around_corners(ctx: &RelaxContext<'_>, faces: &[u32], q: Vec3, reach: f32) -> f32 {
+    let burn = ctx.burn;
+    let mut best = f32::INFINITY;
+    for &f in faces {
+        for c in ctx.surface.face_verts(f) {
+            let ci = c as usize;
+            let reflex = ctx.surface.vertex_kind(c) == Some(crate::VertexKind::Boundary)
+                && ctx
+                    .surface
+                    .angle_sum(c)
+                    .is_some_and(|a| a > REFLEX_CORNER_ANGLE);
+            if !reflex || !burn.is_burnt(c) || ctx.vertex_pos[ci].distance(q) > reach {
+                continue;
+            }
+            let fuel = ctx.uniform_fuel.unwrap_or(burn.fuel[ci]);
+            let heading = burn.direction[ci];
+            // (The speed as in the estimates above: the heading's, with wind.)
+            let v = if ctx.law.is_isotropic() || heading == Vec3::ZERO {
+                ctx.law.speed * fuel
+            } else {
+                ctx.law.at(heading, burn.spread_wind[ci], fuel)
+            };
+            if v > 0.0 {
+                best = best.min(burn.arrival[ci] + ctx.vertex_pos[ci].distance(q) / v);
+            }
+        }
+    }
+    best
+}
+
 /// When burnt vertex `x` offers its neighbours estimates: [`OFFER_SPACINGS`] of travel after
 /// it burnt.
 #[inline]

@@ -1,19 +1,37 @@
 //! Chain ends (module docs of [`crate::sim`], step 4): two ends separated by dead samples
 //! rejoin while the ground between them is unburnt; an end beside unburnt shadow grows a
 //! sample into it (Huygens), so fronts wrap around holes and along boundaries.
+//!
+//! A grown sample starts on the front line of now, so it must not be placed ahead of the
+//! wave. Beside a chain end that has just passed an obstacle's reflex corner (a notch's, a
+//! hole's), the wave in the corner's shadow is a circle about the corner: a sample aimed
+//! outside that circle moves back onto it, and one whose nearest surface point lies round
+//! the corner (on the far wall, out of the end's sight) is not grown. Without this, a
+//! U-shaped domain lit in one arm burnt the other arm 0.6 edge lengths early on average.
 
 use glam::Vec3;
 
+use crate::burn::relax::{REFLEX_CORNER_ANGLE, around_corners};
 use crate::front::FrontSamples;
+use crate::geodesic::TraceStop;
 use crate::sim::FireSim;
+use crate::surface::SurfacePoint;
 
 /// Farthest apart two chain ends rejoin, in units of `h_max`.
 const RECONNECT_SPACINGS: f32 = 2.0;
 /// How far to the side of a chain end a grown sample starts, in units of `h_max`.
 const GROW_SIDE_SPACINGS: f32 = 0.75;
+/// How far (units of `h_max`) a grown sample may start ahead of the earliest time the wave
+/// can reach it ([`around_corners`]).
+const GROW_LEAD_SPACINGS: f32 = 0.1;
+/// Burnt corners farther than this (units of `h_max`) from a grown sample do not bound when
+/// the wave reaches it (see [`around_corners`]).
+const CORNER_REACH_SPACINGS: f32 = 2.0;
 /// A grown sample's projection onto the surface must land this close (units of `h_max`) to
 /// where it was aimed; farther means the side is off the surface (a hole, past a boundary).
 const ON_SURFACE_SPACINGS: f32 = 0.25;
+/// Times a grown sample ahead of the wave moves back toward it before it is given up.
+const PULL_BACKS: usize = 2;
 
 impl FireSim {
     /// Whether chain ends `a` and `b` (separated by dead samples) should rejoin.
@@ -42,7 +60,7 @@ impl FireSim {
         if gap <= self.h_max || !gap.is_finite() {
             return 0;
         }
-        self.grow_beside(end, pd - pe, out)
+        self.grow_beside(end, pd - pe, self.samples.face[dead], out)
     }
 
     /// Huygens at an open front's end (a front lit on a boundary vertex): the end has no
@@ -59,21 +77,60 @@ impl FireSim {
         out: &mut FrontSamples,
     ) -> u32 {
         let side = self.samples.position[end] - self.samples.position[inner];
-        self.grow_beside(end, side, out)
+        self.grow_beside(end, side, self.samples.face[inner], out)
     }
 
     /// The growth both chain-end rules share: a new sample 3/4 h_max from live sample `end`
     /// toward `side` (perpendicular to its heading), heading 45° toward that side, at the
     /// end's speed — if that point is on the surface (not over a hole or past a boundary)
     /// and unburnt.
-    fn grow_beside(&mut self, end: usize, side: Vec3, out: &mut FrontSamples) -> u32 {
+    fn grow_beside(
+        &mut self,
+        end: usize,
+        side: Vec3,
+        neighbour_face: u32,
+        out: &mut FrontSamples,
+    ) -> u32 {
         let pe = self.samples.position[end];
         let d = self.samples.direction[end];
         let side = (side - d * side.dot(d)).normalize_or_zero();
         if side == Vec3::ZERO {
             return 0;
         }
-        let q = pe + side * (GROW_SIDE_SPACINGS * self.h_max);
+        let heading = (d + side).normalize_or_zero();
+        let mut q = pe + side * (GROW_SIDE_SPACINGS * self.h_max);
+        // Not ahead of the wave: a new sample starts on the front line of now, so one
+        // placed where the fire cannot be yet would burn everything beyond it early. That
+        // happens beside a chain end that has just passed an obstacle's corner, where the
+        // wave is a circle about the corner (`around_corners`): there the point moves back
+        // along the new sample's heading by its lead, to where the wave is now.
+        let v = self.samples.speed[end];
+        let now = self.time as f32;
+        let slack = GROW_LEAD_SPACINGS * self.h_max / v.max(f32::MIN_POSITIVE);
+        let lead = |q: Vec3| {
+            let point = self.project_near(q, end, end, self.h_max);
+            // (The neighbour stopped where the obstacle is: its face holds the corner.)
+            let faces = [point.face, self.samples.face[end], neighbour_face];
+            let reach = CORNER_REACH_SPACINGS * self.h_max;
+            let reached = around_corners(&self.relax_context(), &faces, q, reach);
+            if reached.is_finite() {
+                reached - now
+            } else {
+                0.0
+            }
+        };
+        if v > 0.0 {
+            for _ in 0..PULL_BACKS {
+                let ahead = lead(q);
+                if ahead <= slack {
+                    break;
+                }
+                q -= heading * (ahead * v);
+            }
+            if lead(q) > slack {
+                return 0;
+            }
+        }
         let point = self.project_near(q, end, end, self.h_max);
         // Off the surface (over a hole or past a boundary), or already burnt: nothing to do.
         let on_surface = self
@@ -83,12 +140,46 @@ impl FireSim {
         if !on_surface || !matches!(self.is_burnt(point), Ok(false)) {
             return 0;
         }
+        // Next to an obstacle's corner, the nearest surface point may lie round the corner
+        // (on its far wall), where the wave has not come: there the point must be in the
+        // end's sight, the straightest geodesic from the end reaching it.
+        let faces = [point.face, self.samples.face[end], neighbour_face];
+        if self.near_reflex_corner(&faces, pe, CORNER_REACH_SPACINGS * self.h_max) {
+            let start = SurfacePoint::new(self.samples.face[end], self.samples.bary[end]);
+            let to_q = q - pe;
+            let Ok(mut path) = self.surface.tangent_at(start, to_q) else {
+                return 0;
+            };
+            let traced = self.surface.advance(&mut path, to_q.length(), None);
+            if traced.stop != TraceStop::Length
+                && traced.length < to_q.length() - ON_SURFACE_SPACINGS * self.h_max
+            {
+                return 0;
+            }
+        }
         let Ok(t) = self.surface.tangent_at(point, d + side) else {
             return 0;
         };
         let s = self.sample_from(&t, self.samples.speed[end]);
         out.push(s);
         1
+    }
+}
+
+impl FireSim {
+    /// Whether a reflex boundary corner ([`REFLEX_CORNER_ANGLE`]) among the corners of
+    /// `faces` lies within `reach` of `p`.
+    fn near_reflex_corner(&self, faces: &[u32], p: Vec3, reach: f32) -> bool {
+        faces.iter().any(|&f| {
+            self.surface.face_verts(f).into_iter().any(|c| {
+                self.surface.vertex_kind(c) == Some(crate::VertexKind::Boundary)
+                    && self
+                        .surface
+                        .angle_sum(c)
+                        .is_some_and(|a| a > REFLEX_CORNER_ANGLE)
+                    && self.vertex_pos[c as usize].distance(p) <= reach
+            })
+        })
     }
 }
 
@@ -198,6 +289,62 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A wave wrapping an obstacle's reflex corner is a circle about the corner: samples
+    /// grown into the corner's shadow start on that circle, never ahead of it (else the
+    /// whole shadow burns early), and the wave does wrap round.
+    #[test]
+    fn growth_round_a_corner_starts_no_earlier_than_the_wave() {
+        use std::sync::Arc;
+
+        use crate::sim::testing::fence_open_ends;
+        use crate::sim::{FireSim, FireSimSettings};
+        use crate::surface::Surface;
+
+        // An L: the quadrant x > 0, z > 0 is gone; the corner at the origin is reflex.
+        let mesh = crate::shapes::grid_where(40, 40, 4.0, |x, z| x < 0.0 || z < 0.0);
+        let surface = Arc::new(Surface::from_mesh(&mesh).unwrap());
+        let settings = FireSimSettings {
+            h_max: Some(H_MAX / 2.0),
+            initial_samples: 3,
+            dt: Some(0.025),
+            k_wind: 0.0,
+            ..FireSimSettings::default()
+        };
+        let mut fire = FireSim::new(surface, settings).unwrap();
+        // A straight front in the left arm heading -z, its right end beside the wall x = 0.
+        let fi = add_front(
+            &mut fire,
+            &line(12, (-0.56, 0.3), (0.05, 0.0)),
+            &[Vec3::NEG_Z; 12],
+            false,
+        );
+        fire.time = 0.0;
+        fence_open_ends(&mut fire, fi);
+        let corner = (0..fire.vertex_pos.len() as u32)
+            .find(|&v| fire.vertex_pos[v as usize].length() < 1e-6)
+            .unwrap();
+        let mut wrapped = false;
+        for _ in 0..40 {
+            fire.step();
+            let Some(tc) = fire.arrival_time(corner) else {
+                continue;
+            };
+            let radius = (fire.time as f32 - tc) * fire.settings.speed;
+            for i in 0..fire.samples.len() {
+                let p = fire.samples.position[i];
+                // In the shadow: past the corner on the far side of the wall x = 0.
+                if fire.samples.alive[i] && p.x > 0.0 && p.z < 0.0 {
+                    wrapped = true;
+                    assert!(
+                        p.length() <= radius + 0.15 * fire.h_max,
+                        "a sample at {p} is ahead of the wave round the corner (radius {radius})"
+                    );
+                }
+            }
+        }
+        assert!(wrapped, "the wave never wrapped round the corner");
     }
 
     /// A sample reaching the plane's edge stops and dies there, and its front line still

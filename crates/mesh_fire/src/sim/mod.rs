@@ -56,10 +56,11 @@
 //! get an estimate. The fronts stay the fire line wherever they are right, since they burn
 //! each vertex first there; where they are not, the burn state is, and the flames rise from
 //! it. Growing chain ends and inserting samples only add samples: they cannot lose ground,
-//! but they can burn it early — a sample grown a spacing to the side of a chain end starts
-//! at the end's time, up to 3/4 of a spacing ahead of the true front in an obstacle's
-//! shadow (a measured gap, `tests/accuracy`); and lines claim only ground they swept, so
-//! an arm coming the other way never claims ground "passed" before it got there.
+//! but they could burn it early — a sample grown to the side of a chain end starts at the
+//! end's time, so in an obstacle's shadow, where the wave is a circle about the obstacle's
+//! corner, it is moved back onto that circle (and one round the corner, out of the end's
+//! sight, is not grown); and lines claim only ground they swept, so an arm coming the other
+//! way never claims ground "passed" before it got there.
 //!
 //! Measured against exact geodesic distance on fourteen mesh families with fixed and random
 //! sources: `tests/accuracy`.

@@ -228,12 +228,6 @@ pub fn limits(family: &str, site: &str, scale: u32) -> Limits {
             max_over_tolerance: 1.25,
             ..TARGET
         },
-        // Chain ends growing into the shadow of a reflex corner start a little early (up to
-        // 3/4 of a spacing); 0.33% at twice the resolution.
-        ("U-shaped domain", _) if scale == 1 => Limits {
-            mean: 0.015,
-            ..TARGET
-        },
         // Fronts stop at the non-manifold edge; the other sheets burn by the relaxation alone
         // (first order: 0.1-0.9% mean from random sources).
         ("T-junction", _) => Limits {
@@ -241,8 +235,9 @@ pub fn limits(family: &str, site: &str, scale: u32) -> Limits {
             max_over_tolerance: 1.25,
             wrong_region: 0.02,
         },
-        // A front wrapping a hole's corner may trail the true one by up to a spacing before
-        // the relaxation corrects it (a vertex offers estimates a grace time after it burns).
+        // Where fronts from two sources meet beside a hole, a vertex may trail by a little
+        // over an edge before the relaxation corrects it (a vertex offers estimates a grace
+        // time after it burns): 1.12 of the tolerance at worst, seeds 1-3.
         ("plane with holes", _) => Limits {
             max_over_tolerance: 1.25,
             ..TARGET

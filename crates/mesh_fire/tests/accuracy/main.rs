@@ -10,7 +10,8 @@
 //! `MESH_FIRE_SCALE`, `MESH_FIRE_FAMILY` and `MESH_FIRE_SITE` narrow the table (a site
 //! name after `=` matches exactly), and
 //! `MESH_FIRE_DUMP=file` writes each case's per-vertex `x y z arrival distance`, and
-//! `MESH_FIRE_TRACE=file` every live sample after each step (`step x y z dx dz id`).
+//! `MESH_FIRE_TRACE=file` every live sample after each step (`step x y z dx dz id`);
+//! `MESH_FIRE_DT=f` runs the table at `f` times the automatic time step.
 
 mod cases;
 mod harness;
@@ -236,7 +237,18 @@ fn table() {
                     None => s.contains(only_site.as_str()),
                 })
         {
-            let o = family.case.burn(sites, None);
+            // `MESH_FIRE_DT=f`: the automatic time step times `f`.
+            let dt = std::env::var("MESH_FIRE_DT")
+                .ok()
+                .and_then(|f| f.parse::<f32>().ok())
+                .map(|f| {
+                    let fire = mesh_fire::FireSim::new(
+                        family.case.surface.clone(),
+                        FireSimSettings::default(),
+                    );
+                    f * fire.map_or(0.0, |f| f.dt())
+                });
+            let o = family.case.burn(sites, dt);
             println!("{}", row(&family.case.name, site, &o));
         }
     }
