@@ -99,7 +99,7 @@ fn setup(
             MeshMaterial3d(grass),
             Flammable {
                 k_slope: Some(0.8),
-                burn_time: 4.0,
+                burn_time: Some(4.0),
                 ..default()
             },
             IgniteOnClick::default(),

@@ -63,7 +63,7 @@ fn setup(
             ..default()
         })),
         Flammable {
-            burn_time: 30.0,
+            burn_time: Some(30.0),
             ..default()
         },
     ));
@@ -196,9 +196,10 @@ fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundin
         .insert_resource(ClearColor(Color::BLACK))
         .insert_resource(shots.clone())
         .add_plugins(MeshFirePlugin::default())
-        .insert_resource(FireSettings {
-            speed: 1.0,
-            ..default()
+        .insert_resource({
+            let mut settings = FireSettings::default();
+            settings.fronts.speed = 1.0;
+            settings
         })
         .add_systems(Startup, setup)
         .add_systems(Update, script)

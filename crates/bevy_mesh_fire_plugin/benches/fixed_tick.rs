@@ -158,10 +158,16 @@ impl Scene {
             TransformPlugin,
             MeshFirePlugin {
                 settings: FireSettings {
-                    speed: 0.05,
-                    flame_density: 6.0,
-                    particle_capacity: 110_000,
-                    flame_threads: threads(),
+                    fronts: mesh_fire::FireSimSettings {
+                        speed: 0.05,
+                        ..FireSettings::default().fronts
+                    },
+                    flames: mesh_fire::FlameSettings {
+                        emission_rate: 6.0,
+                        capacity: 110_000,
+                        threads: threads(),
+                        ..FireSettings::default().flames
+                    },
                     front_threads: threads(),
                     max_front_step: max_front_step(),
                     background_step_samples: background_step_samples(),
@@ -203,7 +209,7 @@ impl Scene {
             .spawn((
                 Mesh3d(mesh),
                 Flammable {
-                    burn_time: 6.0,
+                    burn_time: Some(6.0),
                     ..default()
                 },
             ))

@@ -34,17 +34,19 @@ use bevy::prelude::*;
 #[reflect(Component, Default, Clone, Debug)]
 #[require(FireState, Transform, crate::FlameEmitter)]
 pub struct Flammable {
-    /// Base front speed (world units per second); `None`: [`crate::FireSettings::speed`].
+    /// Base front speed (world units per second); `None`: the settings'
+    /// ([`crate::FireSettings::fronts`]).
     pub speed: Option<f32>,
-    /// Wind coupling; `None`: [`crate::FireSettings::k_wind`].
+    /// Wind coupling; `None`: the settings'.
     pub k_wind: Option<f32>,
-    /// Slope coupling; `None`: [`crate::FireSettings::k_slope`].
+    /// Slope coupling; `None`: the settings'.
     pub k_slope: Option<f32>,
     /// Where the fuel is (1 = default density, 0 = does not burn); scales speed and how
     /// long the ground burns.
     pub fuel: Fuel,
-    /// Seconds a vertex burns per unit of fuel before it burns out (flames stop there).
-    pub burn_time: f32,
+    /// Seconds a vertex burns per unit of fuel before it burns out (flames stop there);
+    /// `None`: the settings'.
+    pub burn_time: Option<f32>,
     /// Colour burnt ground turns to (multiplies the mesh's own vertex colours).
     pub charred_color: Color,
     /// Tint of ground that is burning right now.
@@ -56,10 +58,15 @@ impl Flammable {
     /// otherwise the `settings`' (the one place the overrides are resolved).
     pub fn spread(&self, settings: &crate::FireSettings) -> (f32, f32, f32) {
         (
-            self.speed.unwrap_or(settings.speed),
-            self.k_wind.unwrap_or(settings.k_wind),
-            self.k_slope.unwrap_or(settings.k_slope),
+            self.speed.unwrap_or(settings.fronts.speed),
+            self.k_wind.unwrap_or(settings.fronts.k_wind),
+            self.k_slope.unwrap_or(settings.fronts.k_slope),
         )
+    }
+
+    /// Its burn time: its own where it sets one, otherwise the `settings`'.
+    pub fn burn_time_in(&self, settings: &crate::FireSettings) -> f32 {
+        self.burn_time.unwrap_or(settings.fronts.burn_time)
     }
 }
 
@@ -70,7 +77,7 @@ impl Default for Flammable {
             k_wind: None,
             k_slope: None,
             fuel: Fuel::Uniform(1.0),
-            burn_time: 5.0,
+            burn_time: None,
             charred_color: Color::srgb(0.08, 0.07, 0.06),
             ember_color: Color::srgb(1.0, 0.45, 0.1),
         }

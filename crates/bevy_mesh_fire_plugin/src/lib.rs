@@ -232,7 +232,11 @@ pub enum FireStepSystems {
 /// let mut app = App::new();
 /// app.insert_resource(Time::<Fixed>::from_hz(50.0));
 /// app.add_plugins(
-///     MeshFirePlugin::new(FixedPostUpdate).with_settings(FireSettings { speed: 0.2, ..default() }),
+///     MeshFirePlugin::new(FixedPostUpdate).with_settings({
+///         let mut settings = FireSettings::default();
+///         settings.fronts.speed = 0.2;
+///         settings
+///     }),
 /// );
 /// ```
 ///

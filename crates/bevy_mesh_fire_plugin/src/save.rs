@@ -18,8 +18,9 @@ use crate::wind::WorldWind;
 
 /// Layout version of [`FireSave`]; saves of another version are refused. (5: the wind's
 /// turbulence is computed with scalar FFTs, so an older save would continue in another
-/// wind. 6: flame particles carry their emitter's style.)
-pub const FIRE_SAVE_FORMAT: u32 = 6;
+/// wind. 6: flame particles carry their emitter's style. 7: the fronts' settings carry
+/// their spacing in edge lengths.)
+pub const FIRE_SAVE_FORMAT: u32 = 7;
 
 /// All fire state of a `World`, for save games.
 ///

@@ -3,23 +3,54 @@
 use std::time::Duration;
 
 use bevy::prelude::*;
+use mesh_fire::{FireSimSettings, FlameSettings};
 
 /// Plugin-wide fire settings (a resource). Lengths are in world units, times in seconds.
 ///
-/// Fields marked *live* take effect on the next run of the fire schedule; the others apply when a
-/// flammable surface is (re)built (spawn, mesh change).
+/// The fronts and the flames are the core's own settings types, `fronts`
+/// ([`FireSimSettings`]) and `flames` ([`FlameSettings`]), with the core's defaults and
+/// rules (the plugin's changes: a front speed of 0.5 world units per second, and flames
+/// moving on up to 8 of the machine's cores); around them, what only a game engine needs:
+/// the clock, threads, gravity in the world's frame, grids and builds.
+///
+/// Fields marked *live* take effect on the next run of the fire schedule; the others apply
+/// when a flammable surface is (re)built (spawn, mesh change).
 ///
 /// ```
 /// use bevy::prelude::*;
 /// use bevy_mesh_fire_plugin::FireSettings;
+/// use bevy_mesh_fire_plugin::mesh_fire::FireSimSettings;
 ///
 /// let mut app = App::new();
-/// app.insert_resource(FireSettings { speed: 0.5, ..default() });
-/// assert_eq!(app.world().resource::<FireSettings>().speed, 0.5);
+/// app.insert_resource(FireSettings {
+///     fronts: FireSimSettings { speed: 0.2, ..FireSettings::default().fronts },
+///     ..default()
+/// });
+/// assert_eq!(app.world().resource::<FireSettings>().fronts.speed, 0.2);
 /// ```
 #[derive(Resource, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Resource, Default, Clone, Debug)]
 pub struct FireSettings {
+    /// The fronts, as the core simulates them:
+    /// - `speed`, `k_wind`, `k_slope` (*live*) and `burn_time` are the defaults of the
+    ///   [`crate::Flammable`]s that set none (speeds in world units per second);
+    /// - `h_max_edges`, `h_min_fraction`, `initial_samples`, `swallow_tail_angle` and
+    ///   `seed` apply when a surface is built;
+    /// - the plugin sets `gravity` (from [`FireSettings::gravity`], in each entity's frame)
+    ///   and `dt` (from the fire clock), and leaves `h_max` to the core, which derives it
+    ///   per mesh from `h_max_edges`: values given there are not used.
+    #[reflect(ignore)]
+    pub fronts: FireSimSettings,
+    /// The flame particles, *live* (the renderer sizes its buffer from `capacity` once, at
+    /// start): emission rate per burning vertex, size, cooling, buoyancy and the rest, as
+    /// [`FlameSettings`] documents them; `threads` are the threads the particles move on,
+    /// in [`FireStepSystems::MoveFlames`](crate::FireStepSystems::MoveFlames) (beside the
+    /// fronts; with a compute pool of two threads or more, at most half of it) and
+    /// [`FireStepSystems::SimulateFlames`](crate::FireStepSystems::SimulateFlames) (the
+    /// result does not depend on them). The plugin sets `up` (against
+    /// [`FireSettings::gravity`]).
+    #[reflect(ignore)]
+    pub flames: FlameSettings,
     /// *Live.* Longest front step. Each entity's fronts advance once every few runs of the
     /// fire schedule, by exactly the fire time those runs gathered, as many runs as keep a
     /// step within both this and the sample spacing (a sample at base speed moves at most
@@ -35,33 +66,8 @@ pub struct FireSettings {
     /// step one front step later. `None`: every fire steps inside the fire schedule. The
     /// result never depends on when the background thread finishes.
     pub background_step_samples: Option<u32>,
-    /// *Live.* Default base front speed (world units per second) for [`crate::Flammable`]s
-    /// that do not set their own.
-    pub speed: f32,
-    /// *Live.* Default wind coupling `k_wind` (paper eq. 4).
-    pub k_wind: f32,
-    /// *Live.* Default slope coupling `k_slope` (paper eq. 4).
-    pub k_slope: f32,
     /// *Live.* Gravity, world frame (its direction gives "uphill" and the flames' "up").
     pub gravity: Vec3,
-    /// Largest sample spacing, as a fraction of the mesh's mean edge length.
-    pub spacing: f32,
-    /// Smallest sample spacing, as a fraction of the largest (below one half).
-    pub min_spacing_fraction: f32,
-    /// Samples of a new front.
-    pub initial_samples: u32,
-    /// Swallow-tail threshold angle (radians).
-    pub swallow_tail_angle: f32,
-    /// *Live.* Flame particles emitted per burning vertex per second (0 disables flames).
-    pub flame_density: f32,
-    /// Most flame particles alive at once, over all entities (the pool is world-wide).
-    pub particle_capacity: usize,
-    /// *Live.* Size of a new flame particle (world units).
-    pub flame_size: f32,
-    /// *Live.* Upward acceleration of the hottest particles.
-    pub flame_buoyancy: f32,
-    /// *Live.* Exponential cooling rate of particles (per second).
-    pub flame_cooling: f32,
     /// *Live.* Whether hot particles touching unburnt ground light new fronts there
     /// (remote ignition, also from one entity to another).
     pub remote_ignition: bool,
@@ -74,12 +80,6 @@ pub struct FireSettings {
     /// Meshes with more triangles than this are built on the async compute pool (off the
     /// main thread); smaller ones at once.
     pub async_build_triangles: usize,
-    /// Threads the flame particles move on, in
-    /// [`FireStepSystems::MoveFlames`](crate::FireStepSystems::MoveFlames) (beside the fronts) and
-    /// [`FireStepSystems::SimulateFlames`](crate::FireStepSystems::SimulateFlames) (the result does
-    /// not depend on it). While `MoveFlames` runs beside the fronts (a compute pool of two
-    /// threads or more), it takes at most half the pool's threads.
-    pub flame_threads: usize,
     /// *Live.* Threads a large fire's samples move on in
     /// [`FireStepSystems::AdvanceFronts`](crate::FireStepSystems::AdvanceFronts), on top of the
     /// entities moving in parallel (only fires of thousands of samples use more than one;
@@ -87,35 +87,27 @@ pub struct FireSettings {
     /// compute pool of two threads or more, at most what the pool has left beside
     /// `MoveFlames`.
     pub front_threads: usize,
-    /// Seed of the flames' random draws (emission, random walk).
-    pub seed: u64,
 }
 
 impl Default for FireSettings {
     fn default() -> Self {
         Self {
+            fronts: FireSimSettings {
+                speed: 0.5,
+                ..FireSimSettings::default()
+            },
+            flames: FlameSettings {
+                threads: default_threads(),
+                ..FlameSettings::default()
+            },
             max_front_step: Duration::from_secs_f64(1.0 / 8.0),
             background_step_samples: Some(2_000),
-            speed: 0.5,
-            k_wind: 0.5,
-            k_slope: 0.0,
-            gravity: Vec3::new(0.0, -9.81, 0.0) / 9.81,
-            spacing: 0.75,
-            min_spacing_fraction: 0.4,
-            initial_samples: 8,
-            swallow_tail_angle: std::f32::consts::FRAC_PI_2,
-            flame_density: 4.0,
-            particle_capacity: 100_000,
-            flame_size: 0.05,
-            flame_buoyancy: 2.0,
-            flame_cooling: 1.2,
+            gravity: Vec3::NEG_Y,
             remote_ignition: true,
             wet_time: 10.0,
             grid_resolution: 64,
             async_build_triangles: 20_000,
-            flame_threads: default_threads(),
             front_threads: default_threads(),
-            seed: 0,
         }
     }
 }
@@ -130,7 +122,8 @@ impl FireSettings {
     ///
     /// ```
     /// use bevy_mesh_fire_plugin::FireSettings;
-    /// let settings = FireSettings { front_threads: 4, flame_threads: 4, ..Default::default() };
+    /// let mut settings = FireSettings { front_threads: 4, ..Default::default() };
+    /// settings.flames.threads = 4;
     /// assert_eq!(settings.threads_side_by_side(1), None);
     /// assert_eq!(settings.threads_side_by_side(2), Some((1, 1)));
     /// assert_eq!(settings.threads_side_by_side(6), Some((3, 3)));
@@ -140,7 +133,7 @@ impl FireSettings {
         if compute_threads < 2 {
             return None;
         }
-        let flames = self.flame_threads.clamp(1, compute_threads / 2);
+        let flames = self.flames.threads.clamp(1, compute_threads / 2);
         let fronts = self.front_threads.clamp(1, compute_threads - flames);
         Some((fronts, flames))
     }

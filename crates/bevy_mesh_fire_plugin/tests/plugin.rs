@@ -88,16 +88,28 @@ fn app_in_pools(
 
 fn half_speed() -> FireSettings {
     FireSettings {
-        speed: 0.5,
-        flame_threads: 2,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 0.5,
+            ..FireSettings::default().fronts
+        },
+        flames: mesh_fire::FlameSettings {
+            threads: 2,
+            ..FireSettings::default().flames
+        },
         ..default()
     }
 }
 
 fn quick() -> FireSettings {
     FireSettings {
-        speed: 2.0,
-        flame_threads: 2,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 2.0,
+            ..FireSettings::default().fronts
+        },
+        flames: mesh_fire::FlameSettings {
+            threads: 2,
+            ..FireSettings::default().flames
+        },
         ..default()
     }
 }
@@ -154,7 +166,7 @@ fn a_lit_sphere_burns_out_with_each_event_once() {
         .spawn((
             Mesh3d(mesh),
             Flammable {
-                burn_time: 0.3,
+                burn_time: Some(0.3),
                 ..default()
             },
         ))
@@ -205,7 +217,10 @@ fn a_lit_sphere_burns_out_with_each_event_once() {
 #[test]
 fn surface_and_world_ignition_agree_and_bad_ignitions_are_no_ops() {
     let mut app = app(FireSettings {
-        flame_density: 0.0,
+        flames: mesh_fire::FlameSettings {
+            emission_rate: 0.0,
+            ..FireSettings::default().flames
+        },
         ..quick()
     });
     let core = shapes::icosphere(2);
@@ -290,7 +305,10 @@ fn jump(gap: f32) -> (bool, Log) {
 
 fn jump_settings() -> FireSettings {
     FireSettings {
-        speed: 1.0,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 1.0,
+            ..FireSettings::default().fronts
+        },
         grid_resolution: 32,
         ..quick()
     }
@@ -608,8 +626,14 @@ fn sphere_and_box(app: &mut App, cells: u32, x: f32) -> (Entity, Entity) {
 
 fn scripted_run(threads: usize) -> Vec<(FireState, usize)> {
     let mut app = app(FireSettings {
-        speed: 1.0,
-        flame_threads: threads,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 1.0,
+            ..FireSettings::default().fronts
+        },
+        flames: mesh_fire::FlameSettings {
+            threads,
+            ..FireSettings::default().flames
+        },
         front_threads: threads,
         ..quick()
     });
@@ -649,9 +673,15 @@ fn scripted_run(threads: usize) -> Vec<(FireState, usize)> {
 /// time and burnt fraction after each tick.
 fn stepped_burn(max_front_step: Duration, ticks: usize) -> Vec<(f32, f32)> {
     let mut app = app(FireSettings {
-        speed: 0.25,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 0.25,
+            ..FireSettings::default().fronts
+        },
+        flames: mesh_fire::FlameSettings {
+            emission_rate: 0.0,
+            ..FireSettings::default().flames
+        },
         max_front_step,
-        flame_density: 0.0,
         remote_ignition: false,
         ..quick()
     });
@@ -896,7 +926,10 @@ fn every_kind_of_broken_bevy_mesh_fails_cleanly() {
 #[test]
 fn fuel_from_vertex_colours_limits_the_burn() {
     let mut app = app(FireSettings {
-        flame_density: 0.0,
+        flames: mesh_fire::FlameSettings {
+            emission_rate: 0.0,
+            ..FireSettings::default().flames
+        },
         ..quick()
     });
     let core = shapes::icosphere(3);
@@ -1010,9 +1043,15 @@ fn clicking_an_ignite_on_click_entity_lights_it_and_extinguish_puts_it_out() {
 /// Centroid x of the burnt ground after a second of fire lit at the centre of a flat grid.
 fn burnt_centroid_x(wind: Wind, emitter: Option<(WindSource, Transform)>) -> f32 {
     let mut app = app(FireSettings {
-        speed: 0.5,
-        k_wind: 0.5,
-        flame_density: 0.0,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 0.5,
+            k_wind: 0.5,
+            ..FireSettings::default().fronts
+        },
+        flames: mesh_fire::FlameSettings {
+            emission_rate: 0.0,
+            ..FireSettings::default().flames
+        },
         ..quick()
     });
     app.insert_resource(wind);
@@ -1129,7 +1168,10 @@ fn facade_reexports_the_core() {
 /// [`FireSettings::background_step_samples`].
 fn save_level(box_cells: u32, background: Option<u32>) -> (App, Entity, Entity) {
     let mut app = app(FireSettings {
-        speed: 1.0,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 1.0,
+            ..FireSettings::default().fronts
+        },
         background_step_samples: background,
         ..quick()
     });
@@ -1319,7 +1361,10 @@ fn footprint(app: &mut App) -> (usize, usize, usize) {
 #[test]
 fn a_long_game_stays_bounded_and_finite() {
     let mut app = app(FireSettings {
-        particle_capacity: 4000,
+        flames: mesh_fire::FlameSettings {
+            capacity: 4000,
+            ..FireSettings::default().flames
+        },
         ..quick()
     });
     app.insert_resource(Wind {
@@ -1338,7 +1383,7 @@ fn a_long_game_stays_bounded_and_finite() {
                 Mesh3d(mesh.clone()),
                 Transform::from_xyz(x, 0.0, 0.0),
                 Flammable {
-                    burn_time: 0.5,
+                    burn_time: Some(0.5),
                     ..default()
                 },
             ))
@@ -1739,7 +1784,10 @@ fn props_share_surfaces_and_idle_ones_are_left_alone() {
 fn relighting_every_tick_keeps_the_fronts_on_time() {
     // Slow: its fronts step every 8 ticks (1/8 s).
     let mut app = app(FireSettings {
-        speed: 0.1,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 0.1,
+            ..FireSettings::default().fronts
+        },
         ..quick()
     });
     let mesh = sphere(&mut app, 3);
@@ -1817,8 +1865,11 @@ struct StartedFronts(Vec<Entity>);
 #[test]
 fn fronts_are_child_entities_that_games_can_tag_and_that_despawn_with_their_front() {
     let mut app = app(FireSettings {
+        flames: mesh_fire::FlameSettings {
+            emission_rate: 0.0,
+            ..FireSettings::default().flames
+        },
         remote_ignition: false,
-        flame_density: 0.0,
         ..quick()
     });
     app.init_resource::<StartedFronts>()
@@ -1916,9 +1967,15 @@ fn burnt_world(app: &mut App, e: Entity) -> Vec<Vec3> {
 #[test]
 fn a_torch_dragged_along_a_log_lights_fronts_along_its_path_and_nowhere_else() {
     let mut app = app(FireSettings {
-        speed: 0.05,
+        fronts: mesh_fire::FireSimSettings {
+            speed: 0.05,
+            ..FireSettings::default().fronts
+        },
+        flames: mesh_fire::FlameSettings {
+            emission_rate: 0.0,
+            ..FireSettings::default().flames
+        },
         remote_ignition: false,
-        flame_density: 0.0,
         ..quick()
     });
     let log = add_mesh(&mut app, to_bevy_mesh(&shapes::cylinder(48, 24, 0.35, 3.0)));
@@ -2000,7 +2057,10 @@ fn a_torch_dragged_along_a_log_lights_fronts_along_its_path_and_nowhere_else() {
 #[test]
 fn a_burning_prop_lights_its_neighbour_five_centimetres_away() {
     let mut app = app(FireSettings {
-        flame_threads: 2,
+        flames: mesh_fire::FlameSettings {
+            threads: 2,
+            ..FireSettings::default().flames
+        },
         ..default()
     });
     let ball = add_mesh(&mut app, Sphere::new(0.25).mesh().ico(2).unwrap());
@@ -2098,7 +2158,10 @@ fn app_with_async_threads(settings: FireSettings, threads: usize) -> App {
 #[test]
 fn background_front_steps_do_not_depend_on_threads_or_on_reading_them() {
     let settings = |threads| FireSettings {
-        flame_threads: threads,
+        flames: mesh_fire::FlameSettings {
+            threads,
+            ..FireSettings::default().flames
+        },
         front_threads: threads,
         background_step_samples: Some(1),
         ..jump_settings()
@@ -2120,9 +2183,12 @@ fn background_front_steps_do_not_depend_on_threads_or_on_reading_them() {
 fn a_background_front_step_computes_what_the_stages_do_and_lands_a_step_later() {
     let run = |background: Option<u32>| {
         let mut app = app(FireSettings {
+            flames: mesh_fire::FlameSettings {
+                emission_rate: 0.0,
+                ..FireSettings::default().flames
+            },
             background_step_samples: background,
             // (Fronts only: emission would differ by the step's delay.)
-            flame_density: 0.0,
             ..half_speed()
         });
         let mesh = sphere(&mut app, 3);
@@ -2342,7 +2408,7 @@ fn a_flame_look_that_keeps_changing_reuses_the_styles_of_dead_flames() {
         .spawn((
             Mesh3d(mesh),
             Flammable {
-                burn_time: 60.0,
+                burn_time: Some(60.0),
                 ..default()
             },
         ))

@@ -56,7 +56,7 @@ use crate::surface::{Surface, SurfacePoint};
 
 /// The snapshot layout this build writes and reads. Bumped whenever the layout changes;
 /// older snapshots are refused with [`RestoreError::Format`] rather than misread.
-pub const SNAPSHOT_FORMAT: u32 = 4;
+pub const SNAPSHOT_FORMAT: u32 = 5;
 
 /// Identifies a surface's geometry: welded vertex and face counts and a 64-bit FNV-1a hash
 /// of the welded positions and faces. Two surfaces built from the same mesh have the same

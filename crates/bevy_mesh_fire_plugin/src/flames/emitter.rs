@@ -38,14 +38,15 @@ use mesh_fire::{
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Default, Clone, Debug, PartialEq)]
 pub struct FlameEmitter {
-    /// Particles per burning vertex per second; `None`: [`FireSettings::flame_density`](crate::FireSettings::flame_density).
+    /// Particles per burning vertex per second; `None`: the settings' `emission_rate`
+    /// ([`FireSettings::flames`](crate::FireSettings::flames)).
     pub density: Option<f32>,
     /// Seconds a particle lives (cools from its first temperature to death); `None`: the
-    /// lifetime [`FireSettings::flame_cooling`](crate::FireSettings::flame_cooling) gives.
+    /// lifetime the settings' `cooling` gives.
     pub lifetime: Option<f32>,
-    /// Size of a new particle (world units); `None`: [`FireSettings::flame_size`](crate::FireSettings::flame_size).
+    /// Size of a new particle (world units); `None`: the settings' `initial_size`.
     pub size: Option<f32>,
-    /// Upward acceleration of the hottest particles; `None`: [`FireSettings::flame_buoyancy`](crate::FireSettings::flame_buoyancy).
+    /// Upward acceleration of the hottest particles; `None`: the settings' `buoyancy`.
     pub buoyancy: Option<f32>,
     /// The colours a particle goes through as it cools, at temperatures 0, ¼, ½, ¾ and 1
     /// (cold smoke to the hottest core); `None`: wood fire ([`FlameRamp::FIRE`]).

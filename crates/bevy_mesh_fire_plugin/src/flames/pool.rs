@@ -153,14 +153,9 @@ impl FireFlames {
 
 pub(crate) fn flame_settings(s: &FireSettings) -> FlameSettings {
     FlameSettings {
-        emission_rate: s.flame_density.max(0.0),
-        capacity: s.particle_capacity,
-        initial_size: s.flame_size,
-        buoyancy: s.flame_buoyancy,
-        cooling: s.flame_cooling,
+        emission_rate: s.flames.emission_rate.max(0.0),
         up: (-s.gravity).normalize_or(Vec3::Y),
-        seed: s.seed,
-        threads: s.flame_threads.max(1),
-        ..FlameSettings::default()
+        threads: s.flames.threads.max(1),
+        ..s.flames
     }
 }

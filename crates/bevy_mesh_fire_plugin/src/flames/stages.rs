@@ -163,7 +163,7 @@ pub(crate) fn simulate_flames(
 ) {
     // After the fronts: every flame thread (the rest of the settings took effect in
     // `MoveFlames`, for the whole motion step).
-    let threads = settings.flame_threads.max(1);
+    let threads = settings.flames.threads.max(1);
     if flames.flames.settings().threads != threads {
         let all = FlameSettings {
             threads,

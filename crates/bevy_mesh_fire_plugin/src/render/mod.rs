@@ -7,7 +7,7 @@
 //! `PostUpdate` packs the live ones into 32-byte records
 //! ([`mesh_fire::flame_view::pack_particles`]) in a
 //! buffer reused frame after frame; the render world writes them into one GPU storage buffer
-//! of fixed size (`FireSettings::particle_capacity` records, made once). One mesh of that
+//! of fixed size (the settings' `flames.capacity` records, made once). One mesh of that
 //! many quads, each quad's vertices carrying its particle's index, draws them all with a
 //! [`FlameMaterial`]: the vertex shader reads the particle, places the quad facing the
 //! camera, and collapses the quads past the live count; the fragment shader draws a soft
@@ -350,7 +350,7 @@ fn pack_flames(
         // particle buffer or quad mesh.
         Err(_) if flames.particles().is_empty() => return,
         Err(_) => {
-            let capacity = fire_settings.particle_capacity.max(1);
+            let capacity = fire_settings.flames.capacity.max(1);
             let buffer = buffers.add(ShaderBuffer::with_size(
                 HEADER_BYTES + capacity * PARTICLE_BYTES,
                 RenderAssetUsages::RENDER_WORLD,

@@ -74,7 +74,6 @@ pub(crate) struct BuildInput {
     /// Per input vertex; `None` for uniform fuel 1.
     pub(crate) fuel: Option<Vec<f32>>,
     pub(crate) sim: FireSimSettings,
-    pub(crate) spacing: f32,
     pub(crate) grid: CptSettings,
 }
 
@@ -197,15 +196,9 @@ pub(crate) fn build_fire(input: BuildInput) -> Result<Built, BuildError> {
         }
     };
     let surface = &shared.surface;
-    let h_max = FireSimSettings::spacing_for(surface, input.spacing);
-    let mut sim = FireSim::new(
-        Arc::clone(surface),
-        FireSimSettings {
-            h_max: (h_max > 0.0).then_some(h_max),
-            ..input.sim
-        },
-    )
-    .map_err(|e| BuildError::Fire(e.to_string()))?;
+    // (The core derives the spacing from the mesh: `h_max_edges`.)
+    let mut sim = FireSim::new(Arc::clone(surface), input.sim)
+        .map_err(|e| BuildError::Fire(e.to_string()))?;
     if let Some(fuel) = input.fuel {
         // Welded vertices take the largest fuel of the input vertices they merge.
         let mut welded = vec![0.0f32; surface.vertex_count()];
@@ -231,14 +224,12 @@ pub(crate) fn sim_settings(
         speed,
         k_wind,
         k_slope,
+        burn_time: flammable.burn_time_in(settings),
         gravity: to_local * settings.gravity,
         // (Set before every front step, from the fire time the step covers.)
         dt: None,
+        // (Derived per mesh by the core, from `h_max_edges`.)
         h_max: None,
-        h_min_fraction: settings.min_spacing_fraction,
-        swallow_tail_angle: settings.swallow_tail_angle,
-        initial_samples: settings.initial_samples,
-        burn_time: flammable.burn_time,
-        seed: settings.seed,
+        ..settings.fronts.clone()
     }
 }

@@ -170,7 +170,6 @@ pub(crate) fn prepare_surfaces(
                     surface,
                     fuel,
                     sim: sim_settings(&settings, flammable, at.rotation().inverse()),
-                    spacing: settings.spacing,
                     grid: CptSettings {
                         resolution: settings.grid_resolution,
                         ..CptSettings::default()

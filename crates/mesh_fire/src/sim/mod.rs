@@ -104,10 +104,8 @@ pub use ignite::{Ignition, IgnitionSite};
 pub use settings::{FireError, FireSimSettings};
 pub(crate) use settings::{check_dt, check_settings};
 
-/// The default `h_max`, in mean edge lengths: samples a little closer than the mesh's own
-/// vertices, so every face a front crosses gets a sample's line near it.
-const DEFAULT_SPACING_EDGES: f32 = 0.75;
-/// ... and at least this many spacings across the bounding-box diagonal (coarse meshes).
+/// At least this many spacings across the bounding-box diagonal (coarse meshes), whatever
+/// [`FireSimSettings::h_max_edges`] asks.
 const DEFAULT_SPACINGS_ACROSS: f32 = 20.0;
 /// Interpolated fuel below which a sample dies (the ground is not flammable).
 pub(crate) const MIN_FUEL: f32 = 1e-3;
@@ -245,7 +243,7 @@ impl FireSim {
         check_settings(&settings)?;
         let h_max = match settings.h_max {
             Some(h) => h,
-            None => FireSimSettings::spacing_for(&surface, DEFAULT_SPACING_EDGES),
+            None => FireSimSettings::spacing_for(&surface, settings.h_max_edges),
         };
         let dt = match settings.dt {
             Some(dt) => dt,

@@ -22,8 +22,12 @@ pub struct FireSimSettings {
     /// moves at most about half a sample spacing per step.
     pub dt: Option<f32>,
     /// Largest spacing between neighbouring samples; `None` picks
-    /// `min(0.75 · mean edge length, bounding-box diagonal / 20)`.
+    /// `min(h_max_edges · mean edge length, bounding-box diagonal / 20)`
+    /// ([`FireSimSettings::spacing_for`](super::FireSimSettings::spacing_for)).
     pub h_max: Option<f32>,
+    /// The largest spacing in mean edge lengths of the mesh, when `h_max` is `None`: a
+    /// little under one, so every face a front crosses gets a sample's line near it.
+    pub h_max_edges: f32,
     /// Smallest spacing, as a fraction of `h_max` (below one half, to avoid oscillation).
     pub h_min_fraction: f32,
     /// Swallow-tail threshold: neighbouring directions differing by more than this angle
@@ -60,6 +64,7 @@ impl Default for FireSimSettings {
             gravity: Vec3::NEG_Y,
             dt: None,
             h_max: None,
+            h_max_edges: 0.75,
             h_min_fraction: 0.4,
             swallow_tail_angle: std::f32::consts::FRAC_PI_2,
             initial_samples: 8,
@@ -130,6 +135,11 @@ pub(crate) fn check_settings(settings: &FireSimSettings) -> Result<(), FireError
     if let Some(h) = settings.h_max {
         check("h_max", h, h > 0.0)?;
     }
+    check(
+        "h_max_edges",
+        settings.h_max_edges,
+        settings.h_max_edges > 0.0,
+    )?;
     if let Some(dt) = settings.dt {
         check_dt(dt)?;
     }
