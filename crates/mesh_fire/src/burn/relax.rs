@@ -17,13 +17,18 @@
 //!   which a per-vertex count shows without a walk: the relaxation costs nothing where it
 //!   is not needed.)
 //! - **Exactness.** The estimate across a face whose other two corners burnt from one arm
-//!   of one front (same front, headings within 60°) is the distance from the *virtual
-//!   source* those two times define — the point in the face's unfolded plane at distances
-//!   `t_a·v` and `t_b·v` from them — when the straight line from it crosses their edge;
-//!   otherwise the time along the edge from one corner. For a point source on developable
-//!   ground the first is the exact geodesic distance; elsewhere the estimate is first-order
-//!   accurate. Where two arms meet, their two times define no single source, and the
-//!   "source" between them would be early: hence the heading test.
+//!   of one front (same front, and headings within 60° or turned away from each other)
+//!   is the distance from the *virtual source* those two times define — the point in the
+//!   face's unfolded plane at distances `t_a·v` and `t_b·v` from them — when the straight
+//!   line from it crosses their edge; otherwise the time along the edge from one corner.
+//!   For a point source on developable ground the first is the exact geodesic distance;
+//!   elsewhere the estimate is first-order accurate. Where two arms meet, their headings
+//!   turned toward each other, their two times define no single source, and the "source"
+//!   between them would be early: hence the heading test. Headings far apart but turned
+//!   away from each other are one wave fanning out from a point: round an obstacle's
+//!   corner, or onto the other sheets of a non-manifold edge. A reflex boundary corner
+//!   offers its estimates as soon as it burns, since its shadow is where fronts lose
+//!   ground.
 //! - **Fronts stay the fire line.** A vertex waits for the relaxation only when no sample
 //!   has burnt it a *grace* time after its estimate ([`GRACE_SPACINGS`] spacings of travel):
 //!   where the fronts are right they burn every vertex first, and their times are kept.
@@ -334,9 +339,12 @@ impl ArrivalRelaxation {
                 // numbered of the two, so that either one's burn offers the same bits.
                 let zi = z as usize;
                 let (pz, tz) = (ctx.vertex_pos[zi], burn.arrival[zi]);
-                // Two arms of one front meeting (headings apart) define no single source.
+                // Two arms of one front meeting (headings apart, turned toward each other)
+                // define no single source; headings apart but turned away from each other
+                // are one wave fanning out from a point (round an obstacle's corner).
+                let (hx, hz) = (burn.direction[xi], burn.direction[zi]);
                 let one_arm = burn.front[zi] == fx
-                    && burn.direction[xi].dot(burn.direction[zi]) > ONE_ARM_COS;
+                    && (hx.dot(hz) > ONE_ARM_COS || (hz - hx).dot(pz - px) > 0.0);
                 let across = if !one_arm {
                     None
                 } else if x < z {
@@ -398,12 +406,10 @@ pub(crate) fn around_corners(ctx: &RelaxContext<'_>, faces: &[u32], q: Vec3, rea
     for &f in faces {
         for c in ctx.surface.face_verts(f) {
             let ci = c as usize;
-            let reflex = ctx.surface.vertex_kind(c) == Some(crate::VertexKind::Boundary)
-                && ctx
-                    .surface
-                    .angle_sum(c)
-                    .is_some_and(|a| a > REFLEX_CORNER_ANGLE);
-            if !reflex || !burn.is_burnt(c) || ctx.vertex_pos[ci].distance(q) > reach {
+            if !is_reflex_corner(ctx.surface, c)
+                || !burn.is_burnt(c)
+                || ctx.vertex_pos[ci].distance(q) > reach
+            {
                 continue;
             }
             let fuel = ctx.uniform_fuel.unwrap_or(burn.fuel[ci]);
@@ -423,12 +429,26 @@ pub(crate) fn around_corners(ctx: &RelaxContext<'_>, faces: &[u32], q: Vec3, rea
 }
 
 /// When burnt vertex `x` offers its neighbours estimates: [`OFFER_SPACINGS`] of travel after
-/// it burnt.
+/// it burnt; a reflex corner at once. (Fronts lose ground in a corner's shadow, where the
+/// estimate from the corner is the exact time: offered at once, it corrects a sample that
+/// wraps the corner late before that late time spreads.)
 #[inline]
 fn offer_due(ctx: &RelaxContext<'_>, x: u32) -> f32 {
     let xi = x as usize;
+    if is_reflex_corner(ctx.surface, x) {
+        return ctx.burn.arrival[xi];
+    }
     let fuel = ctx.uniform_fuel.unwrap_or(ctx.burn.fuel[xi]);
     ctx.burn.arrival[xi] + ctx.offer_delay / (ctx.law.speed * fuel)
+}
+
+/// Whether `v` is a reflex corner of the surface's boundary ([`REFLEX_CORNER_ANGLE`]).
+#[inline]
+pub(crate) fn is_reflex_corner(surface: &Surface, v: u32) -> bool {
+    surface.vertex_kind(v) == Some(crate::VertexKind::Boundary)
+        && surface
+            .angle_sum(v)
+            .is_some_and(|a| a > REFLEX_CORNER_ANGLE)
 }
 
 /// Arrival time at `c` from the virtual source that reached `a` at `ta` (heading `ha`) and

@@ -11,7 +11,7 @@
 
 use glam::Vec3;
 
-use crate::burn::relax::{REFLEX_CORNER_ANGLE, around_corners};
+use crate::burn::relax::{around_corners, is_reflex_corner};
 use crate::front::FrontSamples;
 use crate::geodesic::TraceStop;
 use crate::sim::FireSim;
@@ -172,11 +172,7 @@ impl FireSim {
     fn near_reflex_corner(&self, faces: &[u32], p: Vec3, reach: f32) -> bool {
         faces.iter().any(|&f| {
             self.surface.face_verts(f).into_iter().any(|c| {
-                self.surface.vertex_kind(c) == Some(crate::VertexKind::Boundary)
-                    && self
-                        .surface
-                        .angle_sum(c)
-                        .is_some_and(|a| a > REFLEX_CORNER_ANGLE)
+                is_reflex_corner(&self.surface, c)
                     && self.vertex_pos[c as usize].distance(p) <= reach
             })
         })

@@ -228,13 +228,6 @@ pub fn limits(family: &str, site: &str, scale: u32) -> Limits {
             max_over_tolerance: 1.25,
             ..TARGET
         },
-        // Fronts stop at the non-manifold edge; the other sheets burn by the relaxation alone
-        // (first order: 0.1-0.9% mean from random sources).
-        ("T-junction", _) => Limits {
-            mean: 0.01,
-            max_over_tolerance: 1.25,
-            wrong_region: 0.02,
-        },
         // Where fronts from two sources meet beside a hole, a vertex may trail by a little
         // over an edge before the relaxation corrects it (a vertex offers estimates a grace
         // time after it burns): 1.12 of the tolerance at worst, seeds 1-3.
