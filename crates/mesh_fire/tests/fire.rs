@@ -804,6 +804,38 @@ fn the_relaxation_alone_burns_everything_at_about_its_distance() {
     assert!(mean < 0.02 && max < 0.15, "mean {mean}, max {max}");
 }
 
+/// The relaxation alone in an obstacle's shadow: on an L-shaped plane lit in one arm with
+/// every sample killed, the arm out of the source's sight burns at the distance round the
+/// corner (the estimates fan out from it), not along the grid's edges.
+#[test]
+fn the_relaxation_alone_wraps_a_corner_at_the_distance_round_it() {
+    // The quadrant x > 0, z > 0 is gone: the corner at the origin is reflex.
+    let plane = surface(&shapes::grid_where(20, 20, 2.0, |x, z| x < 0.0 || z < 0.0));
+    let mut fire = sim(&plane, FireSimSettings::default());
+    let source = Vec3::new(-0.5, 0.0, 0.5);
+    let v = (0..plane.vertex_count() as u32)
+        .find(|&v| plane.vertex_position(v).unwrap().distance(source) < 1e-4)
+        .unwrap();
+    fire.ignite(IgnitionSite::Vertex(v)).unwrap();
+    assert!(fire.extinguish(source, 1e-4, 0.0) > 0);
+    burn_out(&mut fire, 10_000);
+    // Straight where the source sees the point, else round the corner.
+    let exact = |p: Vec3| {
+        let crosses_at = source.z + (p.z - source.z) * (0.0 - source.x) / (p.x - source.x);
+        if p.x > 0.0 && crosses_at > 0.0 {
+            source.length() + p.length()
+        } else {
+            p.distance(source)
+        }
+    };
+    let shadow = |p: Vec3| (p.x > 0.0 && p.z < 0.0).then(|| exact(p));
+    let (mean, max, n) = arrival_errors(&fire, shadow);
+    assert!(n > 50, "{n} vertices in the shadow");
+    // A twentieth of an edge (0.1) on average, a third at worst. (Measured: mean 0.0039,
+    // max 0.013. Along the grid's edges from the corner, diagonals would be 40% late.)
+    assert!(mean < 0.005 && max < 0.03, "mean {mean}, max {max}");
+}
+
 /// Fast-forwarding a fire with nothing in flight is stepping it: the same burn state, wet
 /// ground drying on time; a fire with live fronts is not fast-forwarded.
 #[test]
