@@ -529,3 +529,58 @@ fn virtual_source(
     let rest = dist * (cy / (sy + cy)) as f32;
     Some(((dist - rest) / scale + rest / v, d))
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use crate::sim::testing::plane;
+
+    /// Two burnt corners of a face, 0.1 from a point the wave fans out from (round an
+    /// obstacle's corner: headings 90° apart, turned away from each other), give the third
+    /// corner the distance from that point; turned toward each other (two arms meeting)
+    /// they give no source, only the time along an edge.
+    #[test]
+    fn corners_fanning_out_define_a_source_and_meeting_arms_do_not() {
+        for (fanning, want) in [(true, 0.1 * std::f32::consts::SQRT_2), (false, 0.2)] {
+            let mut fire = plane(40, 4.0);
+            let pos = fire.vertex_pos.clone();
+            let at = |p: Vec3| {
+                (0..pos.len() as u32)
+                    .find(|&v| pos[v as usize].distance(p) < 1e-4)
+                    .unwrap()
+            };
+            // A face with corners (±0.1, 0), (0, 0.1) and (±0.1, 0.1), not the origin.
+            let (a, b, x) = [1.0f32, -1.0]
+                .into_iter()
+                .map(|s| {
+                    (
+                        at(Vec3::new(0.1 * s, 0.0, 0.0)),
+                        at(Vec3::new(0.0, 0.0, 0.1)),
+                        at(Vec3::new(0.1 * s, 0.0, 0.1)),
+                    )
+                })
+                .find(|&(a, b, x)| {
+                    fire.surface.vertex_faces(a).iter().any(|&(f, _)| {
+                        let v = fire.surface.face_verts(f);
+                        v.contains(&b) && v.contains(&x)
+                    })
+                })
+                .unwrap();
+            let out = |v: u32| pos[v as usize].normalize() * if fanning { 1.0 } else { -1.0 };
+            for v in [a, b] {
+                fire.burn_vertex(v, 0.1, 0, out(v), Vec3::ZERO);
+                fire.mark_faces_around(v);
+            }
+            let mut relax = std::mem::take(&mut fire.relax);
+            let ctx = fire.relax_context();
+            relax.offer_neighbours(&ctx, a);
+            relax.offer_neighbours(&ctx, b);
+            let got = relax.estimate_time(x);
+            assert!(
+                (got - want).abs() < 1e-4,
+                "fanning {fanning}: estimate {got}, want {want}"
+            );
+        }
+    }
+}
