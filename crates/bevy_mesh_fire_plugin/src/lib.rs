@@ -308,6 +308,8 @@ impl Plugin for MeshFirePlugin {
             .init_resource::<Wind>()
             .init_resource::<wind::WorldWind>()
             .register_type::<FireSettings>()
+            .register_type::<settings::ReflectedFireSimSettings>()
+            .register_type::<settings::ReflectedFlameSettings>()
             .register_type::<Time<Fire>>()
             .register_type::<Wind>()
             .register_type::<FireFlames>()

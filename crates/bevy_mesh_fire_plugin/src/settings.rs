@@ -3,6 +3,7 @@
 use std::time::Duration;
 
 use bevy::prelude::*;
+use bevy::reflect::reflect_remote;
 use mesh_fire::{FireSimSettings, FlameSettings};
 
 /// Plugin-wide fire settings (a resource). Lengths are in world units, times in seconds.
@@ -11,7 +12,9 @@ use mesh_fire::{FireSimSettings, FlameSettings};
 /// ([`FireSimSettings`]) and `flames` ([`FlameSettings`]), with the core's defaults and
 /// rules (the plugin's changes: a front speed of 0.5 world units per second, and flames
 /// moving on up to 8 of the machine's cores); around them, what only a game engine needs:
-/// the clock, threads, gravity in the world's frame, grids and builds.
+/// the clock, threads, gravity in the world's frame, grids and builds. All of it is
+/// reflected, the core's fields too (`settings.path_mut::<f32>("fronts.speed")`), so
+/// inspectors and editors reach every knob.
 ///
 /// Fields marked *live* take effect on the next run of the fire schedule; the others apply
 /// when a flammable surface is (re)built (spawn, mesh change).
@@ -39,7 +42,7 @@ pub struct FireSettings {
     /// - the plugin sets `gravity` (from [`FireSettings::gravity`], in each entity's frame)
     ///   and `dt` (from the fire clock), and leaves `h_max` to the core, which derives it
     ///   per mesh from `h_max_edges`: values given there are not used.
-    #[reflect(ignore)]
+    #[reflect(remote = ReflectedFireSimSettings)]
     pub fronts: FireSimSettings,
     /// The flame particles, *live* (the renderer sizes its buffer from `capacity` once, at
     /// start): emission rate per burning vertex, size, cooling, buoyancy and the rest, as
@@ -49,7 +52,7 @@ pub struct FireSettings {
     /// [`FireStepSystems::SimulateFlames`](crate::FireStepSystems::SimulateFlames) (the
     /// result does not depend on them). The plugin sets `up` (against
     /// [`FireSettings::gravity`]).
-    #[reflect(ignore)]
+    #[reflect(remote = ReflectedFlameSettings)]
     pub flames: FlameSettings,
     /// *Live.* Longest front step. Each entity's fronts advance once every few runs of the
     /// fire schedule, by exactly the fire time those runs gathered, as many runs as keep a
@@ -187,4 +190,48 @@ fn default_threads() -> usize {
     std::thread::available_parallelism()
         .map_or(1, usize::from)
         .min(8)
+}
+
+/// [`FireSimSettings`] seen through Bevy's reflection (the core does not depend on Bevy):
+/// the same fields, checked against the core's at compile time, so inspectors and editors
+/// see and edit [`FireSettings::fronts`].
+#[reflect_remote(FireSimSettings)]
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReflectedFireSimSettings {
+    pub speed: f32,
+    pub k_wind: f32,
+    pub k_slope: f32,
+    pub gravity: Vec3,
+    pub dt: Option<f32>,
+    pub h_max: Option<f32>,
+    pub h_max_edges: f32,
+    pub h_min_fraction: f32,
+    pub swallow_tail_angle: f32,
+    pub initial_samples: u32,
+    pub burn_time: f32,
+    pub seed: u64,
+}
+
+/// [`FlameSettings`] seen through Bevy's reflection, as [`ReflectedFireSimSettings`] is
+/// for the fronts: [`FireSettings::flames`] in inspectors and editors.
+#[reflect_remote(FlameSettings)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReflectedFlameSettings {
+    pub emission_rate: f32,
+    pub capacity: usize,
+    pub initial_temperature: f32,
+    pub cooling: f32,
+    pub fading: f32,
+    pub buoyancy: f32,
+    pub up: Vec3,
+    pub drag: f32,
+    pub diffusion: f32,
+    pub initial_size: f32,
+    pub growth: f32,
+    pub death_temperature: f32,
+    pub ignition_temperature: f32,
+    pub contact_distance: f32,
+    pub birth_clearance: f32,
+    pub seed: u64,
+    pub threads: usize,
 }

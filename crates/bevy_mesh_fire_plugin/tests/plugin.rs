@@ -1145,6 +1145,30 @@ fn public_types_are_registered_for_reflection() {
 }
 
 #[test]
+/// The core's settings inside `FireSettings` are reflected field by field, so an inspector
+/// or an editor can read and change them by path.
+fn nested_core_settings_are_reflected() {
+    use bevy::reflect::GetPath;
+    let mut settings = FireSettings::default();
+    assert_eq!(settings.path::<f32>("fronts.speed").copied(), Ok(0.5));
+    *settings.path_mut::<f32>("fronts.speed").unwrap() = 0.25;
+    *settings.path_mut::<f32>("flames.emission_rate").unwrap() = 9.0;
+    assert_eq!(settings.fronts.speed, 0.25);
+    assert_eq!(settings.flames.emission_rate, 9.0);
+    // A reflected copy carries them too.
+    let copy = settings.reflect_clone().unwrap();
+    assert!(
+        copy.reflect_ref()
+            .as_struct()
+            .unwrap()
+            .field("fronts")
+            .is_some()
+    );
+    let copy = copy.take::<FireSettings>().unwrap();
+    assert_eq!(copy, settings);
+}
+
+#[test]
 fn facade_reexports_the_core() {
     let torus = shapes::torus(48, 24, 1.0, 0.3);
     let surface = Surface::from_mesh(&torus).unwrap();
