@@ -83,7 +83,9 @@ impl FireSim {
     /// The growth both chain-end rules share: a new sample 3/4 h_max from live sample `end`
     /// toward `side` (perpendicular to its heading), heading 45° toward that side, at the
     /// end's speed — if that point is on the surface (not over a hole or past a boundary)
-    /// and unburnt.
+    /// and unburnt; in a reflex corner's shadow no earlier than the wave and only in the
+    /// end's sight (module docs). `neighbour_face` is the face of the end's neighbour on
+    /// the chain, where a corner it stopped at would be.
     fn grow_beside(
         &mut self,
         end: usize,
@@ -167,8 +169,8 @@ impl FireSim {
 }
 
 impl FireSim {
-    /// Whether a reflex boundary corner ([`REFLEX_CORNER_ANGLE`]) among the corners of
-    /// `faces` lies within `reach` of `p`.
+    /// Whether a reflex boundary corner ([`crate::burn::relax::REFLEX_CORNER_ANGLE`]) among
+    /// the corners of `faces` lies within `reach` of `p`.
     fn near_reflex_corner(&self, faces: &[u32], p: Vec3, reach: f32) -> bool {
         faces.iter().any(|&f| {
             self.surface.face_verts(f).into_iter().any(|c| {
