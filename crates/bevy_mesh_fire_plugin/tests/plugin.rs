@@ -86,32 +86,30 @@ fn app_in_pools(
     app
 }
 
+/// Default settings with `edit` applied (the core's fronts and flames settings sit nested
+/// in them).
+fn settings(edit: impl FnOnce(&mut FireSettings)) -> FireSettings {
+    edited(FireSettings::default(), edit)
+}
+
+/// `settings` with `edit` applied.
+fn edited(mut settings: FireSettings, edit: impl FnOnce(&mut FireSettings)) -> FireSettings {
+    edit(&mut settings);
+    settings
+}
+
 fn half_speed() -> FireSettings {
-    FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 0.5,
-            ..FireSettings::default().fronts
-        },
-        flames: mesh_fire::FlameSettings {
-            threads: 2,
-            ..FireSettings::default().flames
-        },
-        ..default()
-    }
+    settings(|s| {
+        s.fronts.speed = 0.5;
+        s.flames.threads = 2;
+    })
 }
 
 fn quick() -> FireSettings {
-    FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 2.0,
-            ..FireSettings::default().fronts
-        },
-        flames: mesh_fire::FlameSettings {
-            threads: 2,
-            ..FireSettings::default().flames
-        },
-        ..default()
-    }
+    settings(|s| {
+        s.fronts.speed = 2.0;
+        s.flames.threads = 2;
+    })
 }
 
 fn add_mesh(app: &mut App, mesh: Mesh) -> Handle<Mesh> {
@@ -216,13 +214,9 @@ fn a_lit_sphere_burns_out_with_each_event_once() {
 
 #[test]
 fn surface_and_world_ignition_agree_and_bad_ignitions_are_no_ops() {
-    let mut app = app(FireSettings {
-        flames: mesh_fire::FlameSettings {
-            emission_rate: 0.0,
-            ..FireSettings::default().flames
-        },
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.flames.emission_rate = 0.0;
+    }));
     let core = shapes::icosphere(2);
     let mesh = add_mesh(&mut app, to_bevy_mesh(&core));
     let at = Transform::from_xyz(3.0, 1.0, -2.0)
@@ -304,14 +298,10 @@ fn jump(gap: f32) -> (bool, Log) {
 }
 
 fn jump_settings() -> FireSettings {
-    FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 1.0,
-            ..FireSettings::default().fronts
-        },
-        grid_resolution: 32,
-        ..quick()
-    }
+    edited(quick(), |s| {
+        s.fronts.speed = 1.0;
+        s.grid_resolution = 32;
+    })
 }
 
 /// [`jump`] in `app`; also returns what the game saw each tick, reading every fire through
@@ -625,18 +615,11 @@ fn sphere_and_box(app: &mut App, cells: u32, x: f32) -> (Entity, Entity) {
 }
 
 fn scripted_run(threads: usize) -> Vec<(FireState, usize)> {
-    let mut app = app(FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 1.0,
-            ..FireSettings::default().fronts
-        },
-        flames: mesh_fire::FlameSettings {
-            threads,
-            ..FireSettings::default().flames
-        },
-        front_threads: threads,
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.fronts.speed = 1.0;
+        s.flames.threads = threads;
+        s.front_threads = threads;
+    }));
     app.insert_resource(Wind {
         velocity: Vec3::new(0.5, 0.0, 0.2),
         turbulence: Some(WindTurbulence {
@@ -672,19 +655,12 @@ fn scripted_run(threads: usize) -> Vec<(FireState, usize)> {
 /// Ticks a lit sphere with fronts stepping at most every `max_front_step`; returns the fire
 /// time and burnt fraction after each tick.
 fn stepped_burn(max_front_step: Duration, ticks: usize) -> Vec<(f32, f32)> {
-    let mut app = app(FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 0.25,
-            ..FireSettings::default().fronts
-        },
-        flames: mesh_fire::FlameSettings {
-            emission_rate: 0.0,
-            ..FireSettings::default().flames
-        },
-        max_front_step,
-        remote_ignition: false,
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.fronts.speed = 0.25;
+        s.flames.emission_rate = 0.0;
+        s.max_front_step = max_front_step;
+        s.remote_ignition = false;
+    }));
     let mesh = sphere(&mut app, 3);
     let e = spawn_lit(&mut app, mesh, IgnitionPoint::World(Vec3::Y));
     (0..ticks)
@@ -925,13 +901,9 @@ fn every_kind_of_broken_bevy_mesh_fails_cleanly() {
 
 #[test]
 fn fuel_from_vertex_colours_limits_the_burn() {
-    let mut app = app(FireSettings {
-        flames: mesh_fire::FlameSettings {
-            emission_rate: 0.0,
-            ..FireSettings::default().flames
-        },
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.flames.emission_rate = 0.0;
+    }));
     let core = shapes::icosphere(3);
     let colours: Vec<[f32; 4]> = core
         .positions
@@ -1042,18 +1014,11 @@ fn clicking_an_ignite_on_click_entity_lights_it_and_extinguish_puts_it_out() {
 
 /// Centroid x of the burnt ground after a second of fire lit at the centre of a flat grid.
 fn burnt_centroid_x(wind: Wind, emitter: Option<(WindSource, Transform)>) -> f32 {
-    let mut app = app(FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 0.5,
-            k_wind: 0.5,
-            ..FireSettings::default().fronts
-        },
-        flames: mesh_fire::FlameSettings {
-            emission_rate: 0.0,
-            ..FireSettings::default().flames
-        },
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.fronts.speed = 0.5;
+        s.fronts.k_wind = 0.5;
+        s.flames.emission_rate = 0.0;
+    }));
     app.insert_resource(wind);
     if let Some(emitter) = emitter {
         app.world_mut().spawn(emitter);
@@ -1191,14 +1156,10 @@ fn facade_reexports_the_core() {
 /// A sphere and a box in gusty, turbulent wind; `background` is
 /// [`FireSettings::background_step_samples`].
 fn save_level(box_cells: u32, background: Option<u32>) -> (App, Entity, Entity) {
-    let mut app = app(FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 1.0,
-            ..FireSettings::default().fronts
-        },
-        background_step_samples: background,
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.fronts.speed = 1.0;
+        s.background_step_samples = background;
+    }));
     app.insert_resource(Wind {
         velocity: Vec3::new(0.8, 0.0, 0.2),
         turbulence: Some(WindTurbulence {
@@ -1384,13 +1345,9 @@ fn footprint(app: &mut App) -> (usize, usize, usize) {
 
 #[test]
 fn a_long_game_stays_bounded_and_finite() {
-    let mut app = app(FireSettings {
-        flames: mesh_fire::FlameSettings {
-            capacity: 4000,
-            ..FireSettings::default().flames
-        },
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.flames.capacity = 4000;
+    }));
     app.insert_resource(Wind {
         velocity: Vec3::new(0.6, 0.1, 0.0),
         turbulence: Some(WindTurbulence {
@@ -1807,13 +1764,9 @@ fn props_share_surfaces_and_idle_ones_are_left_alone() {
 #[test]
 fn relighting_every_tick_keeps_the_fronts_on_time() {
     // Slow: its fronts step every 8 ticks (1/8 s).
-    let mut app = app(FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 0.1,
-            ..FireSettings::default().fronts
-        },
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.fronts.speed = 0.1;
+    }));
     let mesh = sphere(&mut app, 3);
     let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
     let start = fire_clock(&app);
@@ -1888,14 +1841,10 @@ struct StartedFronts(Vec<Entity>);
 
 #[test]
 fn fronts_are_child_entities_that_games_can_tag_and_that_despawn_with_their_front() {
-    let mut app = app(FireSettings {
-        flames: mesh_fire::FlameSettings {
-            emission_rate: 0.0,
-            ..FireSettings::default().flames
-        },
-        remote_ignition: false,
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.flames.emission_rate = 0.0;
+        s.remote_ignition = false;
+    }));
     app.init_resource::<StartedFronts>()
         .add_observer(|e: On<FireStarted>, mut fronts: ResMut<StartedFronts>| {
             fronts.0.push(e.front);
@@ -1990,18 +1939,11 @@ fn burnt_world(app: &mut App, e: Entity) -> Vec<Vec3> {
 
 #[test]
 fn a_torch_dragged_along_a_log_lights_fronts_along_its_path_and_nowhere_else() {
-    let mut app = app(FireSettings {
-        fronts: mesh_fire::FireSimSettings {
-            speed: 0.05,
-            ..FireSettings::default().fronts
-        },
-        flames: mesh_fire::FlameSettings {
-            emission_rate: 0.0,
-            ..FireSettings::default().flames
-        },
-        remote_ignition: false,
-        ..quick()
-    });
+    let mut app = app(edited(quick(), |s| {
+        s.fronts.speed = 0.05;
+        s.flames.emission_rate = 0.0;
+        s.remote_ignition = false;
+    }));
     let log = add_mesh(&mut app, to_bevy_mesh(&shapes::cylinder(48, 24, 0.35, 3.0)));
     let log = app
         .world_mut()
@@ -2080,13 +2022,9 @@ fn a_torch_dragged_along_a_log_lights_fronts_along_its_path_and_nowhere_else() {
 /// away in still air (and so on down the row), with default settings.
 #[test]
 fn a_burning_prop_lights_its_neighbour_five_centimetres_away() {
-    let mut app = app(FireSettings {
-        flames: mesh_fire::FlameSettings {
-            threads: 2,
-            ..FireSettings::default().flames
-        },
-        ..default()
-    });
+    let mut app = app(settings(|s| {
+        s.flames.threads = 2;
+    }));
     let ball = add_mesh(&mut app, Sphere::new(0.25).mesh().ico(2).unwrap());
     let props: Vec<Entity> = (0..3)
         .map(|k| {
@@ -2181,14 +2119,12 @@ fn app_with_async_threads(settings: FireSettings, threads: usize) -> App {
 /// flames still jump from one box to the other.
 #[test]
 fn background_front_steps_do_not_depend_on_threads_or_on_reading_them() {
-    let settings = |threads| FireSettings {
-        flames: mesh_fire::FlameSettings {
-            threads,
-            ..FireSettings::default().flames
-        },
-        front_threads: threads,
-        background_step_samples: Some(1),
-        ..jump_settings()
+    let settings = |threads| {
+        edited(jump_settings(), |s| {
+            s.flames.threads = threads;
+            s.front_threads = threads;
+            s.background_step_samples = Some(1);
+        })
     };
     let (jumped, log, first) = jump_in(app_with_async_threads(settings(2), 1), 0.3, false);
     assert!(jumped, "no jump: {log:?}");
@@ -2206,15 +2142,11 @@ fn background_front_steps_do_not_depend_on_threads_or_on_reading_them() {
 #[test]
 fn a_background_front_step_computes_what_the_stages_do_and_lands_a_step_later() {
     let run = |background: Option<u32>| {
-        let mut app = app(FireSettings {
-            flames: mesh_fire::FlameSettings {
-                emission_rate: 0.0,
-                ..FireSettings::default().flames
-            },
-            background_step_samples: background,
+        let mut app = app(edited(half_speed(), |s| {
             // (Fronts only: emission would differ by the step's delay.)
-            ..half_speed()
-        });
+            s.flames.emission_rate = 0.0;
+            s.background_step_samples = background;
+        }));
         let mesh = sphere(&mut app, 3);
         let e = spawn_lit(&mut app, mesh, IgnitionPoint::Vertex(0));
         let mut shown = Vec::new();
