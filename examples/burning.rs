@@ -1,21 +1,25 @@
 //! The main demo: a hilly meadow, a log, crates and a ball, all flammable. A fire starts on
-//! the meadow; click anything to light it there.
+//! the meadow; click anything to light it there. The "Fire" window is the authoring panel
+//! (feature `egui`): time controls, settings and wind sliders, what burns, a brush,
+//! statistics and a quick save.
 //!
 //! Keys: `F` debug fronts, `W` wind on/off, `X` put out fire around the cursor's target
-//! (the scene centre), `R` relight the meadow.
+//! (the scene centre), `R` relight the meadow, `P` show or hide the panel.
 //!
 //! `cargo run --release --example burning --features demo`
 //!
 //! Headless (no window, software rendering is fine): `MESH_FIRE_SCREENSHOT=out.png` renders
 //! the scene offscreen, saves a screenshot after `MESH_FIRE_FRAMES` frames (default 240)
-//! and exits. Flames, smoke and the fire's light come from the plugin's flame renderer
-//! (feature `render`, on in `demo`).
+//! and exits (`MESH_FIRE_PANEL=0`: without the panel). Flames, smoke and the fire's light
+//! come from the plugin's flame renderer (feature `render`, on in `demo`).
 
 use bevy::camera::RenderTarget;
 use bevy::picking::mesh_picking::MeshPickingPlugin;
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
+use bevy_mesh_fire::bevy_egui::EguiPlugin;
 use bevy_mesh_fire::mesh_fire::shapes;
+use bevy_mesh_fire::panel::FirePanelState;
 use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
 
@@ -59,17 +63,25 @@ fn main() {
                 .add_systems(Update, take_screenshot);
         }
     }
-    app.add_plugins((MeshPickingPlugin, MeshFirePlugin::default()))
-        .insert_resource(Wind {
-            velocity: Vec3::new(0.8, 0.0, 0.3),
-            turbulence: Some(WindTurbulence::default()),
-        })
-        .insert_resource(ClearColor(Color::srgb(0.55, 0.65, 0.8)))
-        .add_systems(Startup, setup)
-        .add_systems(Update, keys)
-        .add_observer(|e: On<FireJumped>| info!("fire jumped from {} to {}", e.from, e.to))
-        .add_observer(|e: On<FullyBurnt>| info!("{} is ash", e.entity))
-        .run();
+    app.add_plugins((
+        MeshPickingPlugin,
+        EguiPlugin::default(),
+        MeshFirePlugin::default(),
+        // (`MESH_FIRE_PANEL=0` starts with the panel hidden: the README's scene picture.)
+        MeshFireEguiPlugin {
+            open: std::env::var("MESH_FIRE_PANEL").map_or(true, |v| v != "0"),
+        },
+    ))
+    .insert_resource(Wind {
+        velocity: Vec3::new(0.8, 0.0, 0.3),
+        turbulence: Some(WindTurbulence::default()),
+    })
+    .insert_resource(ClearColor(Color::srgb(0.55, 0.65, 0.8)))
+    .add_systems(Startup, setup)
+    .add_systems(Update, keys)
+    .add_observer(|e: On<FireJumped>| info!("fire jumped from {} to {}", e.from, e.to))
+    .add_observer(|e: On<FullyBurnt>| info!("{} is ash", e.entity))
+    .run();
 }
 
 fn setup(
@@ -95,6 +107,7 @@ fn setup(
     let meadow = commands
         .spawn((
             Meadow,
+            Name::new("meadow"),
             Mesh3d(meshes.add(to_bevy_mesh(&meadow))),
             MeshMaterial3d(grass),
             Flammable {
@@ -112,6 +125,7 @@ fn setup(
     let wood = material(&mut materials, Color::srgb(0.55, 0.38, 0.2));
     let log = shapes::cylinder(48, 24, 0.35, 3.0);
     commands.spawn((
+        Name::new("log"),
         Mesh3d(meshes.add(to_bevy_mesh(&log))),
         MeshMaterial3d(wood.clone()),
         Transform::from_xyz(0.5, 0.4, 0.5)
@@ -122,6 +136,7 @@ fn setup(
     let crate_mesh = meshes.add(to_bevy_mesh(&shapes::cube(16)));
     for (k, x) in [-1.5f32, 3.5].into_iter().enumerate() {
         commands.spawn((
+            Name::new(format!("crate {k}")),
             Mesh3d(crate_mesh.clone()),
             MeshMaterial3d(wood.clone()),
             Transform::from_xyz(x, 0.55, 2.5 - 2.0 * k as f32).with_scale(Vec3::splat(1.1)),
@@ -131,6 +146,7 @@ fn setup(
     }
     let cloth = material(&mut materials, Color::srgb(0.85, 0.8, 0.7));
     commands.spawn((
+        Name::new("ball"),
         Mesh3d(meshes.add(to_bevy_mesh(&shapes::icosphere(4)))),
         MeshMaterial3d(cloth),
         Transform::from_xyz(-3.5, 0.8, 1.5).with_scale(Vec3::splat(0.8)),
@@ -170,8 +186,12 @@ fn keys(
     mut gizmos: ResMut<GizmoConfigStore>,
     mut wind: ResMut<Wind>,
     meadow: Query<Entity, With<Meadow>>,
+    mut panel: ResMut<FirePanelState>,
     mut commands: Commands,
 ) {
+    if input.just_pressed(KeyCode::KeyP) {
+        panel.open ^= true;
+    }
     if input.just_pressed(KeyCode::KeyF) {
         gizmos.config_mut::<FireGizmos>().1.draw_fronts ^= true;
     }

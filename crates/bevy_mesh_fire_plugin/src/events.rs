@@ -1,4 +1,4 @@
-//! Gameplay events: what lights and puts out fires ([`Ignite`], [`Extinguish`]) and what the
+//! Gameplay events: what lights, puts out and resets fires ([`Ignite`], [`Extinguish`], [`ResetFire`]) and what the
 //! plugin reports ([`FireStarted`], [`FireJumped`], [`FullyBurnt`], [`FireOut`]).
 //!
 //! All are observer events: trigger them with `commands.trigger(..)`, watch them with
@@ -69,6 +69,29 @@ pub struct Extinguish {
     pub center: Vec3,
     /// Radius, world units.
     pub radius: f32,
+}
+
+/// Starts the fire on `entity` over (an entity event): its ground unburnt, its fronts gone,
+/// its burn colours cleared, as when its surface was first built (flame particles already
+/// in the air fly on). For restarting a level or an authoring session. Entities whose
+/// surface is not built yet are left as they are.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::ResetFire;
+///
+/// fn restart_level(mut commands: Commands, props: Query<Entity, With<bevy_mesh_fire_plugin::Flammable>>) {
+///     for entity in &props {
+///         commands.trigger(ResetFire { entity });
+///     }
+/// }
+/// # let _ = restart_level;
+/// ```
+#[derive(EntityEvent, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Clone, Debug)]
+pub struct ResetFire {
+    /// The flammable entity.
+    pub entity: Entity,
 }
 
 /// A front started on `entity`: by an [`Ignite`] (`remote: false`) or by a flame particle

@@ -81,6 +81,8 @@ mod flames;
 mod frames;
 mod fronts;
 mod lifecycle;
+#[cfg(feature = "egui")]
+pub mod panel;
 #[cfg(feature = "picking")]
 mod picking;
 mod pools;
@@ -98,12 +100,19 @@ use bevy::prelude::*;
 /// The engine-agnostic core (surfaces, geodesics, fronts, wind, flames).
 pub use mesh_fire;
 
+/// The bevy_egui the authoring panel is built with (feature `egui`): its `EguiPlugin` is the
+/// one to add, whatever else the game depends on.
+#[cfg(feature = "egui")]
+pub use bevy_egui;
+
 pub use access::{FireSimulations, to_bevy_mesh};
 pub use clock::{Fire, FireTime};
 pub use components::{Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, SurfaceStatus};
 #[cfg(feature = "debug")]
 pub use debug::{FireDebugPlugin, FireGizmos};
-pub use events::{Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint};
+pub use events::{
+    Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint, ResetFire,
+};
 pub use flames::{FireFlames, FlameEmitter};
 pub use fronts::{FireFront, Igniter};
 #[cfg(feature = "picking")]
@@ -119,13 +128,15 @@ pub mod prelude {
     pub use crate::FireGizmos;
     #[cfg(feature = "picking")]
     pub use crate::IgniteOnClick;
+    #[cfg(feature = "egui")]
+    pub use crate::panel::MeshFireEguiPlugin;
     #[cfg(feature = "render")]
     pub use crate::render::FlameRenderSettings;
     pub use crate::{
         Burning, Extinguish, Fire, FireFlames, FireFront, FireJumped, FireOut, FireSettings,
         FireSimulations, FireStarted, FireState, FireStepSystems, FireSystems, FireTime,
         FlameEmitter, Flammable, Fuel, FullyBurnt, Ignite, Igniter, IgnitionPoint, MeshFirePlugin,
-        SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence, WindVortex,
+        ResetFire, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence, WindVortex,
     };
     #[cfg(feature = "serialize")]
     pub use crate::{FireSave, FireSaveError};
@@ -216,6 +227,11 @@ pub enum FireStepSystems {
     RemoteIgnition,
 }
 
+/// The schedule the fire runs in (what [`MeshFirePlugin::new`] was given), for plugins that
+/// add systems beside the fire's own.
+#[derive(Resource, Clone, Copy, Debug)]
+pub struct FireSchedule(pub bevy::ecs::intern::Interned<dyn bevy::ecs::schedule::ScheduleLabel>);
+
 /// Fire spreading over flammable meshes.
 ///
 /// Needs `Assets<Mesh>` (`AssetPlugin` + `bevy::mesh::MeshPlugin`, both in
@@ -304,7 +320,8 @@ impl Plugin for MeshFirePlugin {
             app.insert_resource(self.settings.clone());
         }
         let schedule = self.schedule;
-        app.init_resource::<Time<Fire>>()
+        app.insert_resource(FireSchedule(schedule))
+            .init_resource::<Time<Fire>>()
             .init_resource::<Wind>()
             .init_resource::<wind::WorldWind>()
             .register_type::<FireSettings>()
@@ -322,6 +339,7 @@ impl Plugin for MeshFirePlugin {
             .register_type::<WindGust>()
             .register_type::<Ignite>()
             .register_type::<Extinguish>()
+            .register_type::<ResetFire>()
             .register_type::<FireStarted>()
             .register_type::<FireFront>()
             .register_type::<Igniter>()

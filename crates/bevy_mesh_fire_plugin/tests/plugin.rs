@@ -2398,3 +2398,55 @@ fn a_flame_look_that_keeps_changing_reuses_the_styles_of_dead_flames() {
         assert!(core.styles().len() <= bevy_mesh_fire_plugin::mesh_fire::MAX_FLAME_STYLES);
     }
 }
+
+#[test]
+fn reset_fire_starts_an_entity_over_on_its_own_mesh() {
+    let mut app = app(FireSettings {
+        remote_ignition: false,
+        ..quick()
+    });
+    let mesh = sphere(&mut app, 3);
+    let e = spawn_lit(&mut app, mesh.clone(), IgnitionPoint::World(Vec3::Y));
+    for _ in 0..40 {
+        app.update();
+    }
+    assert!(state(&app, e).burnt_fraction() > 0.0);
+    let mut fronts = app.world_mut().query::<&FireFront>();
+    assert_eq!(fronts.iter(app.world()).count(), 1);
+    // The burn shows on the entity's own copy of the mesh until the reset.
+    assert_ne!(app.world().get::<Mesh3d>(e).unwrap().0, mesh);
+    app.world_mut().trigger(ResetFire { entity: e });
+    app.update();
+    let reset = state(&app, e);
+    assert_eq!(*reset.status(), SurfaceStatus::Ready);
+    assert_eq!((reset.burnt_fraction(), reset.live_samples()), (0.0, 0));
+    assert!(app.world().get::<Burning>(e).is_none());
+    assert_eq!(app.world().get::<Mesh3d>(e).unwrap().0, mesh);
+    assert_eq!(fronts.iter(app.world()).count(), 0);
+    // It burns again, from the new point only.
+    app.world_mut().trigger(Ignite {
+        entity: e,
+        at: IgnitionPoint::World(Vec3::NEG_Y),
+    });
+    for _ in 0..8 {
+        app.update();
+    }
+    assert_eq!(state(&app, e).front_count(), 1);
+    let lowest = samples_world(&mut app, e)
+        .iter()
+        .map(|p| p.y)
+        .fold(f32::INFINITY, f32::min);
+    let highest = samples_world(&mut app, e)
+        .iter()
+        .map(|p| p.y)
+        .fold(f32::NEG_INFINITY, f32::max);
+    assert!(lowest < -0.8 && highest < 0.0, "{lowest} {highest}");
+    // An entity that is not built is left alone.
+    let unbuilt = app.world_mut().spawn(Flammable::default()).id();
+    app.world_mut().trigger(ResetFire { entity: unbuilt });
+    app.update();
+    assert_eq!(
+        *state(&app, unbuilt).status(),
+        SurfaceStatus::WaitingForMesh
+    );
+}

@@ -24,6 +24,10 @@ pub(crate) struct SurfaceBuild {
     /// The shared surface this build makes for every entity on its mesh (its task builds
     /// it), if it does.
     pub builds_shared: Option<SurfaceKey>,
+    /// The surface a restarted fire had, held so the build finds it in [`SharedSurfaces`]
+    /// instead of building it again (held, never read).
+    #[allow(dead_code)]
+    pub keep_alive: Option<Arc<SharedSurface>>,
 }
 
 impl SurfaceBuild {
@@ -32,6 +36,7 @@ impl SurfaceBuild {
             source,
             task: None,
             builds_shared: None,
+            keep_alive: None,
         }
     }
 }

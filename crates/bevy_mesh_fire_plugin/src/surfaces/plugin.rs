@@ -32,6 +32,7 @@ impl Plugin for FireSurfacesPlugin {
                     .in_set(crate::FireSystems::Prepare),
             )
             .add_observer(on_flammable_added)
+            .add_observer(on_reset_fire)
             .add_observer(on_flammable_removed)
             .add_observer(on_body_removed)
             .add_observer(on_build_removed);
@@ -81,14 +82,37 @@ pub(crate) fn queue_surface_builds(
             } else {
                 body.source.clone()
             };
-            *state = FireState::default();
-            // (The game's mesh shows again: the fire starts over, its copy is dropped.)
-            commands
-                .entity(entity)
-                .remove::<(FireBody, BurnColors, FrontCadence, FlameGrid, Burning)>()
-                .insert((SurfaceBuild::of(source.clone()), Mesh3d(source)));
+            restart(&mut commands, entity, SurfaceBuild::of(source), &mut state);
         }
     }
+}
+
+/// The fire on `entity` starts over from `build`: the game's mesh shows again (the burn
+/// colours' copy is dropped), and every fire component goes until the build lands.
+fn restart(commands: &mut Commands, entity: Entity, build: SurfaceBuild, state: &mut FireState) {
+    *state = FireState::default();
+    let source = build.source.clone();
+    commands
+        .entity(entity)
+        .remove::<(FireBody, BurnColors, FrontCadence, FlameGrid, Burning)>()
+        .insert((build, Mesh3d(source)));
+}
+
+/// [`crate::ResetFire`] observer: the same restart as a changed mesh, on the surface the
+/// entity has (kept alive for the build, so nothing but its own fire is made again).
+pub(crate) fn on_reset_fire(
+    reset: On<crate::ResetFire>,
+    mut commands: Commands,
+    mut bodies: Query<(&FireBody, &mut FireState)>,
+) {
+    let Ok((body, mut state)) = bodies.get_mut(reset.entity) else {
+        return;
+    };
+    let build = SurfaceBuild {
+        keep_alive: Some(body.shared.clone()),
+        ..SurfaceBuild::of(body.source.clone())
+    };
+    restart(&mut commands, reset.entity, build, &mut state);
 }
 
 /// Starts surface builds (at once for small meshes, on the async compute pool for large
