@@ -8,7 +8,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use mesh_fire::FlameParticles;
 use mesh_fire::flame_view::{ClusterScratch, hottest_clusters, pack_particles};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 fn pool(n: usize) -> FlameParticles {

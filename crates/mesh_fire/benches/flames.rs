@@ -11,7 +11,7 @@ use mesh_fire::{
     ClosestPointGrid, CptSettings, FireSim, FireSimSettings, FlameParticles, FlameSettings, Flames,
     Surface, UniformWind, shapes,
 };
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 fn flame_benches(c: &mut Criterion) {

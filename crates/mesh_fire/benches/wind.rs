@@ -7,7 +7,7 @@ use std::hint::black_box;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use mesh_fire::{Turbulence, TurbulenceSettings, WindField, WindPrimitive, WindSource};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 /// A typical scene wind: a breeze with periodic gusts over small-scale turbulence.

@@ -297,7 +297,7 @@ pub fn grid_where(nx: u32, nz: u32, size: f32, keep: impl Fn(f32, f32) -> bool) 
 /// of the spacing, below one half so no triangle flips) in a direction drawn from `seed`:
 /// irregular triangles, slivers among them, on a plane (geodesics stay straight lines).
 pub fn jittered_grid(n: u32, size: f32, jitter: f32, seed: u64) -> TriangleMesh {
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
     let n = n.max(1);
     let mut mesh = grid(n, n, size);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);

@@ -4,7 +4,7 @@ mod common;
 
 use glam::Vec3;
 use mesh_fire::{ClosestPointGrid, CptSettings, Surface, TriangleMesh, shapes};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 /// Exact distance from `q` to the mesh by checking every triangle.

@@ -4,7 +4,7 @@ use std::f32::consts::{PI, TAU};
 
 use glam::{DVec3, Vec3};
 use mesh_fire::{Surface, SurfacePoint, TracePath, TraceStop, shapes};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 fn surface(mesh: &shapes::TriangleMesh) -> Surface {

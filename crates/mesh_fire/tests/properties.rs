@@ -3,7 +3,7 @@
 use glam::Vec3;
 use mesh_fire::{Surface, SurfacePoint, TracePath, TraceStop, TriangleMesh, shapes};
 use proptest::prelude::*;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 /// The kinds of mesh the properties run on.

@@ -10,7 +10,7 @@ use mesh_fire::{
     FlamesSnapshot, IgnitionSite, RestoreError, Surface, Turbulence, TurbulenceSettings, WindField,
     WindPrimitive, shapes,
 };
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 /// A hilly heightfield over a slab `gap` above it: fronts, flames and remote ignition.

@@ -15,7 +15,7 @@ use mesh_fire::{
     ClosestPointGrid, CptSettings, FireSim, FireSimSettings, FlameSettings, Flames, IgnitionSite,
     Surface, Turbulence, TurbulenceSettings, WindField, WindPrimitive, shapes,
 };
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 const STEPS: u64 = 100_000;

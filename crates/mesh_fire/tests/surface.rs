@@ -6,7 +6,7 @@ use std::f64::consts::{PI, TAU};
 
 use glam::Vec3;
 use mesh_fire::{Surface, SurfaceError, SurfacePoint, VertexKind, shapes};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 #[test]

@@ -11,7 +11,7 @@ use mesh_fire::{
     FireSim, FireSimSettings, IgnitionSite, Surface, Turbulence, TurbulenceSettings, WindField,
     WindPrimitive, WindSource, shapes,
 };
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex32;

@@ -26,7 +26,7 @@
 //! died). Nothing is allocated once the pool has grown.
 
 use glam::{Affine3A, Vec3};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 use crate::cpt::ClosestPointGrid;

@@ -602,7 +602,7 @@ fn advance_chunk(ctx: &AdvanceContext<'_>, cols: SampleColumns<'_>, out: &mut Ad
 mod tests {
     use super::*;
     use crate::sim::testing::{add_front, burn_around_at, line, plane, samples_of};
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
 
     /// Where fronts meet (module docs of `sim`, step 3): a sample moving into burnt ground
     /// dies when another front burnt it, when an arm of its own front burnt it heading the

@@ -17,7 +17,7 @@
 //! fastest, so one sample reads 8 runs of 2 adjacent nodes.
 
 use glam::{Vec3, Vec3A};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use rustfft::FftPlannerScalar;
 use rustfft::num_complex::Complex32;

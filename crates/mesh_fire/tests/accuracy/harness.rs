@@ -7,7 +7,7 @@ use glam::{DVec3, Vec3};
 use mesh_fire::{
     FireSim, FireSimSettings, IgnitionSite, Surface, SurfacePoint, TriangleMesh, UniformWind,
 };
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
 /// Steiner points per edge of the oracle (its error: tests/accuracy/oracle.rs).

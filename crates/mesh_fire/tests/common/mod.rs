@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use mesh_fire::FireSim;
-use rand::Rng;
+use rand::RngExt;
 use rand_pcg::Pcg64;
 
 /// A point uniformly in the box `[lo, hi]`.
