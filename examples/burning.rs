@@ -6,7 +6,7 @@
 //! Keys: `F` debug fronts, `W` wind on/off, `X` put out fire around the cursor's target
 //! (the scene centre), `R` relight the meadow, `P` show or hide the panel.
 //!
-//! `cargo run --release --example burning --features demo`
+//! `cargo run --release --example burning`
 //!
 //! Headless (no window, software rendering is fine): `MESH_FIRE_SCREENSHOT=out.png` renders
 //! the scene offscreen, saves a screenshot after `MESH_FIRE_FRAMES` frames (default 240)

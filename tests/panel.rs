@@ -2,7 +2,7 @@
 //! panel's contents into an egui_kittest harness from a one-shot system, clicks widgets by
 //! their labels, and checks the fire the app runs.
 //!
-//! `cargo test --features demo --test panel`
+//! `cargo test --test panel`
 
 use bevy::ecs::system::RunSystemOnce;
 use bevy::prelude::*;

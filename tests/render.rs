@@ -1,9 +1,10 @@
 //! Render test (feature `demo`): a flammable plane seen from above, rendered offscreen
 //! before and after it is lit, and once more after its flame emitter turned blue, pixels
 //! read back. Needs a Vulkan adapter (in CI the software
-//! driver, lavapipe); without one the test prints SKIPPED and checks nothing.
+//! driver, lavapipe); without one the test prints SKIPPED and checks nothing (and fails
+//! when `CI` is set: CI installs the driver first).
 //!
-//! `cargo test --features demo --test render -- --nocapture`; the pictures are saved as
+//! `cargo test --test render -- --nocapture`; the pictures are saved as
 //! `render-before.png`, `render-after.png` and `render-blue.png` under the target dir's test scratch folder.
 
 use std::sync::{Arc, Mutex};
@@ -186,6 +187,11 @@ fn blue_coloured(p: &[u8]) -> bool {
 #[test]
 fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundings() {
     if !vulkan_available() {
+        // (CI installs lavapipe first: there a missing driver is a failure, not a skip.)
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "no Vulkan driver in CI (install mesa-vulkan-drivers for lavapipe)"
+        );
         println!("SKIPPED: no Vulkan driver (install mesa-vulkan-drivers for lavapipe)");
         return;
     }
