@@ -130,7 +130,10 @@ pub enum Brush {
 /// use bevy_mesh_fire_plugin::panel::FirePanel;
 ///
 /// fn my_debug_window(mut contexts: EguiContexts, mut fire: FirePanel) -> Result {
-///     egui::SidePanel::left("debug").show(contexts.ctx_mut()?, |ui| fire.ui(ui));
+///     egui::Window::new("My debug window").show(contexts.ctx_mut()?, |ui| {
+///         ui.label("The game's own tools…");
+///         fire.ui(ui);
+///     });
 ///     Ok(())
 /// }
 /// # let _ = my_debug_window;
