@@ -301,3 +301,33 @@ fn the_brush_lights_and_puts_out_where_a_mesh_is_clicked() {
     assert_eq!(state(&app, ball).live_samples(), 0);
     assert!(app.world().get::<Burning>(ball).is_none());
 }
+
+#[test]
+fn the_view_toggles_switch_the_debug_gizmos() {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin::default(),
+        bevy::mesh::MeshPlugin,
+        TransformPlugin,
+        bevy::gizmos::GizmoPlugin,
+        MeshFirePlugin::default(),
+        MeshFireEguiPlugin::default(),
+    ));
+    app.finish();
+    app.cleanup();
+    app.update();
+    let shown = |app: &App| {
+        let (_, fire) = app
+            .world()
+            .resource::<GizmoConfigStore>()
+            .config::<FireGizmos>();
+        (fire.draw_fronts, fire.draw_wind, fire.draw_distance_slices)
+    };
+    assert_eq!(shown(&app), (false, false, false));
+    click(&mut app, "wind");
+    assert_eq!(shown(&app), (false, true, false));
+    click(&mut app, "distance slices");
+    click(&mut app, "fronts");
+    assert_eq!(shown(&app), (true, true, true));
+}

@@ -14,7 +14,7 @@
 //! - **statistics** (`stats.rs`): the particle pool's use and drops, and the burnt fraction
 //!   over fire time as a small plot;
 //! - **quick save** (`quick_save.rs`, with `serialize`): one `FireSave` in memory;
-//! - **view** (with `debug`): the front gizmos.
+//! - **view** (with `debug`): the debug view's fronts, wind arrows and distance slices.
 //!
 //! Every edit goes through the same resources, events and components a game uses, and a
 //! resource is written only when a value really changed, so an open panel costs the fire

@@ -214,9 +214,16 @@ fn view_ui(ui: &mut egui::Ui, panel: &mut FirePanel) {
     else {
         return;
     };
-    let mut draw = fire.draw_fronts;
-    if ui.checkbox(&mut draw, "Show fronts").changed() {
-        fire.draw_fronts = draw;
+    let mut shown = [fire.draw_fronts, fire.draw_wind, fire.draw_distance_slices];
+    ui.horizontal(|ui| {
+        ui.label("show:");
+        ui.checkbox(&mut shown[0], "fronts");
+        ui.checkbox(&mut shown[1], "wind");
+        ui.checkbox(&mut shown[2], "distance slices")
+            .on_hover_text("A slice through each surface's closest-point grid");
+    });
+    if shown != [fire.draw_fronts, fire.draw_wind, fire.draw_distance_slices] {
+        [fire.draw_fronts, fire.draw_wind, fire.draw_distance_slices] = shown;
         store.set_changed();
     }
 }
