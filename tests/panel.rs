@@ -14,6 +14,11 @@ use egui_kittest::kittest::Queryable;
 
 /// A headless app with the fire and its panel; every update runs one fixed tick (1/64 s).
 fn app() -> App {
+    app_with(())
+}
+
+/// [`app`] with `extra` plugins too.
+fn app_with<M>(extra: impl Plugins<M>) -> App {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -23,6 +28,7 @@ fn app() -> App {
         MeshFirePlugin::default(),
         MeshFireEguiPlugin::default(),
     ))
+    .add_plugins(extra)
     .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
     app.finish();
     app.cleanup();
@@ -304,18 +310,7 @@ fn the_brush_lights_and_puts_out_where_a_mesh_is_clicked() {
 
 #[test]
 fn the_view_toggles_switch_the_debug_gizmos() {
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        AssetPlugin::default(),
-        bevy::mesh::MeshPlugin,
-        TransformPlugin,
-        bevy::gizmos::GizmoPlugin,
-        MeshFirePlugin::default(),
-        MeshFireEguiPlugin::default(),
-    ));
-    app.finish();
-    app.cleanup();
+    let mut app = app_with(bevy::gizmos::GizmoPlugin);
     app.update();
     let shown = |app: &App| {
         let (_, fire) = app
