@@ -18,7 +18,7 @@ fn app() -> App {
 }
 
 /// [`app`] with `extra` plugins too.
-fn app_with<M>(extra: impl Plugins<M>) -> App {
+fn app_with<M>(extra: impl bevy::app::Plugins<M>) -> App {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
