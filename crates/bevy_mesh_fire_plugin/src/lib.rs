@@ -76,6 +76,7 @@ mod clock;
 mod components;
 #[cfg(feature = "debug")]
 mod debug;
+pub mod diagnostics;
 mod events;
 mod flames;
 mod frames;

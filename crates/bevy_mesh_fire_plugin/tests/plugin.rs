@@ -2450,3 +2450,36 @@ fn reset_fire_starts_an_entity_over_on_its_own_mesh() {
         SurfaceStatus::WaitingForMesh
     );
 }
+
+#[test]
+fn fire_diagnostics_time_every_stage_of_a_burning_run() {
+    use bevy::diagnostic::{DiagnosticsPlugin, DiagnosticsStore};
+    use bevy_mesh_fire_plugin::diagnostics::{
+        FIRE_STAGE_DIAGNOSTICS, FIRE_STEP_DIAGNOSTIC, FireDiagnosticsPlugin,
+    };
+    let mut app = app(quick());
+    app.add_plugins((DiagnosticsPlugin, FireDiagnosticsPlugin));
+    app.finish();
+    app.cleanup();
+    let mesh = sphere(&mut app, 4);
+    spawn_lit(&mut app, mesh, IgnitionPoint::World(Vec3::Y));
+    for _ in 0..40 {
+        app.update();
+    }
+    let store = app.world().resource::<DiagnosticsStore>();
+    let step = store.get(&FIRE_STEP_DIAGNOSTIC).unwrap();
+    assert!(step.history_len() >= 20, "{}", step.history_len());
+    let latest =
+        |path: &bevy::diagnostic::DiagnosticPath| store.get(path).and_then(|d| d.value()).unwrap();
+    let paths = FIRE_STAGE_DIAGNOSTICS;
+    let stages: Vec<f64> = paths.iter().map(|(_, p)| latest(p)).collect();
+    assert!(
+        stages.iter().all(|ms| *ms >= 0.0 && ms.is_finite()),
+        "{stages:?}"
+    );
+    let sum: f64 = stages.iter().sum();
+    assert!((sum - latest(&FIRE_STEP_DIAGNOSTIC)).abs() < 1e-9);
+    // A burning sphere's fronts advance: that stage took time in some run.
+    let advance = store.get(&paths[2].1).unwrap();
+    assert!(advance.values().any(|ms| *ms > 0.0));
+}

@@ -52,6 +52,9 @@ impl Plugin for MeshFireEguiPlugin {
         );
         #[cfg(feature = "picking")]
         app.add_observer(super::brush::on_brush_click);
+        if !app.is_plugin_added::<crate::diagnostics::FireDiagnosticsPlugin>() {
+            app.add_plugins(crate::diagnostics::FireDiagnosticsPlugin);
+        }
     }
 
     fn finish(&self, app: &mut App) {
@@ -150,6 +153,7 @@ pub struct FirePanel<'w, 's> {
     pub(crate) gusts: Query<'w, 's, (Entity, &'static mut WindGust)>,
     #[cfg_attr(not(feature = "debug"), allow(dead_code))]
     pub(crate) view: ViewSettings<'w>,
+    pub(crate) diagnostics: Option<Res<'w, bevy::diagnostic::DiagnosticsStore>>,
     pub(crate) commands: Commands<'w, 's>,
 }
 

@@ -7,6 +7,7 @@ use bevy_egui::egui;
 use super::{FirePanel, FirePanelState};
 use crate::clock::Fire;
 use crate::components::{FireState, SurfaceStatus};
+use crate::diagnostics::{FIRE_STAGE_DIAGNOSTICS, FIRE_STEP_DIAGNOSTIC};
 
 /// Points the plot keeps; past it every other point goes and the spacing doubles.
 const HISTORY_POINTS: usize = 512;
@@ -106,6 +107,31 @@ pub(crate) fn ui(ui: &mut egui::Ui, panel: &mut FirePanel) {
     ui.label(format!(
         "surfaces ready {ready}, failed {failed}; fronts started {fronts}, live samples {samples}"
     ));
+    stage_times_ui(ui, panel);
+}
+
+/// Milliseconds per fire stage (smoothed), from Bevy's diagnostics.
+fn stage_times_ui(ui: &mut egui::Ui, panel: &FirePanel) {
+    let Some(store) = panel.diagnostics.as_ref() else {
+        return;
+    };
+    let smoothed = |path: &bevy::diagnostic::DiagnosticPath| {
+        store
+            .get(path)
+            .and_then(bevy::diagnostic::Diagnostic::smoothed)
+    };
+    let Some(step) = smoothed(&FIRE_STEP_DIAGNOSTIC) else {
+        return;
+    };
+    ui.collapsing(format!("fire step {step:.2} ms per run"), |ui| {
+        egui::Grid::new("bevy_mesh_fire stage times").show(ui, |ui| {
+            for (stage, path) in &FIRE_STAGE_DIAGNOSTICS {
+                ui.label(format!("{stage:?}"));
+                ui.label(format!("{:.3} ms", smoothed(path).unwrap_or(0.0)));
+                ui.end_row();
+            }
+        });
+    });
 }
 
 /// Burnt fraction (0–100%) over fire time, drawn with the painter (no plot crate needed).
