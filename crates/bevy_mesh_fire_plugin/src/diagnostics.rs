@@ -85,7 +85,16 @@ pub const FIRE_STEP_DIAGNOSTIC: DiagnosticPath = DiagnosticPath::const_new("fire
 pub struct FireDiagnosticsPlugin;
 
 impl Plugin for FireDiagnosticsPlugin {
+    /// (Not unique: the authoring panel adds it too, and a game may add it before or after
+    /// the panel; the first one in does the work.)
+    fn is_unique(&self) -> bool {
+        false
+    }
+
     fn build(&self, app: &mut App) {
+        if app.world().contains_resource::<StageTimes>() {
+            return;
+        }
         app.init_resource::<StageTimes>()
             .register_diagnostic(Diagnostic::new(FIRE_STEP_DIAGNOSTIC).with_suffix(" ms"));
         for (_, path) in FIRE_STAGE_DIAGNOSTICS {
@@ -94,6 +103,10 @@ impl Plugin for FireDiagnosticsPlugin {
     }
 
     fn finish(&self, app: &mut App) {
+        if app.world().contains_resource::<LapsAdded>() {
+            return;
+        }
+        app.insert_resource(LapsAdded);
         let Some(FireSchedule(schedule)) = app.world().get_resource::<FireSchedule>().copied()
         else {
             warn!("bevy_mesh_fire: FireDiagnosticsPlugin needs MeshFirePlugin; nothing is timed");
@@ -116,6 +129,10 @@ impl Plugin for FireDiagnosticsPlugin {
         app.add_systems(schedule, publish.after(FireSystems::Step));
     }
 }
+
+/// The lap systems are in the fire schedule (one plugin instance adds them).
+#[derive(Resource)]
+struct LapsAdded;
 
 /// This run's laps (milliseconds per stage), as the lap systems note them.
 #[derive(Resource, Default, Debug, Clone)]

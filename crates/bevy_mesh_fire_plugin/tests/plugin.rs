@@ -2458,7 +2458,12 @@ fn fire_diagnostics_time_every_stage_of_a_burning_run() {
         FIRE_STAGE_DIAGNOSTICS, FIRE_STEP_DIAGNOSTIC, FireDiagnosticsPlugin,
     };
     let mut app = app(quick());
-    app.add_plugins((DiagnosticsPlugin, FireDiagnosticsPlugin));
+    // (Added twice, as a game and the panel may: it times once.)
+    app.add_plugins((
+        DiagnosticsPlugin,
+        FireDiagnosticsPlugin,
+        FireDiagnosticsPlugin,
+    ));
     app.finish();
     app.cleanup();
     let mesh = sphere(&mut app, 4);
@@ -2468,7 +2473,12 @@ fn fire_diagnostics_time_every_stage_of_a_burning_run() {
     }
     let store = app.world().resource::<DiagnosticsStore>();
     let step = store.get(&FIRE_STEP_DIAGNOSTIC).unwrap();
-    assert!(step.history_len() >= 20, "{}", step.history_len());
+    // One measurement per run of the fire schedule (41 runs), not one per plugin added.
+    assert!(
+        (20..=41).contains(&step.history_len()),
+        "{}",
+        step.history_len()
+    );
     let latest =
         |path: &bevy::diagnostic::DiagnosticPath| store.get(path).and_then(|d| d.value()).unwrap();
     let paths = FIRE_STAGE_DIAGNOSTICS;

@@ -52,9 +52,8 @@ impl Plugin for MeshFireEguiPlugin {
         );
         #[cfg(feature = "picking")]
         app.add_observer(super::brush::on_brush_click);
-        if !app.is_plugin_added::<crate::diagnostics::FireDiagnosticsPlugin>() {
-            app.add_plugins(crate::diagnostics::FireDiagnosticsPlugin);
-        }
+        // (For the stage timings; the game may add it as well, before or after.)
+        app.add_plugins(crate::diagnostics::FireDiagnosticsPlugin);
     }
 
     fn finish(&self, app: &mut App) {
