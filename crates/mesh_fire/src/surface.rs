@@ -315,6 +315,8 @@ pub struct Surface {
     pub(crate) axes: Vec<[Vec3; 3]>,
     pub(crate) corner_angles: Vec<[f64; 3]>,
     pub(crate) angle_sums: Vec<f64>,
+    /// Per vertex, the length of its longest edge.
+    longest_edges: Vec<f32>,
     pub(crate) vertex_kinds: Vec<VertexKind>,
     /// CSR: faces (and the corner there) around each vertex, in increasing face order.
     vertex_face_offsets: Vec<u32>,
@@ -523,6 +525,7 @@ impl Surface {
         let mut fill = vertex_face_offsets.clone();
         let mut vertex_faces = vec![(0u32, 0u8); vertex_face_offsets[vertex_count] as usize];
         let mut angle_sums = vec![0.0f64; vertex_count];
+        let mut longest_edges = vec![0.0f32; vertex_count];
         for (f, tri) in faces.iter().enumerate() {
             if degenerate[f] {
                 continue;
@@ -532,6 +535,11 @@ impl Surface {
                 vertex_faces[*slot as usize] = (f as u32, c as u8);
                 *slot += 1;
                 angle_sums[v as usize] += corner_angles[f][c];
+                let p = welded_positions[v as usize];
+                let longest = &mut longest_edges[v as usize];
+                for w in [tri[(c + 1) % 3], tri[(c + 2) % 3]] {
+                    *longest = longest.max(p.distance(welded_positions[w as usize]) as f32);
+                }
             }
         }
 
@@ -553,6 +561,7 @@ impl Surface {
             axes: Vec::new(),
             corner_angles,
             angle_sums,
+            longest_edges,
             vertex_kinds: Vec::new(),
             vertex_face_offsets,
             vertex_faces,
@@ -665,6 +674,11 @@ impl Surface {
     /// Sum of the corner angles at a welded vertex (2π for a flat interior vertex).
     pub fn angle_sum(&self, vertex: u32) -> Option<f64> {
         self.angle_sums.get(vertex as usize).copied()
+    }
+
+    /// The length of the longest edge at a welded vertex (0 for one no face uses).
+    pub fn longest_edge(&self, vertex: u32) -> Option<f32> {
+        self.longest_edges.get(vertex as usize).copied()
     }
 
     /// Corner angles of a face, in radians (zero for degenerate faces).

@@ -6,7 +6,9 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use crate::burn::pockets::{ENCLOSED_CLUSTER, POCKET_CLUSTER};
-use crate::burn::relax::{GRACE_SPACINGS, LATE_SPACINGS, OFFER_SPACINGS, RelaxContext};
+use crate::burn::relax::{
+    GRACE_SPACINGS, LATE_SPACINGS, LONG_EDGE_SPACINGS, OFFER_SPACINGS, RelaxContext,
+};
 use crate::front::{FrontId, NO_FRONT};
 use crate::sim::FireSim;
 use crate::surface::prefetch;
@@ -202,6 +204,7 @@ impl FireSim {
             uniform_fuel: self.uniform_fuel,
             grace: GRACE_SPACINGS * self.h_max,
             offer_delay: OFFER_SPACINGS * self.h_max,
+            long_edge: LONG_EDGE_SPACINGS * self.h_max,
             unburnt_corners: &self.unburnt_corners,
         }
     }

@@ -80,6 +80,11 @@ pub const LATE_SPACINGS: f32 = 0.25;
 /// one spacing. (On the accuracy matrix the mean error moves from 0.195% to 0.196%.)
 pub const OFFER_SPACINGS: f32 = GRACE_SPACINGS + LATE_SPACINGS;
 
+/// Spacings (`h_max`) an edge must exceed for its ends to offer estimates as soon as they
+/// burn (see [`offer_due`]): twice the offer delay, far above a regular mesh's edges (about
+/// 1.33 spacings at the default spacing) and reached only by slivers and coarse patches.
+pub const LONG_EDGE_SPACINGS: f32 = 2.0 * OFFER_SPACINGS;
+
 /// Corners whose fronts headed more than 60° apart when they burnt belong to different arms
 /// of the wave (or two fronts): the edge between them gets no virtual source.
 const ONE_ARM_COS: f32 = 0.5;
@@ -128,6 +133,8 @@ pub(crate) struct RelaxContext<'a> {
     pub grace: f32,
     /// [`OFFER_SPACINGS`] spacings, as a distance.
     pub offer_delay: f32,
+    /// [`LONG_EDGE_SPACINGS`] spacings, as a distance.
+    pub long_edge: f32,
     /// Per vertex, the unburnt other corners of its faces (`FireSim`'s count).
     pub unburnt_corners: &'a [u32],
 }
@@ -429,13 +436,24 @@ pub(crate) fn around_corners(ctx: &RelaxContext<'_>, faces: &[u32], q: Vec3, rea
 }
 
 /// When burnt vertex `x` offers its neighbours estimates: [`OFFER_SPACINGS`] of travel after
-/// it burnt; a reflex corner at once. (Fronts lose ground in a corner's shadow, where the
-/// estimate from the corner is the exact time: offered at once, it corrects a sample that
-/// wraps the corner late before that late time spreads.)
+/// it burnt; at once at a reflex corner or at the end of a long edge
+/// ([`LONG_EDGE_SPACINGS`]).
+///
+/// Fronts lose ground in a corner's shadow, where the estimate from the corner is the exact
+/// time: offered at once, it corrects a sample that wraps the corner late before that late
+/// time spreads. Across long edges (a thin finger's sliver sides, from root to tip) the
+/// estimates a vertex has early are along those edges, a spacing or more late where the
+/// wave crosses them; the good one often comes from a neighbour that burns just after the
+/// vertex was due, and offered a delay later it would find the late time committed.
 #[inline]
 fn offer_due(ctx: &RelaxContext<'_>, x: u32) -> f32 {
     let xi = x as usize;
-    if is_reflex_corner(ctx.surface, x) {
+    if is_reflex_corner(ctx.surface, x)
+        || ctx
+            .surface
+            .longest_edge(x)
+            .is_some_and(|l| l > ctx.long_edge)
+    {
         return ctx.burn.arrival[xi];
     }
     let fuel = ctx.uniform_fuel.unwrap_or(ctx.burn.fuel[xi]);
@@ -535,6 +553,39 @@ mod tests {
     use glam::Vec3;
 
     use crate::sim::testing::plane;
+
+    /// A vertex offers its neighbours estimates a delay after it burns, but at once when one
+    /// of its edges is long (a coarse plane's edges are 5 spacings, a fine one's half).
+    #[test]
+    fn the_ends_of_long_edges_offer_at_once() {
+        for (n, long) in [(4, true), (40, false)] {
+            let mut fire = plane(n, 4.0);
+            let v = (0..fire.vertex_pos.len() as u32)
+                .find(|&v| fire.vertex_pos[v as usize].length() < 1e-4)
+                .unwrap();
+            fire.burn_vertex(v, 0.1, 0, Vec3::X, Vec3::ZERO);
+            fire.mark_faces_around(v);
+            let mut relax = std::mem::take(&mut fire.relax);
+            let ctx = fire.relax_context();
+            let neighbours: Vec<u32> = fire
+                .surface
+                .vertex_faces(v)
+                .iter()
+                .flat_map(|&(f, _)| fire.surface.face_verts(f))
+                .filter(|&y| y != v)
+                .collect();
+            let offered = |relax: &super::ArrivalRelaxation| {
+                neighbours
+                    .iter()
+                    .all(|&y| relax.estimate_time(y).is_finite())
+            };
+            relax.wait(&ctx, &[v]);
+            relax.offer_waiting(&ctx, 0.1);
+            assert_eq!(offered(&relax), long, "{n} × {n} quads, at once");
+            relax.offer_waiting(&ctx, 0.1 + ctx.offer_delay / ctx.law.speed);
+            assert!(offered(&relax), "{n} × {n} quads, after the delay");
+        }
+    }
 
     /// Two burnt corners of a face, 0.1 from a point the wave fans out from (round an
     /// obstacle's corner: headings 90° apart, turned away from each other), give the third
