@@ -103,9 +103,10 @@ pub struct FirePanelState {
 }
 
 impl FirePanelState {
-    /// The plot's points: `(fire seconds, mean burnt fraction of the built surfaces)`, in
-    /// time order, a quarter second of fire time apart at first (every other point goes
-    /// when there are 512, so a long burn keeps its whole course).
+    /// The plot's points, recorded while the panel is open: `(fire seconds, mean burnt
+    /// fraction of the built surfaces)`, in time order, a quarter second of fire time apart
+    /// at first (every other point goes when there are 512, so a long burn keeps its whole
+    /// course).
     pub fn burnt_history(&self) -> &[(f64, f32)] {
         &self.history.points
     }

@@ -24,42 +24,61 @@ pub(crate) struct History {
 }
 
 impl History {
-    /// Adds a point at fire time `t` if it is a spacing past the last; a clock that went
-    /// back (a quick load, a reset clock) starts the history over.
-    pub(crate) fn record(&mut self, t: f64, burnt: f32) {
+    /// Whether a point at fire time `t` would be kept: a spacing past the last, or a clock
+    /// that went back (a quick load, a reset clock), which starts the history over.
+    fn due(&self, t: f64) -> bool {
+        self.points
+            .last()
+            .is_none_or(|&(last, _)| t < last || t - last >= self.spacing())
+    }
+
+    fn spacing(&self) -> f64 {
         if self.spacing == 0.0 {
+            HISTORY_SPACING
+        } else {
+            self.spacing
+        }
+    }
+
+    /// Adds a point at fire time `t` if it is [`History::due`].
+    pub(crate) fn record(&mut self, t: f64, burnt: f32) {
+        if !self.due(t) {
+            return;
+        }
+        self.spacing = self.spacing();
+        if self.points.last().is_some_and(|&(last, _)| t < last) {
+            self.points.clear();
             self.spacing = HISTORY_SPACING;
         }
-        match self.points.last() {
-            Some(&(last, _)) if t < last => {
-                self.points.clear();
-                self.spacing = HISTORY_SPACING;
-            }
-            Some(&(last, _)) if t - last < self.spacing => return,
-            _ => {}
-        }
         if self.points.len() == HISTORY_POINTS {
-            let kept: Vec<_> = self.points.iter().copied().step_by(2).collect();
-            self.points = kept;
+            // (Every other point, in place.)
+            let mut k = 0;
+            self.points.retain(|_| {
+                k += 1;
+                k % 2 == 1
+            });
             self.spacing *= 2.0;
         }
         self.points.push((t, burnt));
     }
 }
 
-/// Records the mean burnt fraction after the fire's writeback (a point every spacing of
-/// fire time).
+/// Records the mean burnt fraction after the fire's writeback, a point every spacing of
+/// fire time while the panel is open (the surfaces are read only when a point is due).
 pub(crate) fn record_history(
     time: Res<Time<Fire>>,
     states: Query<&FireState>,
     mut panel: ResMut<FirePanelState>,
 ) {
+    let t = time.elapsed_secs_f64();
+    if !panel.open || !panel.history.due(t) {
+        return;
+    }
     let (sum, n) = states
         .iter()
         .filter(|s| *s.status() == SurfaceStatus::Ready)
         .fold((0.0, 0u32), |(sum, n), s| (sum + s.burnt_fraction(), n + 1));
     if n > 0 {
-        let t = time.elapsed_secs_f64();
         panel
             .bypass_change_detection()
             .history
@@ -173,4 +192,29 @@ fn plot(ui: &mut egui::Ui, points: &[(f64, f32)]) {
         visuals.text_color(),
     );
     response.on_hover_text("Mean burnt fraction of the built surfaces over fire time");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_history_thins_in_place_and_a_clock_going_back_restarts_it() {
+        let mut h = History::default();
+        // 500 s of fire, offered every eighth of a second: points a quarter second apart
+        // at first, thinned at 128 s (512 points) and at 256 s.
+        for k in 0..4000 {
+            h.record(f64::from(k) * 0.125, k as f32);
+        }
+        assert!(h.points.len() <= HISTORY_POINTS);
+        assert_eq!(h.points[0], (0.0, 0.0));
+        assert!(h.points.windows(2).all(|w| w[1].0 > w[0].0));
+        assert_eq!(h.spacing, 4.0 * HISTORY_SPACING);
+        assert!(!h.due(h.points.last().unwrap().0 + HISTORY_SPACING));
+        h.record(1.0, 0.5);
+        assert_eq!(
+            (h.points.as_slice(), h.spacing),
+            (&[(1.0, 0.5)][..], HISTORY_SPACING)
+        );
+    }
 }
