@@ -81,7 +81,7 @@ pub const LATE_SPACINGS: f32 = 0.25;
 pub const OFFER_SPACINGS: f32 = GRACE_SPACINGS + LATE_SPACINGS;
 
 /// Spacings (`h_max`) an edge must exceed for its ends to offer estimates as soon as they
-/// burn (see [`offer_due`]): twice the offer delay, far above a regular mesh's edges (about
+/// burn (a reflex corner does too): twice the offer delay, far above a regular mesh's edges (about
 /// 1.33 spacings at the default spacing) and reached only by slivers and coarse patches.
 pub const LONG_EDGE_SPACINGS: f32 = 2.0 * OFFER_SPACINGS;
 
