@@ -13,56 +13,26 @@
 //! and exits (`MESH_FIRE_PANEL=0`: without the panel). Flames, smoke and the fire's light
 //! come from the plugin's flame renderer (feature `render`, on in `demo`).
 
-use bevy::camera::RenderTarget;
 use bevy::picking::mesh_picking::MeshPickingPlugin;
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy_mesh_fire::bevy_egui::EguiPlugin;
 use bevy_mesh_fire::mesh_fire::shapes;
 use bevy_mesh_fire::panel::FirePanelState;
 use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
 
-#[path = "common/offscreen.rs"]
-mod offscreen;
-
-/// Headless screenshot mode: where to save, and after how many frames.
-#[derive(Resource, Clone)]
-struct Shot {
-    path: String,
-    frames: u32,
-    target: Option<Handle<Image>>,
+mod common {
+    pub mod offscreen;
+    pub mod screenshot;
 }
+use common::screenshot::{self, Shot};
 
 #[derive(Component)]
 struct Meadow;
 
 fn main() {
-    let shot = std::env::var("MESH_FIRE_SCREENSHOT").ok().map(|path| Shot {
-        path,
-        frames: std::env::var("MESH_FIRE_FRAMES")
-            .ok()
-            .and_then(|f| f.parse().ok())
-            .unwrap_or(240),
-        target: None,
-    });
     let mut app = App::new();
-    match &shot {
-        None => {
-            app.add_plugins(DefaultPlugins.set(WindowPlugin {
-                primary_window: Some(Window {
-                    title: "bevy_mesh_fire".into(),
-                    ..default()
-                }),
-                ..default()
-            }));
-        }
-        Some(shot) => {
-            offscreen::add_offscreen_plugins(&mut app);
-            app.insert_resource(shot.clone())
-                .add_systems(Update, take_screenshot);
-        }
-    }
+    screenshot::add_window_or_offscreen(&mut app, "bevy_mesh_fire", Shot::from_env());
     app.add_plugins((
         MeshPickingPlugin,
         EguiPlugin::default(),
@@ -165,20 +135,7 @@ fn setup(
         Transform::from_xyz(4.0, 8.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
     ));
     let camera = Transform::from_xyz(-7.0, 7.5, 9.0).looking_at(Vec3::new(0.0, 0.0, 0.5), Vec3::Y);
-    match shot {
-        None => {
-            commands.spawn((Camera3d::default(), camera));
-        }
-        Some(mut shot) => {
-            let target = offscreen::render_target(&mut images, 960, 540);
-            commands.spawn((
-                Camera3d::default(),
-                RenderTarget::Image(target.clone().into()),
-                camera,
-            ));
-            shot.target = Some(target);
-        }
-    }
+    screenshot::spawn_camera(&mut commands, &mut images, shot, camera);
 }
 
 fn keys(
@@ -216,22 +173,4 @@ fn keys(
             });
         }
     }
-}
-
-fn take_screenshot(mut commands: Commands, shot: Res<Shot>, mut frame: Local<u32>) {
-    *frame += 1;
-    if *frame != shot.frames {
-        return;
-    }
-    let Some(target) = shot.target.clone() else {
-        return;
-    };
-    commands
-        .spawn(Screenshot::image(target))
-        .observe(save_to_disk(shot.path.clone()))
-        .observe(
-            |_: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
-                exit.write(AppExit::Success);
-            },
-        );
 }

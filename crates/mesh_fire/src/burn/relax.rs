@@ -81,8 +81,8 @@ pub const LATE_SPACINGS: f32 = 0.25;
 pub const OFFER_SPACINGS: f32 = GRACE_SPACINGS + LATE_SPACINGS;
 
 /// Spacings (`h_max`) an edge must exceed for its ends to offer estimates as soon as they
-/// burn (a reflex corner does too): twice the offer delay, far above a regular mesh's edges (about
-/// 1.33 spacings at the default spacing) and reached only by slivers and coarse patches.
+/// burn (as a reflex corner does): twice the offer delay, far above a regular mesh's edges
+/// (about 1.33 spacings at the default spacing), reached only by slivers and coarse patches.
 pub const LONG_EDGE_SPACINGS: f32 = 2.0 * OFFER_SPACINGS;
 
 /// Corners whose fronts headed more than 60° apart when they burnt belong to different arms
