@@ -5,7 +5,8 @@
 //! events, and what is `Burning` now. Fire spreads from one prop to the next only through
 //! its flames (remote ignition): the yard itself does not burn.
 //!
-//! `cargo run --release --example gameplay`
+//! `cargo run --release --example gameplay [-- path/to/model.glb]`: a model named on the
+//! command line stands beside the crates as one more target (see `common/model.rs`).
 //!
 //! Headless: `MESH_FIRE_SCREENSHOT=out.png` (see `common/screenshot.rs`) plays a few
 //! scripted throws instead of clicks and saves a picture.
@@ -19,9 +20,11 @@ use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
 
 mod common {
+    pub mod model;
     pub mod offscreen;
     pub mod screenshot;
 }
+use common::model::{self, UserModel};
 use common::screenshot::{self, Shot};
 
 /// World units a thrown ball covers per second.
@@ -55,12 +58,14 @@ struct Balls {
     water: Handle<StandardMaterial>,
 }
 
-fn main() {
+fn main() -> anyhow::Result<()> {
+    let model = UserModel::load(1.0)?;
     let shot = Shot::from_env();
     let mut app = App::new();
     screenshot::add_window_or_offscreen(&mut app, "bevy_mesh_fire: gameplay", shot.clone());
     app.add_plugins((EguiPlugin::default(), MeshFirePlugin::default()))
         .init_resource::<Score>()
+        .insert_resource(model)
         .insert_resource(Wind {
             velocity: Vec3::new(0.6, 0.0, 0.0),
             turbulence: Some(WindTurbulence::default()),
@@ -76,6 +81,7 @@ fn main() {
         app.add_systems(Update, clicks);
     }
     app.run();
+    Ok(())
 }
 
 fn setup(
@@ -84,6 +90,7 @@ fn setup(
     mut materials: ResMut<Assets<StandardMaterial>>,
     mut images: ResMut<Assets<Image>>,
     shot: Option<ResMut<Shot>>,
+    model: Res<UserModel>,
 ) {
     let mut matte = |c: Color| {
         materials.add(StandardMaterial {
@@ -136,6 +143,15 @@ fn setup(
                 ..default()
             },
         ));
+    }
+    if let Some(mesh) = &model.0 {
+        model::spawn(
+            &mut commands,
+            &mut meshes,
+            wood.clone(),
+            mesh,
+            Vec3::new(3.5, 0.0, 1.5),
+        );
     }
     commands.insert_resource(Balls {
         mesh: meshes.add(Sphere::new(0.12)),

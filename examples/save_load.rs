@@ -5,7 +5,8 @@
 //! entities by name. The fire goes on as if nothing happened: a second game that never
 //! saves ends in exactly the same state, which the example checks (it fails if not).
 //!
-//! Headless (no window, no renderer): `cargo run --example save_load`
+//! Headless (no window, no renderer): `cargo run --example save_load [-- path/to/model.glb]`
+//! (a model named on the command line is the barn; see `common/model.rs`).
 
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -17,17 +18,23 @@ use bevy_mesh_fire::mesh_fire::shapes;
 use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
 
+mod common {
+    pub mod model;
+}
+use common::model::UserModel;
+
 /// Fixed ticks per second of game time (one per update).
 const HZ: u32 = 64;
 
 fn main() -> anyhow::Result<()> {
+    let model = UserModel::load(1.0)?;
     // The game that never saves: where the fire should be after 3 + 4 s.
-    let mut reference = new_game();
+    let mut reference = new_game(&model);
     start_level(&mut reference)?;
     play(&mut reference, 3 + 4);
     let expected = burn_by_name(&mut reference);
 
-    let mut game = new_game();
+    let mut game = new_game(&model);
     start_level(&mut game)?;
     play(&mut game, 3);
 
@@ -77,7 +84,7 @@ fn main() -> anyhow::Result<()> {
 }
 
 /// A headless game with the fire plugin: each update is one fixed tick.
-fn new_game() -> App {
+fn new_game(model: &UserModel) -> App {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -89,6 +96,7 @@ fn new_game() -> App {
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
         1.0 / f64::from(HZ),
     )))
+    .insert_resource(model.clone())
     // (Toward the cart: the fire reaches it after the load.)
     .insert_resource(Wind {
         velocity: Vec3::new(-1.0, 0.0, 0.0),
@@ -99,14 +107,19 @@ fn new_game() -> App {
 
 /// The level: what a level file would spawn.
 fn spawn_level(world: &mut World) {
+    // The barn is a unit cube standing on the ground, or the user's model.
+    let (barn, barn_at) = match &world.resource::<UserModel>().0 {
+        Some(model) => (to_bevy_mesh(model), Vec3::ZERO),
+        None => (to_bevy_mesh(&shapes::cube(12)), Vec3::new(0.0, 0.5, 0.0)),
+    };
     let mut meshes = world.resource_mut::<Assets<Mesh>>();
-    let barn = meshes.add(to_bevy_mesh(&shapes::cube(12)));
+    let barn = meshes.add(barn);
     let hay = meshes.add(to_bevy_mesh(&shapes::icosphere(3)));
     let cart = meshes.add(to_bevy_mesh(&shapes::cylinder(32, 12, 0.3, 1.2)));
     world.spawn((
         Name::new("barn"),
         Mesh3d(barn),
-        Transform::from_xyz(0.0, 0.5, 0.0),
+        Transform::from_translation(barn_at),
         Flammable::default(),
     ));
     world.spawn((

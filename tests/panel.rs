@@ -309,6 +309,37 @@ fn the_brush_lights_and_puts_out_where_a_mesh_is_clicked() {
 }
 
 #[test]
+fn the_fuel_brush_paints_ground_that_does_not_burn() {
+    let mut app = app();
+    let (dry, wet) = (ball(&mut app, "painted"), ball(&mut app, "left alone"));
+    app.world_mut()
+        .entity_mut(wet)
+        .insert(Transform::from_xyz(5.0, 0.0, 0.0));
+    with_panel(&mut app, |h| h.get_by_label("paint fuel").click());
+    assert!(matches!(
+        app.world().resource::<FirePanelState>().brush,
+        Brush::Fuel { .. }
+    ));
+    // Fuel 0 over the whole of one ball; the other is out of the brush's reach.
+    app.world_mut().resource_mut::<FirePanelState>().brush = Brush::Fuel {
+        fuel: 0.0,
+        radius: 1.5,
+    };
+    click_at(&mut app, dry, Vec3::Y * 0.5);
+    app.update();
+    app.world_mut().resource_mut::<FirePanelState>().brush = Brush::Ignite;
+    click_at(&mut app, dry, Vec3::Y * 0.5);
+    click_at(&mut app, wet, Vec3::new(5.0, 0.5, 0.0));
+    for _ in 0..64 {
+        app.update();
+    }
+    assert_eq!(state(&app, dry).front_count(), 0);
+    assert_eq!(state(&app, dry).burnt_fraction(), 0.0);
+    assert_eq!(state(&app, wet).front_count(), 1);
+    assert!(state(&app, wet).burnt_fraction() > 0.0);
+}
+
+#[test]
 fn the_view_toggles_switch_the_debug_gizmos() {
     let mut app = app_with(bevy::gizmos::GizmoPlugin);
     app.update();

@@ -60,19 +60,15 @@ pub fn spawn_camera(
     images: &mut Assets<Image>,
     shot: Option<ResMut<Shot>>,
     at: Transform,
-) {
+) -> Entity {
     match shot {
-        None => {
-            commands.spawn((Camera3d::default(), at));
-        }
+        None => commands.spawn((Camera3d::default(), at)).id(),
         Some(mut shot) => {
             let target = offscreen::render_target(images, 960, 540);
-            commands.spawn((
-                Camera3d::default(),
-                RenderTarget::Image(target.clone().into()),
-                at,
-            ));
-            shot.target = Some(target);
+            shot.target = Some(target.clone());
+            commands
+                .spawn((Camera3d::default(), RenderTarget::Image(target.into()), at))
+                .id()
         }
     }
 }

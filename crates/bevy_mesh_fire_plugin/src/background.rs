@@ -87,6 +87,12 @@ enum Deferred {
         radius: f32,
         wet_time: f32,
     },
+    /// [`crate::PaintFuel`] reached the surface (its frame).
+    PaintFuel {
+        center: Vec3,
+        radius: f32,
+        fuel: f32,
+    },
 }
 
 /// A front started when a step landed, to announce.
@@ -204,6 +210,15 @@ impl SimSlot {
                         sim.extinguish(center, radius, wet_time);
                         continue;
                     }
+                    Deferred::PaintFuel {
+                        center,
+                        radius,
+                        fuel,
+                    } => {
+                        // (Checked when the event came: the brush is valid.)
+                        let _ = sim.paint_fuel(center, radius, fuel);
+                        continue;
+                    }
                 };
                 if let Ok(Ignition::Started(front)) = sim.ignite(site) {
                     lit.push(LitLater {
@@ -243,6 +258,15 @@ impl SimSlot {
             center,
             radius,
             wet_time,
+        });
+    }
+
+    /// Paints fuel (the surface's frame) when the step that is out lands.
+    pub(crate) fn defer_paint_fuel(&mut self, center: Vec3, radius: f32, fuel: f32) {
+        self.deferred.push(Deferred::PaintFuel {
+            center,
+            radius,
+            fuel,
         });
     }
 

@@ -71,6 +71,33 @@ pub struct Extinguish {
     pub radius: f32,
 }
 
+/// Sets the fuel of the ground within `radius` (world units) of `center` on every flammable
+/// entity to `fuel`: 0 makes a firebreak, 1 is the default, more burns longer and brighter.
+/// Ground already burning keeps its burn; fronts read the new fuel from their next step.
+/// The authoring panel's fuel brush sends it; saves keep the painted fuel. Resetting an
+/// entity's fire ([`ResetFire`]) or rebuilding its surface goes back to the fuel its
+/// [`crate::Flammable`] gives.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_mesh_fire_plugin::PaintFuel;
+///
+/// fn dig_firebreak(mut commands: Commands) {
+///     commands.trigger(PaintFuel { center: Vec3::ZERO, radius: 1.0, fuel: 0.0 });
+/// }
+/// # let _ = dig_firebreak;
+/// ```
+#[derive(Event, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Clone, Debug)]
+pub struct PaintFuel {
+    /// Centre, world space.
+    pub center: Vec3,
+    /// Radius, world units.
+    pub radius: f32,
+    /// The fuel the ground gets (finite, at least 0).
+    pub fuel: f32,
+}
+
 /// Starts the fire on `entity` over (an entity event): its ground unburnt, its fronts gone,
 /// its burn colours cleared, as when its surface was first built (flame particles already
 /// in the air fly on). For restarting a level or an authoring session. Entities whose

@@ -31,3 +31,21 @@ pub(crate) fn placement(
         Some(_) => global.affine(),
     }
 }
+
+/// A world-space ball (`center`, `radius`: an extinguish, a fuel brush) in the frame of a
+/// body placed by `to_world`, or `None` when it misses the body's bounds: surfaces out of
+/// reach are left alone (a spray near one prop lands no other's step). A scaled body
+/// takes the radius at its smallest scale, so the ball covers at least what it covers in
+/// the world.
+pub(crate) fn ball_in_reach(
+    body: &FireBody,
+    to_world: bevy::math::Affine3A,
+    center: Vec3,
+    radius: f32,
+) -> Option<(Vec3, f32)> {
+    let (scale, _, _) = to_world.to_scale_rotation_translation();
+    let local = to_world.inverse().transform_point3(center);
+    let local_radius = radius / scale.min_element().max(f32::MIN_POSITIVE);
+    let [lo, hi] = body.shared.surface.bounds();
+    (local.clamp(lo, hi).distance(local) <= local_radius).then_some((local, local_radius))
+}

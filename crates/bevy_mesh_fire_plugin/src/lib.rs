@@ -81,6 +81,7 @@ mod events;
 mod flames;
 mod frames;
 mod fronts;
+mod fuel;
 mod lifecycle;
 #[cfg(feature = "egui")]
 pub mod panel;
@@ -112,7 +113,8 @@ pub use components::{Burning, ColorChannel, FireState, Flammable, Fuel, FuelFn, 
 #[cfg(feature = "debug")]
 pub use debug::{FireDebugPlugin, FireGizmos};
 pub use events::{
-    Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint, ResetFire,
+    Extinguish, FireJumped, FireOut, FireStarted, FullyBurnt, Ignite, IgnitionPoint, PaintFuel,
+    ResetFire,
 };
 pub use flames::{FireFlames, FlameEmitter};
 pub use fronts::{FireFront, Igniter};
@@ -137,7 +139,8 @@ pub mod prelude {
         Burning, Extinguish, Fire, FireFlames, FireFront, FireJumped, FireOut, FireSettings,
         FireSimulations, FireStarted, FireState, FireStepSystems, FireSystems, FireTime,
         FlameEmitter, Flammable, Fuel, FullyBurnt, Ignite, Igniter, IgnitionPoint, MeshFirePlugin,
-        ResetFire, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence, WindVortex,
+        PaintFuel, ResetFire, SurfaceStatus, Wind, WindGust, WindSource, WindTurbulence,
+        WindVortex,
     };
     #[cfg(feature = "serialize")]
     pub use crate::{FireSave, FireSaveError};
@@ -341,6 +344,7 @@ impl Plugin for MeshFirePlugin {
             .register_type::<Ignite>()
             .register_type::<Extinguish>()
             .register_type::<ResetFire>()
+            .register_type::<PaintFuel>()
             .register_type::<FireStarted>()
             .register_type::<FireFront>()
             .register_type::<Igniter>()
@@ -406,6 +410,7 @@ impl Plugin for MeshFirePlugin {
                 ),
             )
             .add_observer(lifecycle::on_extinguish)
+            .add_observer(fuel::on_paint_fuel)
             .add_plugins((
                 surfaces::FireSurfacesPlugin,
                 fronts::FireFrontsPlugin { schedule },

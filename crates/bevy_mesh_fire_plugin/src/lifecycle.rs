@@ -9,7 +9,7 @@ use crate::events::Extinguish;
 use crate::events::announce;
 use crate::events::{FireOut, FullyBurnt};
 use crate::flames::FireFlames;
-use crate::frames::{Placed, placement};
+use crate::frames::{Placed, ball_in_reach, placement};
 use crate::settings::FireSettings;
 use crate::surfaces::FireBody;
 
@@ -34,6 +34,8 @@ pub(crate) fn update_burning(
         let Some(sim) = body.sim.here() else {
             continue;
         };
+        // (Fronts flames lit this run, after `MarkBurnt` counted them.)
+        state.front_count = sim.front_count() as u32;
         let now = sim.time();
         // (Work in flight counts as burning: an idle fire must have nothing left to do.)
         let burning = sim.live_samples() > 0
@@ -72,14 +74,9 @@ pub(crate) fn on_extinguish(
     }
     for (mut body, transform, global, parent) in &mut bodies {
         let to_world = placement(transform, global, parent);
-        let (scale, _, _) = to_world.to_scale_rotation_translation();
-        let local = to_world.inverse().transform_point3(center);
-        let local_radius = radius / scale.min_element().max(f32::MIN_POSITIVE);
-        // (Surfaces out of reach are left alone: a spray near one prop lands no other's step.)
-        let [lo, hi] = body.shared.surface.bounds();
-        if local.clamp(lo, hi).distance(local) > local_radius {
+        let Some((local, local_radius)) = ball_in_reach(&body, to_world, center, radius) else {
             continue;
-        }
+        };
         body.touch();
         if body.sim.landing() {
             // (Applied when the step away lands, in order with what else waits for it.)

@@ -341,6 +341,10 @@ fn jump_in(mut app: App, gap: f32, read: bool) -> (bool, Log, Vec<(FireState, Fi
             assert_eq!(fires.iter().count(), 2);
         }
         let particles = app.world().resource::<FireFlames>().particles().len();
+        // After every run, the target's state counts each front flames lit on it (in the
+        // run they started, not the next).
+        let started = app.world().resource::<Log>().count("started", b);
+        assert_eq!(state(&app, b).front_count() as usize, started);
         seen.push((state(&app, a), state(&app, b), particles));
     }
     let log = std::mem::take(&mut *app.world_mut().resource_mut::<Log>());

@@ -596,6 +596,34 @@ fn the_burning_list_drops_burnt_out_and_extinguished_ground() {
     assert!(fire.burning_vertices().is_empty(), "all burnt out");
 }
 
+/// A disc painted fuel-free while the fire spreads toward it never burns; the ground round
+/// it does (the fire goes round), and a bad brush is an error that paints nothing.
+#[test]
+fn a_fuel_brush_keeps_the_fire_out_of_what_it_painted() {
+    let plane = surface(&shapes::grid(30, 30, 2.0));
+    let mut fire = sim(&plane, FireSimSettings::default());
+    fire.ignite(IgnitionSite::Point(Vec3::new(-0.8, 0.0, 0.0)))
+        .unwrap();
+    for _ in 0..5 {
+        fire.step();
+    }
+    let (center, radius) = (Vec3::new(0.3, 0.0, 0.0), 0.3);
+    assert!(fire.paint_fuel(center, f32::NAN, 0.0).is_err());
+    assert!(fire.paint_fuel(center, radius, -1.0).is_err());
+    let painted = fire.paint_fuel(center, radius, 0.0).unwrap();
+    assert!(painted > 50, "{painted} vertices painted");
+    burn_out(&mut fire, 10_000);
+    for v in 0..plane.vertex_count() as u32 {
+        let p = plane.vertex_position(v).unwrap();
+        let inside = p.distance(center) <= radius;
+        assert_eq!(
+            fire.arrival_time(v).is_some(),
+            !inside,
+            "vertex at {p}: painted {inside}"
+        );
+    }
+}
+
 #[test]
 fn ignition_rules_fuel_and_extinguish() {
     let plane = surface(&shapes::grid(30, 30, 2.0));

@@ -28,9 +28,16 @@ pub fn load_surface(path: &Path, warn: impl FnOnce(&str)) -> Result<Surface> {
 /// Writes `value` as JSON to `path` (only called once everything succeeded, so a failed
 /// run leaves no output file). The text goes to a temporary file beside it first, renamed
 /// over `path` once complete: a run killed while writing leaves the old file or none, never
-/// half of one.
+/// half of one. `-` writes to standard output instead (a line).
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     let text = serde_json::to_string(value)?;
+    if path.as_os_str() == "-" {
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
+        return writeln!(out, "{text}")
+            .and_then(|()| out.flush())
+            .context("cannot write to standard output");
+    }
     let mut partial = path.as_os_str().to_owned();
     partial.push(".partial");
     let partial = std::path::PathBuf::from(partial);

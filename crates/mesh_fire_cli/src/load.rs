@@ -14,7 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 use mesh_fire::TriangleMesh;
 use thiserror::Error;
 
@@ -193,7 +193,6 @@ fn parse_gltf(bytes: &[u8], base: Option<&Path>) -> Result<TriangleMesh, String>
 
 fn parse_gltf_inner(bytes: &[u8], base: Option<&Path>) -> Result<TriangleMesh, String> {
     use base64::Engine as _;
-    use gltf::mesh::Mode;
 
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| e.to_string())?;
     let mut blob = gltf.blob.clone();
@@ -224,12 +223,59 @@ fn parse_gltf_inner(bytes: &[u8], base: Option<&Path>) -> Result<TriangleMesh, S
         }
         buffers.push(data);
     }
-    let mesh_def = gltf
-        .document
-        .meshes()
-        .next()
-        .ok_or("the file has no mesh")?;
+    // The default scene (else the first) flattened into one mesh: each node's mesh in
+    // depth-first node order, placed by the node's world transform. A file without scenes
+    // gives its first mesh as it is.
     let mut mesh = TriangleMesh::default();
+    let scene = gltf
+        .document
+        .default_scene()
+        .or_else(|| gltf.document.scenes().next());
+    let mut placed = Vec::new();
+    match scene {
+        Some(scene) => {
+            let mut stack: Vec<_> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+            stack.reverse();
+            while let Some((node, parent)) = stack.pop() {
+                let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+                if let Some(m) = node.mesh() {
+                    placed.push((m, world));
+                }
+                let at = stack.len();
+                stack.extend(node.children().map(|c| (c, world)));
+                stack[at..].reverse();
+            }
+        }
+        None => placed.extend(gltf.document.meshes().next().map(|m| (m, Mat4::IDENTITY))),
+    }
+    if placed.is_empty() {
+        return Err("the file has no mesh".into());
+    }
+    for (mesh_def, world) in placed {
+        let first = mesh.positions.len();
+        let first_index = mesh.indices.len();
+        append_primitives(&mesh_def, &buffers, &mut mesh)?;
+        for p in &mut mesh.positions[first..] {
+            *p = world.transform_point3(*p);
+        }
+        // A mirroring transform turns the faces inside out: keep the winding outward.
+        if world.determinant() < 0.0 {
+            for t in mesh.indices[first_index..].chunks_exact_mut(3) {
+                t.swap(1, 2);
+            }
+        }
+    }
+    Ok(mesh)
+}
+
+/// Appends every triangle primitive of `mesh_def` to `mesh` (positions as stored).
+fn append_primitives(
+    mesh_def: &gltf::Mesh<'_>,
+    buffers: &[Vec<u8>],
+    mesh: &mut TriangleMesh,
+) -> Result<(), String> {
+    use gltf::mesh::Mode;
+
     for primitive in mesh_def.primitives() {
         let mode = primitive.mode();
         if !matches!(
@@ -280,7 +326,7 @@ fn parse_gltf_inner(bytes: &[u8], base: Option<&Path>) -> Result<TriangleMesh, S
             }
         }
     }
-    Ok(mesh)
+    Ok(())
 }
 
 /// Parses PLY (ASCII or binary).
@@ -365,5 +411,33 @@ mod tests {
             )
             .is_err()
         );
+    }
+    /// A glTF whose default scene places one triangle twice (under a scaled parent, and
+    /// mirrored), and a second scene that is not the default.
+    #[test]
+    fn gltf_flattens_the_default_scene_with_node_transforms() {
+        use base64::Engine as _;
+        let floats: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
+        let data = base64::engine::general_purpose::STANDARD.encode(&bytes);
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"scene":1,
+            "scenes":[{{"nodes":[3]}},{{"nodes":[0,2]}}],
+            "nodes":[{{"scale":[2,2,2],"children":[1]}},{{"mesh":0,"translation":[0,0,5]}},
+                     {{"mesh":0,"scale":[-1,1,1]}},{{"mesh":0}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",
+                          "min":[0,0,0],"max":[1,1,0]}}],
+            "bufferViews":[{{"buffer":0,"byteLength":36}}],
+            "buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,{data}"}}]}}"#
+        );
+        let m = parse_gltf(json.as_bytes(), None).unwrap();
+        assert_eq!(m.positions.len(), 6);
+        // Node 1 under node 0: translated by 5 in z, then scaled by 2.
+        assert_eq!(m.positions[1], Vec3::new(2.0, 0.0, 10.0));
+        assert_eq!(m.positions[2], Vec3::new(0.0, 2.0, 10.0));
+        // Node 2, mirrored in x: the triangle's winding is turned back.
+        assert_eq!(m.positions[4], Vec3::new(-1.0, 0.0, 0.0));
+        assert_eq!(m.indices, vec![0, 1, 2, 3, 5, 4]);
     }
 }

@@ -40,7 +40,7 @@ struct BurnArgs {
     /// Ignition: vertex:I, face:F:B0,B1,B2 or point:X,Y,Z (repeatable; the k-th is front k-1).
     #[arg(long, required = true, allow_hyphen_values = true)]
     ignite: Vec<PointSpec>,
-    /// Output JSON file.
+    /// Output JSON file (`-`: standard output).
     #[arg(long)]
     out: PathBuf,
     /// Base front speed, mesh units per second.
@@ -102,7 +102,7 @@ struct TraceArgs {
     /// STARTS.json with many traces: [{"face", "bary", "dir", "length"}, ...].
     #[arg(long, conflicts_with_all = ["from", "dir", "length"])]
     batch: Option<PathBuf>,
-    /// Output JSON file.
+    /// Output JSON file (`-`: standard output).
     #[arg(long)]
     out: PathBuf,
     /// Threads for --batch (all cores by default; the traces are the same for any count).

@@ -672,6 +672,31 @@ fn outputs_are_deterministic_without_timings() {
     assert!(files.windows(2).all(|w| w[0] == w[1]));
 }
 
+/// `--out -` writes the same JSON to standard output, one line, and no file.
+#[test]
+fn out_dash_writes_to_standard_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("grid.obj");
+    std::fs::write(&mesh, grid_obj(8)).unwrap();
+    let (mesh, file) = (mesh.to_str().unwrap(), dir.path().join("burn.json"));
+    let to_file = mesh_fire(&burn_args(
+        mesh,
+        file.to_str().unwrap(),
+        &["--ignite", "vertex:0"],
+    ));
+    assert!(to_file.status.success());
+    let to_stdout = mesh_fire(&burn_args(mesh, "-", &["--ignite", "vertex:0"]));
+    assert!(
+        to_stdout.status.success(),
+        "{}",
+        String::from_utf8_lossy(&to_stdout.stderr)
+    );
+    let printed = String::from_utf8(to_stdout.stdout).unwrap();
+    assert_eq!(printed, std::fs::read_to_string(&file).unwrap() + "\n");
+    // (The tool runs in this test's directory: no file named `-` there.)
+    assert!(!Path::new("-").exists() && !Path::new("-.partial").exists());
+}
+
 /// Usage errors exit 2 (clap's and ours alike), bad input exits 1, and an error says its
 /// cause once.
 #[test]

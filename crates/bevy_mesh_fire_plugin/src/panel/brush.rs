@@ -1,12 +1,12 @@
 //! The panel's brush (feature `picking`): while the panel is open, a click on a flammable
-//! mesh lights a fire or puts fire out where it lands.
+//! mesh lights a fire, puts fire out or paints fuel where it lands.
 
 use bevy::prelude::*;
 use bevy_egui::egui;
 
 use super::{Brush, FirePanel, FirePanelState};
 use crate::components::Flammable;
-use crate::events::{Extinguish, Ignite, IgnitionPoint};
+use crate::events::{Extinguish, Ignite, IgnitionPoint, PaintFuel};
 use crate::picking::IgniteOnClick;
 
 /// The brush's mode and radius.
@@ -21,9 +21,21 @@ pub(crate) fn ui(ui: &mut egui::Ui, panel: &mut FirePanel) {
             _ => 0.5,
         };
         ui.selectable_value(&mut brush, Brush::Extinguish(radius), "put out");
+        let (fuel, radius) = match brush {
+            Brush::Fuel { fuel, radius } => (fuel, radius),
+            _ => (0.0, 0.5),
+        };
+        ui.selectable_value(&mut brush, Brush::Fuel { fuel, radius }, "paint fuel");
     });
-    if let Brush::Extinguish(radius) = &mut brush {
-        ui.add(egui::Slider::new(radius, 0.05..=5.0).text("put-out radius"));
+    match &mut brush {
+        Brush::Extinguish(radius) => {
+            ui.add(egui::Slider::new(radius, 0.05..=5.0).text("put-out radius"));
+        }
+        Brush::Fuel { fuel, radius } => {
+            ui.add(egui::Slider::new(fuel, 0.0..=3.0).text("fuel (0: firebreak)"));
+            ui.add(egui::Slider::new(radius, 0.05..=5.0).text("brush radius"));
+        }
+        _ => {}
     }
     if panel.state.brush != brush {
         panel.state.brush = brush;
@@ -57,6 +69,11 @@ pub(crate) fn on_brush_click(
         Brush::Extinguish(radius) => commands.trigger(Extinguish {
             center: position,
             radius,
+        }),
+        Brush::Fuel { fuel, radius } => commands.trigger(PaintFuel {
+            center: position,
+            radius,
+            fuel,
         }),
     }
 }

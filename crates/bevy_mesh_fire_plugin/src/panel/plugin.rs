@@ -122,6 +122,14 @@ pub enum Brush {
     Ignite,
     /// Puts out fire within this radius (world units) of the clicked point.
     Extinguish(f32),
+    /// Sets the fuel within `radius` (world units) of the clicked point to `fuel`
+    /// ([`crate::PaintFuel`]: 0 is a firebreak, 1 the default).
+    Fuel {
+        /// The fuel painted.
+        fuel: f32,
+        /// World units.
+        radius: f32,
+    },
 }
 
 /// Everything the panel reads and edits, as one system parameter: draw its contents into

@@ -478,6 +478,46 @@ impl FireSim {
         Ok(())
     }
 
+    /// Sets the fuel of every vertex within `radius` of `center` (surface-local) to `fuel`
+    /// (a brush: 0 makes ground that does not burn, 1 is the default, more burns longer),
+    /// and returns how many vertices it painted. Ground already burning keeps the burn-out
+    /// time it caught fire with; fronts read the new fuel from their next step.
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use glam::Vec3;
+    /// use mesh_fire::{shapes, FireSim, FireSimSettings, Surface};
+    ///
+    /// let plane = Arc::new(Surface::from_mesh(&shapes::grid(10, 10, 1.0))?);
+    /// let mut fire = FireSim::new(plane, FireSimSettings::default())?;
+    /// let painted = fire.paint_fuel(Vec3::ZERO, 0.2, 0.0)?;
+    /// assert!(painted > 0);
+    /// assert_eq!(fire.burn().fuel[0], 1.0); // a corner, out of reach
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn paint_fuel(&mut self, center: Vec3, radius: f32, fuel: f32) -> Result<usize, FireError> {
+        if !(fuel.is_finite() && fuel >= 0.0 && radius.is_finite() && center.is_finite()) {
+            return Err(FireError::InvalidFuelBrush {
+                center,
+                radius,
+                fuel,
+            });
+        }
+        let r2 = radius * radius;
+        let mut values = self.burn.fuel.clone();
+        let mut painted = 0;
+        for (value, p) in values.iter_mut().zip(&self.vertex_pos) {
+            if p.distance_squared(center) <= r2 {
+                *value = fuel;
+                painted += 1;
+            }
+        }
+        if painted > 0 {
+            self.set_fuel(&values)?;
+        }
+        Ok(painted)
+    }
+
     /// Vertices that caught fire and may still be burning, in the order they caught fire:
     /// the flame emitters. Burnt-out and extinguished ones are dropped every few steps, so
     /// check [`BurnState::is_burning`] for the present moment.

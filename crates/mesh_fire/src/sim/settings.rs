@@ -96,6 +96,16 @@ pub enum FireError {
         /// Values given.
         got: usize,
     },
+    /// A fuel brush with a negative or non-finite fuel, or a non-finite place or radius.
+    #[error("fuel brush at {center} radius {radius} fuel {fuel} (need finite, fuel >= 0)")]
+    InvalidFuelBrush {
+        /// Its centre.
+        center: Vec3,
+        /// Its radius.
+        radius: f32,
+        /// The fuel it paints.
+        fuel: f32,
+    },
     /// A negative or non-finite fuel value.
     #[error("fuel of vertex {vertex} is {value} (need finite and >= 0)")]
     InvalidFuel {

@@ -1,12 +1,14 @@
-//! The main demo: a hilly meadow, a log, crates and a ball, all flammable. A fire starts on
-//! the meadow; click anything to light it there. The "Fire" window is the authoring panel
-//! (feature `egui`): time controls, settings and wind sliders, what burns, a brush,
+//! The main demo: a hilly meadow, a log, crates and a torus, all flammable. A fire starts
+//! on the meadow; click anything to light it there. The "Fire" window is the authoring
+//! panel (feature `egui`): time controls, settings and wind sliders, what burns, a brush,
 //! statistics and a quick save.
 //!
-//! Keys: `F` debug fronts, `W` wind on/off, `X` put out fire around the cursor's target
-//! (the scene centre), `R` relight the meadow, `P` show or hide the panel.
+//! Mouse: left click lights the fire, right drag turns the camera, the wheel zooms. Keys:
+//! `F` debug fronts, `W` wind on/off, `X` put out fire around the scene centre, `R` relight
+//! the meadow, `P` show or hide the panel.
 //!
-//! `cargo run --release --example burning`
+//! `cargo run --release --example showcase [-- path/to/model.glb]`: a model named on the
+//! command line stands in the torus's place (see `common/model.rs`).
 //!
 //! Headless (no window, software rendering is fine): `MESH_FIRE_SCREENSHOT=out.png` renders
 //! the scene offscreen, saves a screenshot after `MESH_FIRE_FRAMES` frames (default 240)
@@ -22,15 +24,20 @@ use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
 
 mod common {
+    pub mod model;
     pub mod offscreen;
+    pub mod orbit;
     pub mod screenshot;
 }
+use common::model::{self, UserModel};
+use common::orbit::{Orbit, orbit_cameras};
 use common::screenshot::{self, Shot};
 
 #[derive(Component)]
 struct Meadow;
 
-fn main() {
+fn main() -> anyhow::Result<()> {
+    let model = UserModel::load(1.6)?;
     let mut app = App::new();
     screenshot::add_window_or_offscreen(&mut app, "bevy_mesh_fire", Shot::from_env());
     app.add_plugins((
@@ -47,11 +54,13 @@ fn main() {
         turbulence: Some(WindTurbulence::default()),
     })
     .insert_resource(ClearColor(Color::srgb(0.55, 0.65, 0.8)))
+    .insert_resource(model)
     .add_systems(Startup, setup)
-    .add_systems(Update, keys)
+    .add_systems(Update, (keys, orbit_cameras))
     .add_observer(|e: On<FireJumped>| info!("fire jumped from {} to {}", e.from, e.to))
     .add_observer(|e: On<FullyBurnt>| info!("{} is ash", e.entity))
     .run();
+    Ok(())
 }
 
 fn setup(
@@ -60,6 +69,7 @@ fn setup(
     mut materials: ResMut<Assets<StandardMaterial>>,
     mut images: ResMut<Assets<Image>>,
     shot: Option<ResMut<Shot>>,
+    model: Res<UserModel>,
 ) {
     let material = |materials: &mut Assets<StandardMaterial>, c: Color| {
         materials.add(StandardMaterial {
@@ -114,18 +124,31 @@ fn setup(
             IgniteOnClick::default(),
         ));
     }
+    // A closed mesh with a hole through it (the inner side is negatively curved), or the
+    // user's model.
     let cloth = material(&mut materials, Color::srgb(0.85, 0.8, 0.7));
-    commands.spawn((
-        Name::new("ball"),
-        Mesh3d(meshes.add(to_bevy_mesh(&shapes::icosphere(4)))),
-        MeshMaterial3d(cloth),
-        Transform::from_xyz(-3.5, 0.8, 1.5).with_scale(Vec3::splat(0.8)),
-        Flammable {
-            speed: Some(1.0),
-            ..default()
-        },
-        IgniteOnClick::default(),
-    ));
+    match &model.0 {
+        Some(mesh) => {
+            let at = Vec3::new(-3.5, 0.4, 1.5);
+            let model = model::spawn(&mut commands, &mut meshes, cloth, mesh, at);
+            commands.entity(model).insert(IgniteOnClick::default());
+        }
+        None => {
+            commands.spawn((
+                Name::new("torus"),
+                Mesh3d(meshes.add(to_bevy_mesh(&shapes::torus(96, 48, 0.75, 0.3)))),
+                MeshMaterial3d(cloth),
+                // Lying on the meadow, a little tilted.
+                Transform::from_xyz(-3.6, 0.45, 1.6)
+                    .with_rotation(Quat::from_rotation_x(0.25) * Quat::from_rotation_z(0.1)),
+                Flammable {
+                    speed: Some(1.0),
+                    ..default()
+                },
+                IgniteOnClick::default(),
+            ));
+        }
+    }
     commands.spawn((
         DirectionalLight {
             illuminance: 9_000.0,
@@ -134,8 +157,9 @@ fn setup(
         },
         Transform::from_xyz(4.0, 8.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
     ));
-    let camera = Transform::from_xyz(-7.0, 7.5, 9.0).looking_at(Vec3::new(0.0, 0.0, 0.5), Vec3::Y);
-    screenshot::spawn_camera(&mut commands, &mut images, shot, camera);
+    let orbit = Orbit::looking(Vec3::new(-7.0, 7.5, 9.0), Vec3::new(0.0, 0.0, 0.5));
+    let camera = screenshot::spawn_camera(&mut commands, &mut images, shot, orbit.transform());
+    commands.entity(camera).insert(orbit);
 }
 
 fn keys(
