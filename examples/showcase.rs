@@ -37,7 +37,7 @@ use common::screenshot::{self, Shot};
 struct Meadow;
 
 fn main() -> anyhow::Result<()> {
-    let model = UserModel::load(1.6)?;
+    let model = UserModel::load(1.0)?;
     let mut app = App::new();
     screenshot::add_window_or_offscreen(&mut app, "bevy_mesh_fire", Shot::from_env());
     app.add_plugins((
