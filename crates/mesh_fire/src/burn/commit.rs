@@ -103,6 +103,11 @@ impl FireSim {
                 (t, f, dir, wind) = (e.time, e.front, e.direction, e.wind);
                 self.relax.corrected += 1;
             }
+            // No later than the fire reaches it from a burnt reflex corner.
+            if let Some((bound, front, from)) = self.corner_bound(x, t, late) {
+                (t, f, dir, wind) = (bound, front, from, Vec3::ZERO);
+                self.relax.corrected += 1;
+            }
             count += 1;
             self.burn_vertex(x, t, f, dir, wind);
             newly.push(x);
@@ -219,8 +224,13 @@ impl FireSim {
         relax.wait(&ctx, newly);
         relax.offer_waiting(&ctx, now);
         let mut count = 0;
+        let late = LATE_SPACINGS * self.h_max;
         while let Some((y, e)) = relax.pop_due(&self.burn, now) {
-            self.burn_vertex(y, e.time, e.front, e.direction, e.wind);
+            let (t, f, dir, wind) = match self.corner_bound(y, e.time, late) {
+                Some((bound, front, from)) => (bound, front, from, Vec3::ZERO),
+                None => (e.time, e.front, e.direction, e.wind),
+            };
+            self.burn_vertex(y, t, f, dir, wind);
             self.mark_faces_around(y);
             relax.filled += 1;
             count += 1;

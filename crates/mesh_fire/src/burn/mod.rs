@@ -1,5 +1,6 @@
 //! Burn state of a surface: what has burnt, when, by which front, and what burns now;
-//! [`relax`]: arrival times relaxed from burnt neighbours, so no reachable ground is lost.
+//! [`relax`]: arrival times relaxed from burnt neighbours, so no reachable ground is lost;
+//! [`corners`]: no vertex later than the fire reaches it from a burnt reflex corner.
 //!
 //! All per-vertex columns are indexed by *welded* vertex ([`crate::Surface`] numbering);
 //! [`crate::FireSim::arrival_times_input`] and friends map them back to input order.
@@ -9,6 +10,7 @@ use glam::Vec3;
 use crate::front::{FrontId, NO_FRONT};
 
 pub mod commit;
+pub mod corners;
 pub mod pockets;
 pub mod relax;
 

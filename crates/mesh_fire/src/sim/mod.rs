@@ -171,6 +171,8 @@ pub struct FireSim {
     pub(crate) pending_wind: Vec<Vec3>,
     /// Arrival times from burnt neighbours (see [`crate::burn::relax`]).
     pub(crate) relax: ArrivalRelaxation,
+    /// The surface's reflex boundary corners (`burn::corners`).
+    pub(crate) reflex_corners: Vec<u32>,
     /// Vertices burnt in the commit under way, to offer their neighbours estimates.
     pub(crate) newly: Vec<u32>,
     pub(crate) touched: Vec<u32>,
@@ -306,6 +308,7 @@ impl FireSim {
             pending_dir: vec![Vec3::ZERO; vertices],
             pending_wind: vec![Vec3::ZERO; vertices],
             relax: ArrivalRelaxation::new(vertices),
+            reflex_corners: crate::burn::corners::reflex_corners(&surface),
             newly: Vec::new(),
             touched: Vec::new(),
             later: Vec::new(),

@@ -228,13 +228,6 @@ pub fn limits(family: &str, site: &str, scale: u32) -> Limits {
             max_over_tolerance: 1.25,
             ..TARGET
         },
-        // Where fronts from two sources meet beside a hole, a vertex may trail by a little
-        // over an edge before the relaxation corrects it (a vertex offers estimates a grace
-        // time after it burns): 1.12 of the tolerance at worst, seeds 1-3.
-        ("plane with holes", _) => Limits {
-            max_over_tolerance: 1.25,
-            ..TARGET
-        },
         _ => TARGET,
     }
 }
