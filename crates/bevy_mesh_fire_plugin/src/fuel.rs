@@ -2,6 +2,7 @@
 //! authoring panel's fuel brush).
 
 use bevy::prelude::*;
+use mesh_fire::FireSim;
 
 use crate::Fire;
 use crate::events::PaintFuel;
@@ -20,13 +21,9 @@ pub(crate) fn on_paint_fuel(
         radius,
         fuel,
     } = *paint;
-    if !(center.is_finite() && radius.is_finite() && radius >= 0.0 && fuel.is_finite())
-        || fuel < 0.0
-    {
-        warn!(
-            "bevy_mesh_fire: PaintFuel at {center} radius {radius} fuel {fuel} ignored \
-             (need finite values, radius and fuel >= 0)"
-        );
+    // (Checked once here: a brush deferred to a landing must not fail there.)
+    if let Err(e) = FireSim::check_fuel_brush(center, radius, fuel) {
+        warn!("bevy_mesh_fire: PaintFuel ignored: {e}");
         return;
     }
     for (mut body, transform, global, parent) in &mut bodies {

@@ -610,6 +610,7 @@ fn a_fuel_brush_keeps_the_fire_out_of_what_it_painted() {
     let (center, radius) = (Vec3::new(0.3, 0.0, 0.0), 0.3);
     assert!(fire.paint_fuel(center, f32::NAN, 0.0).is_err());
     assert!(fire.paint_fuel(center, radius, -1.0).is_err());
+    assert!(fire.paint_fuel(center, -radius, 0.0).is_err());
     let painted = fire.paint_fuel(center, radius, 0.0).unwrap();
     assert!(painted > 50, "{painted} vertices painted");
     burn_out(&mut fire, 10_000);

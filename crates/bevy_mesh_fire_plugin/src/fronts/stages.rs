@@ -160,7 +160,8 @@ pub(crate) fn mark_burnt(
         };
         state.burnt_fraction = state.burnt_fraction.max(sim.burnt_fraction());
         state.live_samples = sim.live_samples() as u32;
-        state.front_count = sim.front_count() as u32;
+        // (`front_count` is taken at the end of the run, after remote ignition:
+        // `update_burning`.)
         state.time = sim.time();
         // Scan for unburnt flammable ground only when the fronts can reach no more of it,
         // and once per new front after that.

@@ -74,7 +74,7 @@ impl FireSim {
             if tc + straight / v >= bar {
                 continue;
             }
-            let Some(length) = traced_length(&self.surface, x, pc - px, straight) else {
+            let Some(length) = traced_length(&self.surface, x, px, pc) else {
                 continue;
             };
             let bound = tc + length / v;
@@ -86,20 +86,23 @@ impl FireSim {
     }
 }
 
-/// The length of a straightest geodesic from vertex `x` heading along `to` for `straight`
-/// (a little more), when it ends at the point `x + to` (the corner): the traced length plus
-/// the gap left; `None` when it goes elsewhere.
-fn traced_length(surface: &Surface, x: u32, to: Vec3, straight: f32) -> Option<f32> {
+/// The length of a straightest geodesic from vertex `x` (at `from`) toward the corner at
+/// `to`, traced for the straight distance (a little more), when it ends at the corner: the
+/// traced length plus the gap left; `None` when it goes elsewhere.
+fn traced_length(surface: &Surface, x: u32, from: Vec3, to: Vec3) -> Option<f32> {
     let &(face, corner) = surface.vertex_faces(x).first()?;
     let mut bary = [0.0; 3];
     bary[usize::from(corner)] = 1.0;
-    let start = SurfacePoint::new(face, bary);
+    let straight = from.distance(to);
     let trace = surface
-        .trace(start, to, straight * (1.0 + 1e-4), None)
+        .trace(
+            SurfacePoint::new(face, bary),
+            to - from,
+            straight * (1.0 + 1e-4),
+            None,
+        )
         .ok()?;
-    let end = surface.position(trace.end).ok()?;
-    let target = surface.position(start).ok()? + to;
-    let gap = end.distance(target);
+    let gap = surface.position(trace.end).ok()?.distance(to);
     (gap <= 1e-3 * straight).then_some(trace.advance.length + gap)
 }
 
@@ -114,10 +117,6 @@ mod tests {
     use crate::sim::{FireSim, FireSimSettings};
     use crate::surface::Surface;
 
-    /// An L (the quadrant x > 0, z > 0 gone) with a square hole in its lower right: the
-    /// reflex corner at the origin, burnt at 1, bounds a late vertex in its shadow by 1 plus
-    /// the straight distance, but neither a vertex behind the hole (no straight path) nor
-    /// one only a little late, nor anything in a fire with slope coupling.
     fn nearest(fire: &FireSim, p: Vec3) -> u32 {
         (0..fire.vertex_pos.len() as u32)
             .min_by(|&a, &b| {
@@ -127,6 +126,10 @@ mod tests {
             .unwrap()
     }
 
+    /// An L (the quadrant x > 0, z > 0 gone) with a square hole in its lower right: the
+    /// reflex corner at the origin, burnt at 1, bounds a late vertex in its shadow by 1 plus
+    /// the straight distance, but neither a vertex behind the hole (no straight path) nor
+    /// one only a little late, nor anything in a fire with slope coupling.
     #[test]
     fn a_burnt_reflex_corner_bounds_the_late_vertices_in_its_sight() {
         let mesh = grid_where(40, 40, 4.0, |x, z| {

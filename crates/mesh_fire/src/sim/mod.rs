@@ -499,13 +499,7 @@ impl FireSim {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn paint_fuel(&mut self, center: Vec3, radius: f32, fuel: f32) -> Result<usize, FireError> {
-        if !(fuel.is_finite() && fuel >= 0.0 && radius.is_finite() && center.is_finite()) {
-            return Err(FireError::InvalidFuelBrush {
-                center,
-                radius,
-                fuel,
-            });
-        }
+        Self::check_fuel_brush(center, radius, fuel)?;
         let r2 = radius * radius;
         let mut values = self.burn.fuel.clone();
         let mut painted = 0;
@@ -519,6 +513,25 @@ impl FireSim {
             self.set_fuel(&values)?;
         }
         Ok(painted)
+    }
+
+    /// Whether [`FireSim::paint_fuel`] takes this brush: finite values, radius and fuel at
+    /// least 0 (for callers that queue a brush to paint later).
+    pub fn check_fuel_brush(center: Vec3, radius: f32, fuel: f32) -> Result<(), FireError> {
+        let valid = center.is_finite()
+            && radius.is_finite()
+            && radius >= 0.0
+            && fuel.is_finite()
+            && fuel >= 0.0;
+        if valid {
+            Ok(())
+        } else {
+            Err(FireError::InvalidFuelBrush {
+                center,
+                radius,
+                fuel,
+            })
+        }
     }
 
     /// Vertices that caught fire and may still be burning, in the order they caught fire:

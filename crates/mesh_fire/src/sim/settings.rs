@@ -96,8 +96,10 @@ pub enum FireError {
         /// Values given.
         got: usize,
     },
-    /// A fuel brush with a negative or non-finite fuel, or a non-finite place or radius.
-    #[error("fuel brush at {center} radius {radius} fuel {fuel} (need finite, fuel >= 0)")]
+    /// A fuel brush with a negative or non-finite fuel or radius, or a non-finite place.
+    #[error(
+        "fuel brush at {center} radius {radius} fuel {fuel} (need finite, radius and fuel >= 0)"
+    )]
     InvalidFuelBrush {
         /// Its centre.
         center: Vec3,
