@@ -1,7 +1,9 @@
 //! The front-step benchmark's workload (steps from 20% to 80% of the way round a
 //! 327,680-face sphere), repeated, with its time per sample-step: for profilers and
 //! instruction counters (`valgrind --tool=callgrind --toggle-collect='*FireSim::step'`),
-//! which criterion's sampling does not suit. `cargo run --release --example front_step -- 5`
+//! which criterion's sampling does not suit. `cargo run --release --example front_step -- 5`;
+//! `-- 5 calm` runs it without wind coupling (`k_wind` 0), where the calm-only arrival rules
+//! (`burn::edges`, `burn::corners`) run.
 use mesh_fire::{FireSim, FireSimSettings, IgnitionSite, Surface, shapes};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -11,10 +13,19 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(3);
+    let calm = std::env::args().nth(2).is_some_and(|a| a == "calm");
+    let settings = FireSimSettings {
+        k_wind: if calm {
+            0.0
+        } else {
+            FireSimSettings::default().k_wind
+        },
+        ..FireSimSettings::default()
+    };
     let mut best = f64::INFINITY;
     let mut all = Vec::new();
     for _ in 0..rounds {
-        let mut fire = FireSim::new(surface.clone(), FireSimSettings::default()).unwrap();
+        let mut fire = FireSim::new(surface.clone(), settings.clone()).unwrap();
         fire.ignite(IgnitionSite::Vertex(0)).unwrap();
         while fire.time() < 0.2 * std::f32::consts::PI {
             fire.step();

@@ -103,8 +103,7 @@ impl FireSim {
                 (t, f, dir, wind) = (e.time, e.front, e.direction, e.wind);
                 self.relax.corrected += 1;
             }
-            // No later than the fire reaches it from a burnt reflex corner.
-            if let Some((bound, front, from)) = self.corner_bound(x, t, late) {
+            if let Some((bound, front, from)) = self.upper_bound(x, t, late) {
                 (t, f, dir, wind) = (bound, front, from, Vec3::ZERO);
                 self.relax.corrected += 1;
             }
@@ -200,6 +199,16 @@ impl FireSim {
         }
     }
 
+    /// The earliest time the paths known to be upper bounds give vertex `x` (committing at
+    /// `t`), when earlier than `t` by more than `late` (a distance): from a burnt reflex
+    /// corner ([`super::corners`]), then from a burnt vertex beside it, through an edge or
+    /// across two faces ([`super::edges`]). With it, the front and the heading that time came by.
+    fn upper_bound(&self, x: u32, t: f32, late: f32) -> Option<(f32, FrontId, Vec3)> {
+        let corner = self.corner_bound(x, t, late);
+        let t = corner.map_or(t, |c| c.0);
+        self.edge_bound(x, t, late).or(corner)
+    }
+
     pub(crate) fn relax_context(&self) -> RelaxContext<'_> {
         RelaxContext {
             surface: &self.surface,
@@ -226,7 +235,7 @@ impl FireSim {
         let mut count = 0;
         let late = LATE_SPACINGS * self.h_max;
         while let Some((y, e)) = relax.pop_due(&self.burn, now) {
-            let (t, f, dir, wind) = match self.corner_bound(y, e.time, late) {
+            let (t, f, dir, wind) = match self.upper_bound(y, e.time, late) {
                 Some((bound, front, from)) => (bound, front, from, Vec3::ZERO),
                 None => (e.time, e.front, e.direction, e.wind),
             };

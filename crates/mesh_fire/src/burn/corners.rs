@@ -38,12 +38,43 @@ use crate::surface::{Surface, SurfacePoint};
 /// corner's shadow where fronts lag, and few corners per vertex to try.
 pub const CORNER_REACH_SPACINGS: f32 = 16.0;
 
-/// The reflex boundary corners of `surface` ([`super::relax::REFLEX_CORNER_ANGLE`]), in
-/// vertex order.
-pub(crate) fn reflex_corners(surface: &Surface) -> Vec<u32> {
-    (0..surface.vertex_count() as u32)
-        .filter(|&v| super::relax::is_reflex_corner(surface, v))
-        .collect()
+/// The reflex boundary corners of a surface ([`super::relax::REFLEX_CORNER_ANGLE`]), in
+/// order of their x coordinate, so that a vertex looks only at those in its slab of x: a
+/// scanned mesh's jagged boundary has thousands.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ReflexCorners {
+    /// Each corner's x coordinate, ascending.
+    x: Vec<f32>,
+    /// The corners, in the same order (vertex order among equal x).
+    vertex: Vec<u32>,
+}
+
+impl ReflexCorners {
+    pub(crate) fn of(surface: &Surface, vertex_pos: &[Vec3]) -> Self {
+        let mut corners: Vec<(f32, u32)> = (0..surface.vertex_count() as u32)
+            .filter(|&v| super::relax::is_reflex_corner(surface, v))
+            .map(|v| (vertex_pos[v as usize].x, v))
+            .collect();
+        corners.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let (x, vertex) = corners.into_iter().unzip();
+        Self { x, vertex }
+    }
+
+    pub(crate) fn is_empty(&self) -> bool {
+        self.vertex.is_empty()
+    }
+
+    /// The corners whose x lies within `reach` of `x`.
+    pub(crate) fn near_x(&self, x: f32, reach: f32) -> &[u32] {
+        let lo = self.x.partition_point(|&c| c < x - reach);
+        let hi = self.x.partition_point(|&c| c <= x + reach);
+        &self.vertex[lo..hi.max(lo)]
+    }
+
+    #[cfg(test)]
+    pub(crate) fn contains(&self, v: u32) -> bool {
+        self.vertex.contains(&v)
+    }
 }
 
 impl FireSim {
@@ -61,7 +92,7 @@ impl FireSim {
         let reach = CORNER_REACH_SPACINGS * self.h_max;
         let px = self.vertex_pos[x as usize];
         let mut best: Option<(f32, FrontId, Vec3)> = None;
-        for &c in &self.reflex_corners {
+        for &c in self.reflex_corners.near_x(px.x, reach) {
             let ci = c as usize;
             let tc = self.burn.arrival[ci];
             let pc = self.vertex_pos[ci];
@@ -144,7 +175,7 @@ mod tests {
             };
             let mut fire = FireSim::new(Arc::clone(&surface), settings).unwrap();
             let corner = nearest(&fire, Vec3::ZERO);
-            assert!(fire.reflex_corners.contains(&corner));
+            assert!(fire.reflex_corners.contains(corner));
             fire.burn_vertex(corner, 1.0, 7, Vec3::X, Vec3::ZERO);
             fire
         };
@@ -173,5 +204,38 @@ mod tests {
         assert!(fire.corner_bound(behind, 100.0, late).is_none());
         // The calm fire's rule only.
         assert!(fire_with(1.0).corner_bound(shadow, 100.0, late).is_none());
+    }
+
+    /// The corners in a slab of x are exactly those within reach along x, whatever the
+    /// order the mesh numbers them in.
+    #[test]
+    fn corners_are_found_by_their_slab_of_x() {
+        // A comb: notches along z = 0, every one a pair of reflex corners.
+        let mesh = grid_where(48, 8, 4.0, |x, z| {
+            !(z > 0.0 && (x * 3.0).rem_euclid(1.0) < 0.4)
+        });
+        let surface = Arc::new(Surface::from_mesh(&mesh).unwrap());
+        let fire = FireSim::new(Arc::clone(&surface), FireSimSettings::default()).unwrap();
+        let corners = &fire.reflex_corners;
+        let all: Vec<u32> = (0..fire.vertex_pos.len() as u32)
+            .filter(|&v| crate::burn::relax::is_reflex_corner(&surface, v))
+            .collect();
+        assert!(all.len() >= 10, "{} corners", all.len());
+        for (x, reach) in [
+            (0.0, 0.3),
+            (-1.9, 0.5),
+            (1.0, 0.05),
+            (5.0, 1.0),
+            (0.3, 10.0),
+        ] {
+            let mut found = corners.near_x(x, reach).to_vec();
+            found.sort_unstable();
+            let want: Vec<u32> = all
+                .iter()
+                .copied()
+                .filter(|&v| (fire.vertex_pos[v as usize].x - x).abs() <= reach)
+                .collect();
+            assert_eq!(found, want, "x {x}, reach {reach}");
+        }
     }
 }

@@ -1,6 +1,8 @@
 //! Burn state of a surface: what has burnt, when, by which front, and what burns now;
 //! [`relax`]: arrival times relaxed from burnt neighbours, so no reachable ground is lost;
-//! [`corners`]: no vertex later than the fire reaches it from a burnt reflex corner.
+//! [`corners`]: no vertex later than the fire reaches it from a burnt reflex corner;
+//! [`edges`]: none later than a burnt vertex beside it allows, through an edge or across
+//! two faces.
 //!
 //! All per-vertex columns are indexed by *welded* vertex ([`crate::Surface`] numbering);
 //! [`crate::FireSim::arrival_times_input`] and friends map them back to input order.
@@ -11,6 +13,7 @@ use crate::front::{FrontId, NO_FRONT};
 
 pub mod commit;
 pub mod corners;
+pub mod edges;
 pub mod pockets;
 pub mod relax;
 

@@ -62,7 +62,7 @@
 //! sight, is not grown); and lines claim only ground they swept, so an arm coming the other
 //! way never claims ground "passed" before it got there.
 //!
-//! Measured against exact geodesic distance on fourteen mesh families with fixed and random
+//! Measured against exact geodesic distance on thirteen mesh families with fixed and random
 //! sources: `tests/accuracy`.
 //! ```
 //! use std::sync::Arc;
@@ -172,7 +172,7 @@ pub struct FireSim {
     /// Arrival times from burnt neighbours (see [`crate::burn::relax`]).
     pub(crate) relax: ArrivalRelaxation,
     /// The surface's reflex boundary corners (`burn::corners`).
-    pub(crate) reflex_corners: Vec<u32>,
+    pub(crate) reflex_corners: crate::burn::corners::ReflexCorners,
     /// Vertices burnt in the commit under way, to offer their neighbours estimates.
     pub(crate) newly: Vec<u32>,
     pub(crate) touched: Vec<u32>,
@@ -256,6 +256,7 @@ impl FireSim {
         let vertex_pos: Vec<Vec3> = (0..vertices as u32)
             .map(|v| surface.vertex_position(v).unwrap_or(Vec3::ZERO))
             .collect();
+        let reflex_corners = crate::burn::corners::ReflexCorners::of(&surface, &vertex_pos);
         let vertex_normal: Vec<Vec3> = (0..vertices as u32)
             .map(|v| surface.vertex_normal(v).as_vec3())
             .collect();
@@ -308,7 +309,7 @@ impl FireSim {
             pending_dir: vec![Vec3::ZERO; vertices],
             pending_wind: vec![Vec3::ZERO; vertices],
             relax: ArrivalRelaxation::new(vertices),
-            reflex_corners: crate::burn::corners::reflex_corners(&surface),
+            reflex_corners,
             newly: Vec::new(),
             touched: Vec::new(),
             later: Vec::new(),

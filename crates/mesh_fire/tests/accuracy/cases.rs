@@ -211,23 +211,9 @@ pub struct Limits {
     pub wrong_region: f64,
 }
 
-/// The targets every case meets, but for the known gaps below.
+/// The targets every case meets (no family has an exception).
 pub const TARGET: Limits = Limits {
     mean: 0.005,
     max_over_tolerance: 1.0,
     wrong_region: 0.01,
 };
-
-/// The limits of one case (`scale` 1: the quick matrix; 2: the sweep): the targets, or a
-/// known gap's measured bound with its reason.
-pub fn limits(family: &str, site: &str, scale: u32) -> Limits {
-    match (family, site) {
-        // Rough ground: samples behind its bumps lag by up to a spacing (at twice the
-        // resolution the bumps are resolved: 0.69 of the tolerance at worst, seeds 1-3).
-        ("terrain", _) if scale == 1 => Limits {
-            max_over_tolerance: 1.25,
-            ..TARGET
-        },
-        _ => TARGET,
-    }
-}
