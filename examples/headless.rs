@@ -91,13 +91,9 @@ fn main() -> anyhow::Result<()> {
         }
         peak_particles = peak_particles.max(state.live_particles());
         let burnt = state.burnt_fraction();
-        progress.update(|| {
-            let filled = (burnt * 30.0).round() as usize;
+        progress.update(Some(burnt), || {
             format!(
-                "[{}{}] {:3.0}% burnt  {game_time:5.1} s  {} samples  {} particles",
-                "#".repeat(filled),
-                " ".repeat(30 - filled.min(30)),
-                100.0 * burnt,
+                "burnt  {game_time:5.1} s  {} samples  {} particles",
                 state.live_samples(),
                 state.live_particles()
             )

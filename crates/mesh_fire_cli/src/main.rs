@@ -20,7 +20,7 @@ use mesh_fire_cli::{burn, load_surface, trace, write_json};
 struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// No progress line (shown on stderr only when it is a terminal).
+    /// No progress bar (shown on stderr only when it is a terminal).
     #[arg(long, short, global = true)]
     quiet: bool,
 }
@@ -149,17 +149,15 @@ fn run(cli: Cli) -> Result<Vec<String>> {
                 threads: args.threads,
                 timings: args.timings,
             };
-            progress
-                .update(|| format!("mesh-fire: building the surface of {}", args.mesh.display()));
+            progress.update(None, || {
+                format!("mesh-fire: building the surface of {}", args.mesh.display())
+            });
             let surface = load_surface(&args.mesh, warn)?;
             let out = burn::burn_reporting(std::sync::Arc::new(surface), &options, |p| {
-                progress.update(|| {
+                progress.update(Some(p.burnt_fraction), || {
                     format!(
-                        "mesh-fire: burning: t = {:.2} s, {:.1}% burnt, {} samples, {} particles",
-                        p.time,
-                        100.0 * p.burnt_fraction,
-                        p.live_samples,
-                        p.particles
+                        "burnt, t = {:.2} s, {} samples, {} particles",
+                        p.time, p.live_samples, p.particles
                     )
                 });
             })?;

@@ -1,76 +1,95 @@
-//! A progress line for long runs: on a terminal only, on stderr, rewritten in place at most
-//! a few times a second and erased when the run ends, so scripts (stderr not a terminal)
-//! and the one-line error contract see nothing of it.
+//! The tool's progress bar ([`indicatif`]): on stderr, drawn only when stderr is a terminal
+//! (indicatif hides it otherwise) and `--quiet` is off, redrawn a few times a second, and
+//! erased when the run ends, so scripts and the one-line error contract see nothing of it.
 
-use std::io::Write;
+use std::borrow::Cow;
 use std::time::{Duration, Instant};
 
-/// How often the line is rewritten, at most.
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+/// How often the bar is redrawn (and its text built), at most.
 pub const INTERVAL: Duration = Duration::from_millis(250);
 
-/// A progress line on `out` (stderr in the tool), or nothing when disabled.
-pub struct Progress<W: Write> {
-    out: Option<W>,
+/// How often a spinner turns.
+const SPIN: Duration = Duration::from_millis(120);
+
+/// Steps of the bar from empty to full.
+const STEPS: u64 = 1000;
+
+/// A progress bar, or nothing when hidden.
+pub struct Progress {
+    bar: ProgressBar,
     last: Option<Instant>,
-    shown: bool,
+    /// Whether the bar shows a fraction (else a message alone).
+    measured: Option<bool>,
 }
 
-impl Progress<std::io::Stderr> {
+impl Progress {
     /// On stderr when it is a terminal and `quiet` is off.
     pub fn stderr(quiet: bool) -> Self {
-        use std::io::IsTerminal;
-        let err = std::io::stderr();
-        let on = !quiet && err.is_terminal();
-        Self::to(on.then_some(err))
+        Self::to(if quiet {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr_with_hz(4)
+        })
     }
-}
 
-impl<W: Write> Progress<W> {
-    /// On `out`, or nowhere.
-    pub fn to(out: Option<W>) -> Self {
+    /// On `target`.
+    pub fn to(target: ProgressDrawTarget) -> Self {
         Self {
-            out,
+            bar: ProgressBar::with_draw_target(Some(STEPS), target),
             last: None,
-            shown: false,
+            measured: None,
         }
     }
 
-    /// Shows `line()` unless the line was rewritten less than [`INTERVAL`] ago (the text is
-    /// only built when shown).
-    pub fn update(&mut self, line: impl FnOnce() -> String) {
-        let Some(out) = self.out.as_mut() else {
+    /// Shows `done` (a fraction, or `None` for work without a measure: a message alone)
+    /// and `line()`, unless the bar was updated less than [`INTERVAL`] ago or is hidden (the
+    /// text is only built when shown).
+    pub fn update(&mut self, done: Option<f32>, line: impl FnOnce() -> String) {
+        if self.bar.is_hidden() {
             return;
-        };
+        }
         let now = Instant::now();
         if self.last.is_some_and(|t| now.duration_since(t) < INTERVAL) {
             return;
         }
         self.last = Some(now);
-        // Carriage return, the text, erase to the end of the line.
-        let _ = write!(out, "\r{}\x1b[K", line());
-        let _ = out.flush();
-        self.shown = true;
-    }
-
-    /// Erases the line (before the tool's last words: a warning, an error, nothing).
-    pub fn finish(&mut self) {
-        if let Some(out) = self.out.as_mut()
-            && self.shown
-        {
-            let _ = write!(out, "\r\x1b[K");
-            let _ = out.flush();
-            self.shown = false;
+        if self.measured != Some(done.is_some()) {
+            self.measured = Some(done.is_some());
+            let template = if done.is_some() {
+                "[{bar:30}] {percent:>3}% {msg}"
+            } else {
+                "{spinner} {msg}"
+            };
+            if let Ok(style) = ProgressStyle::with_template(template) {
+                self.bar.set_style(style.progress_chars("#>-"));
+            }
+            // A spinner turns by itself through work that reports nothing (a surface build).
+            if done.is_some() {
+                self.bar.disable_steady_tick();
+            } else {
+                self.bar.enable_steady_tick(SPIN);
+            }
         }
+        if let Some(done) = done {
+            let done = if done.is_finite() {
+                done.clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            self.bar.set_position((done * STEPS as f32).round() as u64);
+        }
+        self.bar.set_message(Cow::Owned(line()));
     }
 
-    /// The writer back (tests).
-    pub fn into_inner(mut self) -> Option<W> {
-        self.finish();
-        self.out.take()
+    /// Erases the bar (before the tool's last words: a warning, an error, nothing).
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
     }
 }
 
-impl<W: Write> Drop for Progress<W> {
+impl Drop for Progress {
     fn drop(&mut self) {
         self.finish();
     }
@@ -78,22 +97,37 @@ impl<W: Write> Drop for Progress<W> {
 
 #[cfg(test)]
 mod tests {
+    use indicatif::InMemoryTerm;
+
     use super::*;
 
     #[test]
-    fn lines_are_rate_limited_and_erased_at_the_end() {
-        let mut p = Progress::to(Some(Vec::new()));
-        p.update(|| "t = 1.0 s".into());
+    fn the_bar_shows_the_fraction_and_line_is_rate_limited_and_erased() {
+        let term = InMemoryTerm::new(4, 100);
+        let mut p = Progress::to(ProgressDrawTarget::term_like(Box::new(term.clone())));
+        p.update(Some(0.42), || "t = 1.0 s".into());
+        let shown = term.contents();
+        assert!(shown.contains(" 42% t = 1.0 s"), "{shown:?}");
+        assert!(shown.contains("[############>"), "{shown:?}");
         // Within the interval: not shown, and the text is not even built.
-        p.update(|| unreachable!("built while rate-limited"));
-        let text = String::from_utf8(p.into_inner().unwrap()).unwrap();
-        assert_eq!(text, "\rt = 1.0 s\x1b[K\r\x1b[K");
+        p.update(Some(0.5), || unreachable!("built while rate-limited"));
+        p.finish();
+        assert_eq!(term.contents().trim(), "");
     }
 
     #[test]
-    fn a_disabled_line_writes_nothing() {
-        let mut p: Progress<Vec<u8>> = Progress::to(None);
-        p.update(|| unreachable!("built while disabled"));
-        assert!(p.into_inner().is_none());
+    fn work_without_a_measure_shows_its_message() {
+        let term = InMemoryTerm::new(4, 100);
+        let mut p = Progress::to(ProgressDrawTarget::term_like(Box::new(term.clone())));
+        p.update(None, || "building the surface".into());
+        let shown = term.contents();
+        assert!(shown.contains("building the surface"), "{shown:?}");
+        assert!(!shown.contains('%'), "{shown:?}");
+    }
+
+    #[test]
+    fn a_quiet_bar_builds_and_writes_nothing() {
+        let mut p = Progress::stderr(true);
+        p.update(Some(0.5), || unreachable!("built while hidden"));
     }
 }
