@@ -19,6 +19,9 @@
 //! `Ready`, and what a fixed tick costs with nothing burning, against the same app without
 //! the plugin (`idle_village_1000_props_tick` vs `village_without_the_plugin_tick`).
 //!
+//! `FIXED_TICK_SLOW=1` lists every tick over twice the median, with its place in its round
+//! and its stages.
+//!
 //! `cargo bench -p bevy_mesh_fire_plugin --bench fixed_tick`
 
 use std::time::{Duration, Instant};
@@ -302,6 +305,8 @@ fn fixed_tick(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(12));
     let mut lowest = (u32::MAX, usize::MAX);
     let mut loads: Vec<u32> = Vec::new();
+    // Each measured tick's place in its round (ticks since the restore).
+    let mut places: Vec<u32> = Vec::new();
     group.bench_function("fixed_tick_327k_faces_10k_samples_100k_particles", |b| {
         b.iter_custom(|iters| {
             scene.app.world_mut().resource_mut::<Marks>().measuring = true;
@@ -309,6 +314,7 @@ fn fixed_tick(c: &mut Criterion) {
             for _ in 0..iters {
                 scene.round();
                 scene.tick();
+                places.push(scene.since_restore);
                 scene.since_restore += 1;
                 let (s, p) = scene.load();
                 lowest = (lowest.0.min(s), lowest.1.min(p));
@@ -328,6 +334,23 @@ fn fixed_tick(c: &mut Criterion) {
     loads.sort_unstable();
     let mut whole: Vec<Duration> = marks.ticks.iter().map(|t| t.0).collect();
     whole.sort();
+    if let (true, Some(median)) = (
+        std::env::var_os("FIXED_TICK_SLOW").is_some(),
+        whole.get(whole.len() / 2),
+    ) {
+        // (`FIXED_TICK_SLOW=1`: every tick over twice the median, with its place.)
+        for (((tick, stepped), place), stages) in marks.ticks.iter().zip(&places).zip(&marks.stages)
+        {
+            if *tick > 2 * *median {
+                let stages: Vec<String> = stages.iter().map(|d| format!("{:.2}", ms(*d))).collect();
+                println!(
+                    "  slow tick: {:.3} ms, {place} ticks into its round, front step: {stepped}, stages (ms) {}",
+                    ms(*tick),
+                    stages.join(" ")
+                );
+            }
+        }
+    }
     println!(
         "fire systems per fixed tick over {} measured ticks (lowest load: {} samples, {} particles; median {} samples), max front step {:?}, background steps from {:?} samples:",
         whole.len(),
@@ -392,9 +415,10 @@ fn fixed_tick(c: &mut Criterion) {
             .collect();
         group.sort();
         println!(
-            "  ticks {label} ({n}): median {:.3} ms, p99 {:.3} ms; stage medians:",
+            "  ticks {label} ({n}): median {:.3} ms, p99 {:.3} ms, slowest {:.3} ms; stage medians:",
             ms(group[group.len() / 2]),
-            ms(group[(group.len() * 99 / 100).min(group.len() - 1)])
+            ms(group[(group.len() * 99 / 100).min(group.len() - 1)]),
+            ms(group[group.len() - 1])
         );
         let mut total = Duration::ZERO;
         for (k, stage) in STAGES.iter().enumerate() {

@@ -1,22 +1,24 @@
-//! Front steps off the fire schedule: a large fire's front step runs as a task on Bevy's
-//! async compute pool, so that the one run in eight whose fronts step costs no more than
-//! the others.
+//! Front steps spread over runs: a large fire's front step is cut into units of work that
+//! the runs of the fire schedule between two steps carry in equal shares of its time, so
+//! that the one run in eight whose fronts step costs no more than the others.
 //!
 //! A fire of at least [`FireSettings::background_step_samples`] live samples, due to step
 //! in a run of the fire schedule (one substep), is **launched** at the end of that run:
-//! its wind is sampled, its simulation moves into the task, and the task advances, burns,
-//! prunes and resamples it, then paints its burn colours. The step **lands** in the next
-//! run in which its fronts are due again (or earlier, when the fire is saved or restored),
-//! waiting for the task only if it is not done by then. So a large fire shows each step
-//! one front step later than a small one does, and the work of a step is spread over the
-//! runs between two steps, on a thread of its own.
+//! its wind is sampled and its simulation moves into a [`StepAway`]. Its units are the
+//! advance in chunks of about a thousand samples ([`mesh_fire::AdvanceInChunks`]), then the
+//! burn, the swallow tails, the resampling, the burn colours and the flames' sites, one
+//! each. Each later run lends it a turn in `SimulateFlames` ([`lend_turns`], beside the
+//! flames' own system), and runs the units that bring it to that run's share of the step's
+//! time, by what each kind of unit cost before ([`UnitCosts`]). They run there, on that
+//! system's compute thread, while the flames' chunks go to the other threads, and once
+//! they are done that thread takes flame chunks too. So the step never competes with the
+//! flames for the cores on a thread of its own (which left a core idle while the step's
+//! thread and a flame thread shared the other), and each run carries about the same part
+//! of it.
 //!
-//! The task **paces** itself ([`PacedJobs`]): its units of work (the advance in chunks of
-//! about a thousand samples, then each later stage) wait for their share of the runs until
-//! the step lands, so that each run carries about the same part of it instead of the first
-//! few runs carrying all of it while the step's thread competes with the flames' for the
-//! cores. Whoever waits for the step hurries it; a unit never waits longer than 50 ms (the
-//! schedule may stop running).
+//! The step **lands** in the next run in which its fronts are due again (or earlier, when
+//! the fire is saved or restored, or read), running what is left of it then. So a large
+//! fire shows each step one front step later than a small one does.
 //!
 //! While a step is out, the rest of the plugin keeps using the state it left from: flames
 //! rise from the vertices that were burning when it left ([`mesh_fire::EmberSites`]), the
@@ -24,32 +26,33 @@
 //! they were, and what touches it waits for the landing, in order: hot particles,
 //! [`crate::Ignite`], [`crate::Extinguish`] and [`crate::Igniter`]s (their
 //! [`crate::FireStarted`] comes then, at most a front step later). So gameplay never waits
-//! for a step either. Saving lands the step first (waiting for it); reading the simulation
-//! (`FireSimulations`, the debug view) waits for the task without landing the step, so
-//! what a game reads never changes what the fire does.
+//! for a step either. Saving lands the step first (finishing it); reading the simulation
+//! (`FireSimulations`, the debug view) runs what is left of the step in place without
+//! landing it, so what a game reads never changes what the fire does.
 //!
 //! **Determinism:** a step lands at a run fixed by the fire's own cadence (or by a save),
-//! never by when its thread finishes, and the task computes exactly what the front stages
-//! would; what waited for it is applied in the order it came. Results depend on neither the thread count nor the machine's speed.
+//! and its units compute exactly what the front stages would (the advance's chunks never
+//! change a result); what waited for it is applied in the order it came. Which run carries
+//! which unit follows measured times and changes nothing: no one reads the state until the
+//! step lands or a reader finishes it. Results depend on neither the thread count nor the
+//! machine's speed.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Condvar, Mutex};
-use std::time::{Duration, Instant};
-
+use bevy::platform::time::Instant;
 use bevy::prelude::*;
-use bevy::tasks::{AsyncComputeTaskPool, Task, block_on};
-use mesh_fire::{EmberSites, FireSim, FrontId, Ignition, IgnitionSite, SurfacePoint};
+use mesh_fire::{
+    AdvanceInChunks, EmberSites, FireSim, FrontId, Ignition, IgnitionSite, SurfacePoint,
+};
 
+use crate::components::Burning;
 use crate::settings::FireSettings;
+use crate::surfaces::FireBody;
 use crate::visuals::{BurnPalette, paint_burn};
 
 /// A fire's simulation: here, or away on a background step.
 pub(crate) struct SimSlot {
     here: Option<FireSim>,
-    away: Option<Task<Landed>>,
-    /// The pacing of the step away (to hurry it when waited for).
-    pacing: Option<Arc<PacedJobs>>,
-    /// The state here came back from a step that has not landed yet (a reader waited for
+    away: Option<Box<StepAway>>,
+    /// The state here came back from a step that has not landed yet (a reader finished
     /// it): the plugin goes on as if it were still away.
     unpublished: bool,
     /// The fire's `spacing_dt` when it left (the cadence while it is away).
@@ -69,6 +72,8 @@ pub(crate) struct SimSlot {
     /// Where flames leave the surface while the state is away (captured when it left), or
     /// now (captured every run otherwise).
     pub sites: EmberSites,
+    /// What this fire's units cost in the steps before, to share the next one out by.
+    costs: UnitCosts,
 }
 
 /// A change to a fire that waits for its step to land.
@@ -112,21 +117,12 @@ pub(crate) enum LitBy {
     Gameplay(Option<Entity>),
 }
 
-/// What a background step hands back.
-struct Landed {
-    sim: FireSim,
-    colors: Option<(u64, Vec<[f32; 4]>)>,
-    /// Where flames leave the stepped state.
-    sites: EmberSites,
-}
-
 impl SimSlot {
     pub(crate) fn new(sim: FireSim) -> Self {
         Self {
             spacing_dt: sim.spacing_dt(),
             here: Some(sim),
             away: None,
-            pacing: None,
             unpublished: false,
             arriving_colors: None,
             arriving_sites: EmberSites::default(),
@@ -135,27 +131,33 @@ impl SimSlot {
             deferred: Vec::new(),
             lit: Vec::new(),
             sites: EmberSites::default(),
+            costs: UnitCosts::default(),
         }
     }
 
-    /// The simulation, waiting for a step that is away (without landing it).
+    /// The simulation, finishing a step that is away (without landing it).
     pub(crate) fn get(&mut self) -> &mut FireSim {
-        if let Some(task) = self.away.take() {
-            if let Some(pacing) = self.pacing.take() {
-                pacing.hurry();
-            }
-            let landed = block_on(task);
-            self.here = Some(landed.sim);
-            self.arriving_colors = landed.colors;
-            self.arriving_sites = landed.sites;
+        if let Some(mut step) = self.away.take() {
+            while step.run_unit() {}
+            let StepAway {
+                sim,
+                colors,
+                sites,
+                costs,
+                ..
+            } = *step;
+            self.costs = costs;
+            self.here = Some(sim);
+            self.arriving_colors = Some((self.here.as_ref().map_or(0, FireSim::steps), colors));
+            self.arriving_sites = sites;
             self.unpublished = true;
         }
-        // Here or away, never neither: `launch` moves it only into a task, and the task
-        // always hands it back (a panic in the core's step would have surfaced above).
+        // Here or away, never neither: `launch` moves it only into a `StepAway`, which
+        // hands it back above.
         #[allow(clippy::expect_used)]
         self.here
             .as_mut()
-            .expect("a fire's simulation is here or in its step task")
+            .expect("a fire's simulation is here or in its step away")
     }
 
     /// The simulation if it is here (it may be unpublished: see [`SimSlot::landing`]).
@@ -169,7 +171,7 @@ impl SimSlot {
         self.away.is_some() || self.unpublished
     }
 
-    /// Lands the step that is out, if one is: waits for it, lights the contacts deferred
+    /// Lands the step that is out, if one is: finishes it, lights the contacts deferred
     /// meanwhile and hands over its colours. Returns the simulation and whether a step
     /// landed.
     pub(crate) fn land(&mut self) -> (&mut FireSim, bool) {
@@ -233,8 +235,8 @@ impl SimSlot {
     }
 
     /// Captures where flames leave the surface now, unless a step is away (its sites are
-    /// the state it left from) or the state is the one a step just landed (the task
-    /// captured its sites).
+    /// the state it left from) or the state is the one a step just landed (the
+    /// step captured its sites).
     pub(crate) fn capture_sites(&mut self, landed_now: bool) {
         if let (Some(sim), false) = (&self.here, self.landing() || landed_now) {
             self.sites.capture(sim);
@@ -278,144 +280,203 @@ impl SimSlot {
         }
     }
 
-    /// Sends the fire's next front step (its `dt` and wind set) to the async compute pool,
-    /// painting `palette`'s colours when it is done, its work paced over `runs` runs of the
-    /// fire schedule.
-    pub(crate) fn launch(&mut self, palette: BurnPalette, pace: &Arc<RunPace>, runs: u32) {
+    /// Starts the fire's next front step (its `dt` and wind set) away from the front
+    /// stages, painting `palette`'s colours when it is done, its units lent by the `runs`
+    /// runs of the fire schedule until it lands ([`lend_turns`]).
+    pub(crate) fn launch(&mut self, palette: BurnPalette, runs: u32) {
         let Some(mut sim) = self.here.take() else {
             return;
         };
         self.spacing_dt = sim.spacing_dt();
-        // The advance in chunks (one thread: they run one by one, paced), then the other
-        // stages: a unit each.
         let chunks = (sim.live_samples() / PACED_CHUNK_SAMPLES).clamp(1, PACED_CHUNKS);
         sim.set_threads(chunks);
-        let pacing = Arc::new(PacedJobs::new(pace, runs, chunks + 3));
-        sim.set_job_pool(Some(Arc::clone(&pacing) as Arc<dyn mesh_fire::JobPool>));
-        self.pacing = Some(Arc::clone(&pacing));
-        let mut out = std::mem::take(&mut self.spare_colors);
-        let mut sites = std::mem::take(&mut self.arriving_sites);
-        self.away = Some(AsyncComputeTaskPool::get().spawn(async move {
-            sim.advance_fronts();
-            pacing.wait_turn();
-            sim.mark_burnt();
-            pacing.wait_turn();
-            sim.prune_swallow_tails();
-            pacing.wait_turn();
-            sim.resample();
-            sim.set_job_pool(Some(Arc::new(crate::pools::ComputePoolJobs)));
-            paint_burn(&sim, &palette, &mut out);
-            let colors = Some((sim.steps(), out));
-            sites.capture(&sim);
-            Landed { sim, colors, sites }
+        self.away = Some(Box::new(StepAway {
+            sim,
+            stage: Stage::Begin,
+            total: self.costs.step(chunks),
+            done: 0.0,
+            plan: self.costs,
+            costs: self.costs,
+            lends: 0,
+            // (Launched at the end of a run, it lands at the start of run `runs` after it:
+            // the runs between carry its units.)
+            span: runs.saturating_sub(1) as usize,
+            palette,
+            colors: std::mem::take(&mut self.spare_colors),
+            sites: std::mem::take(&mut self.arriving_sites),
         }));
     }
-}
 
-impl Drop for SimSlot {
-    fn drop(&mut self) {
-        // (A step away must not wait for runs that will never come.)
-        if let Some(pacing) = &self.pacing {
-            pacing.hurry();
-        }
+    /// The step that is out, if one is.
+    pub(crate) fn away(&mut self) -> Option<&mut StepAway> {
+        self.away.as_deref_mut()
     }
 }
 
-/// Samples per paced chunk of a background advance (about a millisecond of work).
+/// Samples per chunk of an advance away (about half a millisecond of work).
 const PACED_CHUNK_SAMPLES: usize = 1024;
-/// Most paced chunks of one advance.
+/// Most chunks of one advance away.
 const PACED_CHUNKS: usize = 16;
-/// Longest a background step waits for its turn before going on unpaced (the fire schedule
-/// may stop running: a paused clock, an app closing).
-const LONGEST_WAIT: Duration = Duration::from_millis(50);
 
-/// Runs of the fire schedule so far, for background steps to pace their work by.
-#[derive(Default)]
-pub(crate) struct RunPace {
-    runs: Mutex<u64>,
-    next_run: Condvar,
-}
+/// What each kind of unit ([`Stage`]) cost the last time it ran, in seconds (a moving
+/// average): a run's share of a step is a share of the time the step should take, so a
+/// costly unit (the resampling) is not paired with others in one run. Timing decides only
+/// in which run a unit runs, never what it computes.
+#[derive(Clone, Copy, Debug)]
+struct UnitCosts([f32; 6]);
 
-impl RunPace {
-    fn now(&self) -> u64 {
-        *self.runs.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// One more run.
-    fn tick(&self) {
-        *self.runs.lock().unwrap_or_else(|e| e.into_inner()) += 1;
-        self.next_run.notify_all();
+impl Default for UnitCosts {
+    /// Costs measured on a 10,000-sample fire on a 327,680-triangle sphere (relative
+    /// figures are what count), until this fire's own have been measured.
+    fn default() -> Self {
+        Self([0.5e-3, 1.4e-3, 1.0e-3, 2.6e-3, 1.0e-3, 0.85e-3])
     }
 }
 
-/// The pace of background steps ([`RunPace`]), a resource.
-#[derive(Resource, Default)]
-pub(crate) struct StepPace(pub Arc<RunPace>);
-
-/// `SampleWind` (first): one more run for the background steps' pacing.
-pub(crate) fn count_run(pace: Res<StepPace>) {
-    pace.0.tick();
-}
-
-/// A background step's job pool: its units of work (the advance's chunks, one by one, and
-/// the later stages) spread evenly over the runs until it lands, so that each run's share
-/// of the step is about the same. Chunks never change a result (the core's guarantee for
-/// any thread count), so neither does the pacing.
-pub(crate) struct PacedJobs {
-    pace: Arc<RunPace>,
-    /// The run it left in, and the runs it may spread over.
-    start: u64,
-    span: u64,
-    units: usize,
-    next: AtomicUsize,
-    hurry: AtomicBool,
-}
-
-impl PacedJobs {
-    fn new(pace: &Arc<RunPace>, runs: u32, units: usize) -> Self {
-        Self {
-            pace: Arc::clone(pace),
-            start: pace.now(),
-            // (It lands at the start of run `start + runs`: done one run before.)
-            span: u64::from(runs.saturating_sub(1)),
-            units: units.max(1),
-            next: AtomicUsize::new(0),
-            hurry: AtomicBool::new(false),
-        }
+impl UnitCosts {
+    /// The whole step with `chunks` chunks of advance.
+    fn step(&self, chunks: usize) -> f32 {
+        self.0[0] * chunks as f32 + self.0[1..].iter().sum::<f32>()
     }
 
-    /// Waits until the next unit's run has come (or it is hurried).
-    fn wait_turn(&self) {
-        let unit = self.next.fetch_add(1, Ordering::Relaxed) as u64;
-        let due = self.start + unit * self.span / self.units as u64;
-        let deadline = Instant::now() + LONGEST_WAIT;
-        let mut runs = self.pace.runs.lock().unwrap_or_else(|e| e.into_inner());
-        while *runs < due && !self.hurry.load(Ordering::Acquire) {
-            let left = deadline.saturating_duration_since(Instant::now());
-            if left.is_zero() {
+    /// Folds in a unit that took `seconds`.
+    fn measured(&mut self, kind: usize, seconds: f32) {
+        self.0[kind] = 0.5 * (self.0[kind] + seconds);
+    }
+}
+
+/// A fire's front step away from the front stages: its simulation in the middle of the
+/// step, and the units left (module docs).
+pub(crate) struct StepAway {
+    sim: FireSim,
+    stage: Stage,
+    /// The step's estimated time, and that of the units done (seconds), by `plan`.
+    total: f32,
+    done: f32,
+    /// The costs as it left (what shares it out), and as measured since.
+    plan: UnitCosts,
+    costs: UnitCosts,
+    /// Runs that lent it units, and the runs its units spread over.
+    lends: usize,
+    span: usize,
+    palette: BurnPalette,
+    /// The burn colours it paints (the mesh's previous buffer, reused).
+    colors: Vec<[f32; 4]>,
+    /// Where flames leave the stepped state.
+    sites: EmberSites,
+}
+
+/// The next unit of a [`StepAway`].
+enum Stage {
+    /// The advance's start and its first chunk.
+    Begin,
+    /// A chunk of the advance (the last also applies what the chunks found).
+    Advance(AdvanceInChunks),
+    MarkBurnt,
+    PruneSwallowTails,
+    Resample,
+    Paint,
+    Sites,
+    Done,
+}
+
+impl StepAway {
+    /// Runs the next unit; returns whether any is left.
+    fn run_unit(&mut self) -> bool {
+        let Some(kind) = self.stage.kind() else {
+            return false;
+        };
+        let estimate = self.plan.0[kind];
+        let started = Instant::now();
+        let left = self.run_stage();
+        self.costs.measured(kind, started.elapsed().as_secs_f32());
+        self.done += estimate;
+        left
+    }
+
+    /// Runs the next unit's work; returns whether any is left.
+    fn run_stage(&mut self) -> bool {
+        let sim = &mut self.sim;
+        let stage = match std::mem::replace(&mut self.stage, Stage::Done) {
+            Stage::Begin => Stage::Advance(sim.begin_advance()),
+            stage => stage,
+        };
+        self.stage = match stage {
+            Stage::Advance(mut advance) => {
+                sim.advance_chunks(&mut advance, 1);
+                if advance.chunks_left() > 0 {
+                    Stage::Advance(advance)
+                } else {
+                    sim.finish_advance(advance);
+                    Stage::MarkBurnt
+                }
+            }
+            Stage::MarkBurnt => {
+                sim.mark_burnt();
+                Stage::PruneSwallowTails
+            }
+            Stage::PruneSwallowTails => {
+                sim.prune_swallow_tails();
+                Stage::Resample
+            }
+            Stage::Resample => {
+                sim.resample();
+                Stage::Paint
+            }
+            Stage::Paint => {
+                paint_burn(sim, &self.palette, &mut self.colors);
+                Stage::Sites
+            }
+            Stage::Sites => {
+                self.sites.capture(sim);
+                Stage::Done
+            }
+            // (`Begin` became `Advance` above.)
+            Stage::Begin | Stage::Done => return false,
+        };
+        !matches!(self.stage, Stage::Done)
+    }
+
+    /// Runs the units due by this run: an equal share of the step's time for each run until
+    /// it lands (a unit runs in the run whose share reaches its middle), all that are left
+    /// in the last.
+    pub(crate) fn lend(&mut self) {
+        self.lends += 1;
+        let due = if self.lends >= self.span {
+            f32::INFINITY
+        } else {
+            self.total * self.lends as f32 / self.span as f32
+        };
+        while let Some(kind) = self.stage.kind() {
+            if self.done + 0.5 * self.plan.0[kind] > due || !self.run_unit() {
                 break;
             }
-            runs = match self.pace.next_run.wait_timeout(runs, left) {
-                Ok((runs, _)) => runs,
-                Err(e) => e.into_inner().0,
-            };
         }
-    }
-
-    /// Stops waiting: someone waits for the step.
-    fn hurry(&self) {
-        self.hurry.store(true, Ordering::Release);
-        // (Under the lock, so a waiter between its check and its wait hears it.)
-        let _runs = self.pace.runs.lock().unwrap_or_else(|e| e.into_inner());
-        self.pace.next_run.notify_all();
     }
 }
 
-impl mesh_fire::JobPool for PacedJobs {
-    fn run(&self, count: usize, job: &(dyn Fn(usize) + Sync)) {
-        for c in 0..count {
-            self.wait_turn();
-            job(c);
+impl Stage {
+    /// The kind of unit this stage runs next ([`UnitCosts`]), if any.
+    fn kind(&self) -> Option<usize> {
+        Some(match self {
+            Stage::Begin | Stage::Advance(_) => 0,
+            Stage::MarkBurnt => 1,
+            Stage::PruneSwallowTails => 2,
+            Stage::Resample => 3,
+            Stage::Paint => 4,
+            Stage::Sites => 5,
+            Stage::Done => return None,
+        })
+    }
+}
+
+/// `SimulateFlames` (beside the flames' own system): each step that is out runs its units
+/// for this run here, on this system's compute thread, while the flames' chunks go to the
+/// others ([`StepAway`]).
+pub(crate) fn lend_turns(mut bodies: Query<&mut FireBody, With<Burning>>) {
+    for mut body in &mut bodies {
+        if let Some(step) = body.sim.away() {
+            step.lend();
         }
     }
 }
@@ -426,5 +487,80 @@ pub(crate) fn steps_in_background(settings: &FireSettings, sim: &FireSim, subste
         && settings
             .background_step_samples
             .is_some_and(|least| sim.live_samples() >= least as usize)
-        && AsyncComputeTaskPool::try_get().is_some()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh_fire::{FireSimSettings, Surface, shapes};
+
+    /// A sphere's fire of 40 fronts with at least two chunks' worth of live samples (it
+    /// peaks at about 2,300).
+    fn burning_sphere() -> FireSim {
+        let surface = std::sync::Arc::new(Surface::from_mesh(&shapes::icosphere(5)).unwrap());
+        let n = surface.vertex_count() as u32;
+        let mut sim = FireSim::new(surface, FireSimSettings::default()).unwrap();
+        for k in 0..40 {
+            sim.ignite(IgnitionSite::Vertex(k * (n / 40))).unwrap();
+        }
+        for _ in 0..20 {
+            if sim.live_samples() >= 2 * PACED_CHUNK_SAMPLES {
+                return sim;
+            }
+            sim.step();
+        }
+        panic!("only {} live samples", sim.live_samples());
+    }
+
+    fn palette(sim: &FireSim) -> BurnPalette {
+        let base = std::sync::Arc::new(vec![[1.0; 4]; sim.surface().vertex_count()]);
+        BurnPalette::new(&crate::Flammable::default(), base)
+    }
+
+    #[test]
+    fn each_run_carries_an_equal_share_of_a_step_and_the_last_run_the_rest() {
+        // (Deterministic: the same fire twice.)
+        let mut whole = burning_sphere();
+        let mut slot = SimSlot::new(burning_sphere());
+        whole.set_threads(2);
+        slot.launch(palette(&whole), 8);
+        let step = slot.away().unwrap();
+        let (total, largest) = (step.total, step.plan.0.iter().copied().fold(0.0, f32::max));
+        assert!(step.sim.threads() >= 2, "{} chunks", step.sim.threads());
+        for run in 1..=7 {
+            step.lend();
+            let share = total * run as f32 / 7.0;
+            // Within half the largest unit of an equal share of the time, by the plan.
+            assert!(
+                (step.done - share).abs() <= 0.5 * largest + 1e-6,
+                "run {run}: {} of {share}",
+                step.done
+            );
+        }
+        assert!(step.stage.kind().is_none(), "the last run finishes it");
+        // What the stages would have computed.
+        whole.advance_fronts();
+        whole.mark_burnt();
+        whole.prune_swallow_tails();
+        whole.resample();
+        let (landed, _) = slot.land();
+        assert_eq!(landed.samples().position, whole.samples().position);
+        assert_eq!(landed.burn().arrival, whole.burn().arrival);
+    }
+
+    #[test]
+    fn a_step_read_before_it_lands_is_finished_then() {
+        let sim = burning_sphere();
+        let steps = sim.steps();
+        let palette = palette(&sim);
+        let mut slot = SimSlot::new(sim);
+        slot.launch(palette, 8);
+        slot.away().unwrap().lend();
+        assert!(slot.landing());
+        assert_eq!(slot.get().steps(), steps + 1);
+        // Read, not landed: the plugin goes on as if it were away until it lands.
+        assert!(slot.landing());
+        assert!(slot.land().1);
+        assert!(!slot.landing());
+    }
 }

@@ -62,12 +62,11 @@ pub struct FireSettings {
     /// of a front step per run instead of a whole one; burn colours change once per step.
     /// [`Duration::ZERO`] steps fronts every run. Flames move every run.
     pub max_front_step: Duration,
-    /// *Live.* Fires of at least this many live front samples step their fronts on Bevy's
-    /// async compute pool, spread over the runs between two steps, instead of inside the
-    /// one run they are due in (see the `background` module docs in the README's *Schedule
-    /// and clock*): no run pays for a large fire's whole step, and such a fire shows each
-    /// step one front step later. `None`: every fire steps inside the fire schedule. The
-    /// result never depends on when the background thread finishes.
+    /// *Live.* Fires of at least this many live front samples step their fronts in units
+    /// spread over the runs between two steps, instead of inside the one run they are due
+    /// in (the README's *Schedule and clock*): no run pays for a large fire's whole step,
+    /// and such a fire shows each step one front step later. `None`: every fire steps
+    /// inside the fire schedule. The result never depends on which run carried which unit.
     pub background_step_samples: Option<u32>,
     /// *Live.* Gravity, world frame (its direction gives "uphill" and the flames' "up").
     pub gravity: Vec3,

@@ -2107,7 +2107,7 @@ fn reported_events_are_messages_too() {
     assert_eq!(app.world().resource::<Messages>().0, observed);
 }
 
-/// [`app`] whose async compute pool (where background front steps run) has `threads`.
+/// [`app`] whose async compute pool (where large surfaces build) has `threads`.
 fn app_with_async_threads(settings: FireSettings, threads: usize) -> App {
     let mut pools = two_compute_threads();
     pools.task_pool_options.async_compute = bevy::app::TaskPoolThreadAssignmentPolicy {
@@ -2119,7 +2119,7 @@ fn app_with_async_threads(settings: FireSettings, threads: usize) -> App {
 }
 
 /// Front steps in the background give the same game whatever the threads they run on,
-/// and whether or not the game reads the fires (which waits for steps away) every tick;
+/// and whether or not the game reads the fires (which finishes steps away) every tick;
 /// flames still jump from one box to the other.
 #[test]
 fn background_front_steps_do_not_depend_on_threads_or_on_reading_them() {

@@ -109,6 +109,7 @@ pub use flames::{
     FlameSettings, FlameStats, FlameStyle, FlameStyleError, FlameStyleId, FlameTarget, Flames,
     MAX_FLAME_STYLES, NO_ORIGIN, PlacedGrid, flame_colour,
 };
+pub use front::advance::AdvanceInChunks;
 pub use front::speed::SpeedLaw;
 pub use front::{Front, FrontId, FrontSamples, FrontView, NO_FRONT};
 pub use geodesic::{

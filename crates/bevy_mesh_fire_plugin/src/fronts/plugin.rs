@@ -9,8 +9,9 @@ use super::{entities, igniters, lighting, stages};
 use crate::{FireStepSystems, background, wind};
 
 /// Fronts in the fire schedule: [`FireStepSystems::Igniters`] to
-/// [`FireStepSystems::Resample`], then, at the end of the run, front entities and the launch
-/// of background front steps. Added by `MeshFirePlugin`, which orders the sets.
+/// [`FireStepSystems::Resample`], the turns of background front steps beside the flames'
+/// simulation, then, at the end of the run, front entities and the launch of background
+/// front steps. Added by `MeshFirePlugin`, which orders the sets.
 pub(crate) struct FireFrontsPlugin {
     /// The fire schedule.
     pub schedule: Interned<dyn ScheduleLabel>,
@@ -18,8 +19,7 @@ pub(crate) struct FireFrontsPlugin {
 
 impl Plugin for FireFrontsPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<background::StepPace>()
-            .init_resource::<stages::FrontsClock>()
+        app.init_resource::<stages::FrontsClock>()
             .init_resource::<stages::FrontsStepping>()
             .add_systems(
                 self.schedule,
@@ -27,17 +27,15 @@ impl Plugin for FireFrontsPlugin {
                     igniters::apply_igniters
                         .in_set(FireStepSystems::Igniters)
                         .run_if(igniters::fire_clock_moved),
-                    (
-                        background::count_run,
-                        wind::gather_wind,
-                        stages::sample_wind,
-                    )
+                    (wind::gather_wind, stages::sample_wind)
                         .chain()
                         .in_set(FireStepSystems::SampleWind),
                     stages::advance_fronts.in_set(FireStepSystems::AdvanceFronts),
                     stages::mark_burnt.in_set(FireStepSystems::MarkBurnt),
                     stages::prune_swallow_tails.in_set(FireStepSystems::PruneSwallowTails),
                     stages::resample.in_set(FireStepSystems::Resample),
+                    // (Beside the flames' own system: see `background`.)
+                    background::lend_turns.in_set(FireStepSystems::SimulateFlames),
                     // The end of the run (after remote ignition and the burning bookkeeping:
                     // `MeshFirePlugin` orders them).
                     (entities::sync_fronts, stages::launch_front_steps)

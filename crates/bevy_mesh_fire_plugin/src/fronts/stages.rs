@@ -205,7 +205,6 @@ pub(crate) fn resample(mut bodies: Stepped, mut clock: ResMut<FrontsClock>) {
 /// set aside for the background, with the wind of this run.
 pub(crate) fn launch_front_steps(
     wind: Res<WorldWind>,
-    pace: Res<background::StepPace>,
     mut bodies: Query<
         (
             &mut FireBody,
@@ -228,6 +227,6 @@ pub(crate) fn launch_front_steps(
             sim.sample_wind_from(&local, wind.time);
         }
         let palette = BurnPalette::new(flammable, Arc::clone(&colors.base_colors));
-        body.sim.launch(palette, &pace.0, cadence.launch_runs);
+        body.sim.launch(palette, cadence.launch_runs);
     }
 }

@@ -53,11 +53,72 @@ pub(crate) const MAX_THREADS: usize = 64;
 /// Fewest live samples per thread worth a thread of its own.
 const PARALLEL_MIN_SAMPLES: usize = 1024;
 
+/// A front advance spread over several calls ([`FireSim::begin_advance`]): a host that
+/// cannot afford a large fire's whole advance in one frame moves a few chunks of its samples
+/// per frame. The chunks are those of [`FireSim::set_threads`]; the outcome is the one
+/// [`FireSim::advance_fronts`] gives, whatever the split.
+///
+/// ```
+/// use std::sync::Arc;
+/// use mesh_fire::{FireSim, FireSimSettings, IgnitionSite, Surface, shapes};
+/// let surface = Arc::new(Surface::from_mesh(&shapes::icosphere(5)).unwrap());
+/// let lit = || {
+///     let mut fire = FireSim::new(surface.clone(), FireSimSettings::default()).unwrap();
+///     fire.ignite(IgnitionSite::Vertex(0)).unwrap();
+///     for _ in 0..40 {
+///         fire.step();
+///     }
+///     fire.set_threads(4);
+///     fire
+/// };
+/// let (mut whole, mut parts) = (lit(), lit());
+/// whole.sample_wind();
+/// whole.advance_fronts();
+/// parts.sample_wind();
+/// let mut advance = parts.begin_advance();
+/// while advance.chunks_left() > 0 {
+///     parts.advance_chunks(&mut advance, 1); // e.g. one chunk a frame
+/// }
+/// parts.finish_advance(advance);
+/// assert_eq!(whole.samples().position, parts.samples().position);
+/// ```
+#[derive(Clone, Debug)]
+#[must_use = "an advance begun must be finished (`FireSim::finish_advance`)"]
+pub struct AdvanceInChunks {
+    chunks: usize,
+    next: usize,
+    t0: f32,
+    t1: f32,
+    dt: f32,
+}
+
+impl AdvanceInChunks {
+    /// Chunks in all.
+    pub fn chunks(&self) -> usize {
+        self.chunks
+    }
+
+    /// Chunks not moved yet.
+    pub fn chunks_left(&self) -> usize {
+        self.chunks - self.next
+    }
+}
+
 impl FireSim {
     /// Stage 2: advances time by one step and moves every live sample along its straightest
     /// geodesic, gathering burn candidates (module docs, steps 1–2). Returns the fastest
-    /// sample speed.
+    /// sample speed. ([`FireSim::begin_advance`] does the same in parts.)
     pub fn advance_fronts(&mut self) -> f32 {
+        let mut advance = self.begin_advance();
+        let chunks = advance.chunks();
+        self.advance_chunks(&mut advance, chunks);
+        self.finish_advance(advance)
+    }
+
+    /// Stage 2 in parts: advances time by one step and prepares the samples' move, which
+    /// [`FireSim::advance_chunks`] makes and [`FireSim::finish_advance`] completes. Between
+    /// the two, nothing else may change the simulation.
+    pub fn begin_advance(&mut self) -> AdvanceInChunks {
         if self.wind_epoch != self.layout_epoch {
             self.sample_wind();
         }
@@ -70,7 +131,41 @@ impl FireSim {
         let t1 = self.time as f32;
         self.fill_enclosed();
         self.compute_spans();
-        let max_speed = self.advance_samples(t0, t1, dt);
+        let live: usize = self.fronts.iter().map(|f| f.live as usize).sum();
+        let chunks = self
+            .threads
+            .min(live / PARALLEL_MIN_SAMPLES)
+            .clamp(1, MAX_THREADS);
+        if self.advance_scratch.len() < chunks {
+            self.advance_scratch
+                .resize_with(chunks, AdvanceScratch::default);
+        }
+        self.normal_at.resize(self.samples.len(), Vec3::Y);
+        AdvanceInChunks {
+            chunks,
+            next: 0,
+            t0,
+            t1,
+            dt,
+        }
+    }
+
+    /// Moves the samples of the next `count` chunks of `advance` (in parallel where more
+    /// than one), or of those left.
+    pub fn advance_chunks(&mut self, advance: &mut AdvanceInChunks, count: usize) {
+        let range = advance.next..(advance.next + count).min(advance.chunks);
+        advance.next = range.end;
+        if !range.is_empty() {
+            self.advance_samples(advance, range);
+        }
+    }
+
+    /// Completes `advance` (moving the chunks left first): what the chunks found is applied
+    /// in chunk order. Returns the fastest sample speed.
+    pub fn finish_advance(&mut self, mut advance: AdvanceInChunks) -> f32 {
+        let left = advance.chunks_left();
+        self.advance_chunks(&mut advance, left);
+        let max_speed = self.apply_advance(advance.chunks);
         self.normal_epoch = self.layout_epoch;
         // The wind was for the positions before this advance.
         self.wind_epoch = u64::MAX;
@@ -121,13 +216,15 @@ impl FireSim {
         }
     }
 
-    /// Moves every live sample, gathers burn candidates, kills samples on dead ground.
+    /// Moves the samples of `chunks` of `advance`, gathering burn candidates and killing
+    /// samples on dead ground.
     ///
     /// Samples move in contiguous chunks (one per thread, see [`FireSim::set_threads`])
     /// that only read the burn state; what they find (burn proposals, scorch, deaths) is
-    /// applied afterwards in chunk order, which is sample order, so every thread count
-    /// gives the result one thread gives.
-    pub(crate) fn advance_samples(&mut self, t0: f32, t1: f32, dt: f32) -> f32 {
+    /// applied afterwards in chunk order ([`FireSim::apply_advance`]), which is sample
+    /// order, so every thread count gives the result one thread gives.
+    fn advance_samples(&mut self, advance: &AdvanceInChunks, chunks: std::ops::Range<usize>) {
+        let AdvanceInChunks { t0, t1, dt, .. } = *advance;
         let ctx = AdvanceContext {
             surface: &self.surface,
             burn: &self.burn,
@@ -149,18 +246,9 @@ impl FireSim {
             dt,
         };
         let n = self.samples.len();
-        let live: usize = self.fronts.iter().map(|f| f.live as usize).sum();
-        let chunks = self
-            .threads
-            .min(live / PARALLEL_MIN_SAMPLES)
-            .clamp(1, MAX_THREADS);
-        if self.advance_scratch.len() < chunks {
-            self.advance_scratch
-                .resize_with(chunks, AdvanceScratch::default);
-        }
-        let scratch = &mut self.advance_scratch[..chunks];
-        self.normal_at.resize(n, Vec3::Y);
-        let mut columns = SampleColumns {
+        // Chunk k holds samples k·n/chunks up to (k + 1)·n/chunks.
+        let bound = |k: usize| k * n / advance.chunks;
+        let columns = SampleColumns {
             base: 0,
             face: &mut self.samples.face,
             bary: &mut self.samples.bary,
@@ -171,23 +259,27 @@ impl FireSim {
             alive: &mut self.samples.alive,
             normal: &mut self.normal_at,
         };
-        if chunks == 1 {
+        let (_, columns) = columns.split_at(bound(chunks.start));
+        let (mut columns, _) = columns.split_at(bound(chunks.end));
+        let scratch = &mut self.advance_scratch[chunks.clone()];
+        if chunks.len() == 1 {
             advance_chunk(&ctx, columns, &mut scratch[0]);
         } else {
             let ctx = &ctx;
             let work = |cols, out| move || advance_chunk(ctx, cols, out);
             let mut works = [const { None }; MAX_THREADS];
-            let (first, rest) = scratch.split_at_mut(1);
-            for (k, out) in rest.iter_mut().enumerate().rev() {
-                // Chunk k + 1, split off the end of what is left.
-                let (head, tail) = columns.split_at((k + 1) * n / chunks);
-                columns = head;
-                works[k + 1] = Some(work(tail, out));
+            for ((slot, k), out) in works.iter_mut().zip(chunks).zip(scratch) {
+                let (head, tail) = columns.split_at(bound(k + 1));
+                columns = tail;
+                *slot = Some(work(head, out));
             }
-            works[0] = Some(work(columns, &mut first[0]));
             self.pool.run_each(works);
         }
-        // Apply in chunk (sample) order.
+    }
+
+    /// Applies what the first `chunks` chunks of an advance found, in chunk (sample) order;
+    /// returns the fastest sample speed.
+    fn apply_advance(&mut self, chunks: usize) -> f32 {
         let mut max_speed = 0.0f32;
         let mut scratch = std::mem::take(&mut self.advance_scratch);
         for out in &scratch[..chunks] {
