@@ -7,18 +7,17 @@
 //! `cargo test --test render -- --nocapture`; the pictures are saved as
 //! `render-before.png`, `render-after.png` and `render-blue.png` under the target dir's test scratch folder.
 
-use std::sync::{Arc, Mutex};
-
-use bevy::app::AppExit;
-use bevy::camera::{RenderTarget, ScalingMode};
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy_mesh_fire::mesh_fire::shapes;
 use bevy_mesh_fire::prelude::*;
 use bevy_mesh_fire::to_bevy_mesh;
 
 #[path = "../examples/common/offscreen.rs"]
 mod offscreen;
+#[path = "common/pixels.rs"]
+mod pixels;
+
+use pixels::{Shots, mean_luma};
 
 const W: u32 = 240;
 const H: u32 = 180;
@@ -31,22 +30,11 @@ const SHOT_AFTER: u32 = 80;
 const TURN_BLUE_AT: u32 = 82;
 const SHOT_BLUE: u32 = 260;
 
-#[derive(Resource, Clone, Default)]
-struct Shots(Arc<Mutex<Vec<Vec<u8>>>>);
-
 #[derive(Resource)]
 struct Target(Handle<Image>);
 
 #[derive(Component)]
 struct Ground;
-
-fn vulkan_available() -> bool {
-    ["/usr/share/vulkan/icd.d", "/etc/vulkan/icd.d"]
-        .iter()
-        .filter_map(|d| std::fs::read_dir(d).ok())
-        .flatten()
-        .any(|e| e.is_ok())
-}
 
 fn setup(
     mut commands: Commands,
@@ -76,20 +64,10 @@ fn setup(
         Transform::from_xyz(1.0, 8.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
     ));
     let target = offscreen::render_target(&mut images, W, H);
-    // Straight down, screen up = -z: pixel (px, py) sees world (x, z) linearly.
     commands.spawn((
-        Camera3d::default(),
+        pixels::top_down_camera(&target, VIEW),
         // Soft billboard edges against the ground read the depth prepass.
         bevy::core_pipeline::prepass::DepthPrepass,
-        Projection::Orthographic(OrthographicProjection {
-            scaling_mode: ScalingMode::Fixed {
-                width: VIEW.0,
-                height: VIEW.1,
-            },
-            ..OrthographicProjection::default_3d()
-        }),
-        RenderTarget::Image(target.clone().into()),
-        Transform::from_xyz(0.0, 10.0, 0.0).looking_at(Vec3::ZERO, Vec3::NEG_Z),
     ));
     commands.insert_resource(Target(target));
 }
@@ -104,23 +82,7 @@ fn script(
     *frame += 1;
     let shoot = |commands: &mut Commands, name: &str, last: bool| {
         let path = format!("{}/render-{name}.png", env!("CARGO_TARGET_TMPDIR"));
-        let shots = shots.clone();
-        let mut shot = commands.spawn(Screenshot::image(target.0.clone()));
-        shot.observe(save_to_disk(path)).observe(
-            move |captured: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
-                let rgba = captured
-                    .image
-                    .clone()
-                    .try_into_dynamic()
-                    .map(|i| i.to_rgba8());
-                if let (Ok(rgba), Ok(mut all)) = (rgba, shots.0.lock()) {
-                    all.push(rgba.into_raw());
-                    if last {
-                        exit.write(AppExit::Success);
-                    }
-                }
-            },
-        );
+        pixels::shoot(commands, &target.0, &shots, path, last);
     };
     match *frame {
         SHOT_BEFORE => shoot(&mut commands, "before", false),
@@ -149,27 +111,7 @@ fn script(
 
 /// The pixels whose ground point lies between `r0` and `r1` metres from the origin.
 fn ring(r0: f32, r1: f32) -> Vec<usize> {
-    (0..W * H)
-        .filter(|&k| {
-            let (px, py) = ((k % W) as f32 + 0.5, (k / W) as f32 + 0.5);
-            let x = (px / W as f32 - 0.5) * VIEW.0;
-            let z = (py / H as f32 - 0.5) * VIEW.1;
-            let r = (x * x + z * z).sqrt();
-            (r0..r1).contains(&r)
-        })
-        .map(|k| k as usize)
-        .collect()
-}
-
-fn mean_luma(img: &[u8], pixels: &[usize]) -> f32 {
-    let sum: f32 = pixels
-        .iter()
-        .map(|&k| {
-            let p = &img[4 * k..4 * k + 3];
-            0.2126 * f32::from(p[0]) + 0.7152 * f32::from(p[1]) + 0.0722 * f32::from(p[2])
-        })
-        .sum();
-    sum / pixels.len().max(1) as f32
+    pixels::ring(W, H, VIEW, r0, r1)
 }
 
 /// Bright, saturated orange-to-yellow: what flames look like and grey ground never does.
@@ -186,13 +128,7 @@ fn blue_coloured(p: &[u8]) -> bool {
 
 #[test]
 fn flames_glow_over_the_fire_the_ground_chars_and_the_fire_lights_its_surroundings() {
-    if !vulkan_available() {
-        // (CI installs lavapipe first: there a missing driver is a failure, not a skip.)
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "no Vulkan driver in CI (install mesa-vulkan-drivers for lavapipe)"
-        );
-        println!("SKIPPED: no Vulkan driver (install mesa-vulkan-drivers for lavapipe)");
+    if pixels::skip_without_vulkan() {
         return;
     }
     let shots = Shots::default();

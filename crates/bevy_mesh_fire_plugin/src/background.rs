@@ -46,7 +46,9 @@ use mesh_fire::{
 use crate::components::Burning;
 use crate::settings::FireSettings;
 use crate::surfaces::FireBody;
-use crate::visuals::{BurnPalette, paint_burn};
+use crate::visuals::BurnPaint;
+#[cfg(test)]
+use crate::visuals::BurnPalette;
 
 /// A fire's simulation: here, or away on a background step.
 pub(crate) struct SimSlot {
@@ -61,8 +63,12 @@ pub(crate) struct SimSlot {
     arriving_colors: Option<(u64, Vec<[f32; 4]>)>,
     /// Sites of the state the step away (or back, unpublished) computed.
     arriving_sites: EmberSites,
-    /// Burn colours of the landed step, for the entity's mesh (`SyncVisuals`).
+    /// Burn colours of the landed step, for the entity's mesh (`SyncVisuals`), or the
+    /// burn records for its burn material ([`BurnPaint`]), with its step count.
     pub landed_colors: Option<(u64, Vec<[f32; 4]>)>,
+    /// The fire time of the state the latest step landed with.
+    #[cfg_attr(not(feature = "render"), allow(dead_code))]
+    pub landed_time: f32,
     /// The mesh's previous colour buffer, for the next step to paint into.
     pub spare_colors: Vec<[f32; 4]>,
     /// What happened to this fire while a step was out, in order: applied when it lands.
@@ -127,6 +133,7 @@ impl SimSlot {
             arriving_colors: None,
             arriving_sites: EmberSites::default(),
             landed_colors: None,
+            landed_time: 0.0,
             spare_colors: Vec::new(),
             deferred: Vec::new(),
             lit: Vec::new(),
@@ -185,6 +192,7 @@ impl SimSlot {
             arriving_colors,
             arriving_sites,
             landed_colors,
+            landed_time,
             sites,
             ..
         } = self
@@ -195,6 +203,7 @@ impl SimSlot {
             *unpublished = false;
             if let Some(colors) = arriving_colors.take() {
                 *landed_colors = Some(colors);
+                *landed_time = sim.time();
             }
             // (The old sites' buffers go back with the next step.)
             std::mem::swap(sites, arriving_sites);
@@ -281,9 +290,9 @@ impl SimSlot {
     }
 
     /// Starts the fire's next front step (its `dt` and wind set) away from the front
-    /// stages, painting `palette`'s colours when it is done, its units lent by the `runs`
-    /// runs of the fire schedule until it lands ([`lend_turns`]).
-    pub(crate) fn launch(&mut self, palette: BurnPalette, runs: u32) {
+    /// stages, painting `palette`'s colours (if any) when it is done, its units lent by the
+    /// `runs` runs of the fire schedule until it lands ([`lend_turns`]).
+    pub(crate) fn launch(&mut self, paint: BurnPaint, runs: u32) {
         let Some(mut sim) = self.here.take() else {
             return;
         };
@@ -301,7 +310,7 @@ impl SimSlot {
             // (Launched at the end of a run, it lands at the start of run `runs` after it:
             // the runs between carry its units.)
             span: runs.saturating_sub(1) as usize,
-            palette,
+            paint,
             colors: std::mem::take(&mut self.spare_colors),
             sites: std::mem::take(&mut self.arriving_sites),
         }));
@@ -359,8 +368,9 @@ pub(crate) struct StepAway {
     /// Runs that lent it units, and the runs its units spread over.
     lends: usize,
     span: usize,
-    palette: BurnPalette,
-    /// The burn colours it paints (the mesh's previous buffer, reused).
+    /// What it paints when it is done (burn colours, or the burn material's records).
+    paint: BurnPaint,
+    /// The burn colours (or records) it paints (the previous buffer, reused).
     colors: Vec<[f32; 4]>,
     /// Where flames leave the stepped state.
     sites: EmberSites,
@@ -424,7 +434,7 @@ impl StepAway {
                 Stage::Paint
             }
             Stage::Paint => {
-                paint_burn(sim, &self.palette, &mut self.colors);
+                self.paint.paint(sim, &mut self.colors);
                 Stage::Sites
             }
             Stage::Sites => {
@@ -523,7 +533,7 @@ mod tests {
         let mut whole = burning_sphere();
         let mut slot = SimSlot::new(burning_sphere());
         whole.set_threads(2);
-        slot.launch(palette(&whole), 8);
+        slot.launch(BurnPaint::Colors(palette(&whole)), 8);
         let step = slot.away().unwrap();
         let (total, largest) = (step.total, step.plan.0.iter().copied().fold(0.0, f32::max));
         assert!(step.sim.threads() >= 2, "{} chunks", step.sim.threads());
@@ -554,7 +564,7 @@ mod tests {
         let steps = sim.steps();
         let palette = palette(&sim);
         let mut slot = SimSlot::new(sim);
-        slot.launch(palette, 8);
+        slot.launch(BurnPaint::Colors(palette), 8);
         slot.away().unwrap().lend();
         assert!(slot.landing());
         assert_eq!(slot.get().steps(), steps + 1);

@@ -134,7 +134,7 @@ pub mod prelude {
     #[cfg(feature = "egui")]
     pub use crate::panel::MeshFireEguiPlugin;
     #[cfg(feature = "render")]
-    pub use crate::render::FlameRenderSettings;
+    pub use crate::render::{BurnMaterial, FlameRenderSettings, burn_material};
     pub use crate::{
         Burning, Extinguish, Fire, FireFlames, FireFront, FireJumped, FireOut, FireSettings,
         FireSimulations, FireStarted, FireState, FireStepSystems, FireSystems, FireTime,

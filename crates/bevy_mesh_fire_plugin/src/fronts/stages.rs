@@ -18,7 +18,7 @@ use crate::frames::to_world;
 use crate::pools::side_by_side_threads;
 use crate::settings::FireSettings;
 use crate::surfaces::FireBody;
-use crate::visuals::{BurnColors, BurnPalette};
+use crate::visuals::{BurnColors, BurnPaint, BurnPalette};
 use crate::wind::WorldWind;
 
 /// Whether any entity's fronts step this tick (set in `SampleWind`; apart from
@@ -203,6 +203,7 @@ pub(crate) fn resample(mut bodies: Stepped, mut clock: ResMut<FrontsClock>) {
 
 /// End of the fire schedule's run: launches the front steps [`sample_wind`]
 /// set aside for the background, with the wind of this run.
+#[allow(clippy::type_complexity)] // Bevy queries
 pub(crate) fn launch_front_steps(
     wind: Res<WorldWind>,
     mut bodies: Query<
@@ -212,11 +213,12 @@ pub(crate) fn launch_front_steps(
             &BurnColors,
             &Flammable,
             &GlobalTransform,
+            Has<crate::visuals::ShadedBurn>,
         ),
         With<Burning>,
     >,
 ) {
-    for (mut body, mut cadence, colors, flammable, at) in &mut bodies {
+    for (mut body, mut cadence, colors, flammable, at, shaded) in &mut bodies {
         if !std::mem::take(&mut cadence.launch) {
             continue;
         }
@@ -226,7 +228,12 @@ pub(crate) fn launch_front_steps(
             let local = LocalWind::new(&wind.field, at.affine(), wind.time);
             sim.sample_wind_from(&local, wind.time);
         }
-        let palette = BurnPalette::new(flammable, Arc::clone(&colors.base_colors));
-        body.sim.launch(palette, cadence.launch_runs);
+        // (A material that shows the burn itself reads records instead of colours.)
+        let paint = if shaded {
+            BurnPaint::Records
+        } else {
+            BurnPaint::Colors(BurnPalette::new(flammable, Arc::clone(&colors.base_colors)))
+        };
+        body.sim.launch(paint, cadence.launch_runs);
     }
 }

@@ -64,6 +64,9 @@ use crate::settings::FireSettings;
 
 use mesh_fire::flame_view::{self, ClusterScratch, HEADER_BYTES, LightCluster, PARTICLE_BYTES};
 
+mod burn;
+pub use burn::{BurnExtension, BurnLook, BurnMaterial, burn_material};
+
 /// Draws the flame particles and lights the scene with them (module docs). Added by
 /// `MeshFirePlugin` when the `render` feature is on; it does nothing without a renderer.
 #[derive(Default)]
@@ -80,6 +83,7 @@ impl Plugin for FlameRenderPlugin {
             return;
         }
         embedded_asset!(app, "flames.wgsl");
+        burn::build(app);
         let staging = FlameStaging::default();
         app.add_plugins(MaterialPlugin::<FlameMaterial>::default())
             .init_resource::<FlameRenderSettings>()

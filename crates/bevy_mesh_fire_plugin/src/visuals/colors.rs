@@ -22,6 +22,11 @@ pub(crate) struct BurnColors {
     pub shown_revision: u32,
 }
 
+/// The entity's material shows its burn (the renderer's `BurnMaterial`): its vertex
+/// colours are left alone.
+#[derive(Component)]
+pub(crate) struct ShadedBurn;
+
 impl BurnColors {
     /// Nothing shown yet, over these base colours.
     pub(crate) fn new(base_colors: Arc<Vec<[f32; 4]>>) -> Self {

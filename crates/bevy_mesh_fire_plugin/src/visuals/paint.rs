@@ -28,6 +28,43 @@ impl BurnPalette {
     }
 }
 
+/// What a front step paints when it is done: the vertex colours that show the burn, or
+/// (for an entity whose material shows the burn itself) the burn records that material
+/// reads ([`burn_records`]).
+#[derive(Clone)]
+pub(crate) enum BurnPaint {
+    Colors(BurnPalette),
+    Records,
+}
+
+impl BurnPaint {
+    /// Paints `sim`'s burn into `out`.
+    pub(crate) fn paint(&self, sim: &FireSim, out: &mut Vec<[f32; 4]>) {
+        match self {
+            Self::Colors(palette) => paint_burn(sim, palette, out),
+            Self::Records => burn_records(sim, out),
+        }
+    }
+}
+
+/// One record per input vertex of `sim`'s burn, into `out`: arrival time, burn-out time,
+/// darkening, 0 (what the renderer's burn material reads). Times not reached (never, or
+/// not yet) are `f32::MAX`: a GPU may not compare infinities.
+pub(crate) fn burn_records(sim: &FireSim, out: &mut Vec<[f32; 4]>) {
+    let burn = sim.burn();
+    let finite = |t: f32| if t.is_finite() { t } else { f32::MAX };
+    out.clear();
+    out.extend(sim.surface().input_vertex_map().iter().map(|&w| {
+        let w = w as usize;
+        [
+            finite(burn.arrival[w]),
+            finite(burn.burn_out[w]),
+            burn.level[w],
+            0.0,
+        ]
+    }));
+}
+
 /// The vertex colours (input order) that show `sim`'s burn, into `out`.
 pub(crate) fn paint_burn(sim: &FireSim, palette: &BurnPalette, out: &mut Vec<[f32; 4]>) {
     let (charred, ember) = (palette.charred, palette.ember);

@@ -6,7 +6,8 @@
 //! `Mesh::ATTRIBUTE_COLOR`, so charring works with the game's own materials, needs no
 //! shader and no render-side code, and can be tested headless. The price: the mesh is
 //! re-uploaded while it burns, and colour resolution is per vertex (a coarse mesh chars
-//! coarsely). A material extension reading a burn buffer is the GPU renderer's job. Fires
+//! coarsely). The renderer's `BurnMaterial` (feature `render`) shows the burn without
+//! either: entities drawn with it are skipped here ([`super::ShadedBurn`]). Fires
 //! stepping in the background ([`crate::background`]) have their colours painted by the step
 //! task; only the buffer swap happens here.
 
@@ -45,7 +46,10 @@ pub(crate) fn sync_burn_colors(
     // (Bodies that burn, or changed since: idle props are not looked at.)
     mut bodies: Query<
         (Entity, &mut FireBody, &mut BurnColors, &Flammable),
-        Or<(With<crate::components::Burning>, Changed<FireBody>)>,
+        (
+            Or<(With<crate::components::Burning>, Changed<FireBody>)>,
+            Without<super::ShadedBurn>,
+        ),
     >,
 ) {
     for (entity, mut body, mut shown, flammable) in &mut bodies {
