@@ -13,7 +13,8 @@
 //! Headless (no window, software rendering is fine): `MESH_FIRE_SCREENSHOT=out.png` renders
 //! the scene offscreen, saves a screenshot after `MESH_FIRE_FRAMES` frames (default 240)
 //! and exits (`MESH_FIRE_PANEL=0`: without the panel). Flames, smoke and the fire's light
-//! come from the plugin's flame renderer (feature `render`, on in `demo`).
+//! come from the plugin's flame renderer (feature `render`, on in `demo`); the meadow's
+//! charred ground and embers from its `BurnMaterial`, the props' from vertex colours.
 
 use bevy::picking::mesh_picking::MeshPickingPlugin;
 use bevy::prelude::*;
@@ -67,6 +68,7 @@ fn setup(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
+    mut burn_materials: ResMut<Assets<BurnMaterial>>,
     mut images: ResMut<Assets<Image>>,
     shot: Option<ResMut<Shot>>,
     model: Res<UserModel>,
@@ -83,7 +85,13 @@ fn setup(
         0.9 * (-((x - 2.5).powi(2) + (z + 1.5).powi(2)) / 4.0).exp()
             + 0.6 * (-((x + 3.0).powi(2) + (z - 2.5).powi(2)) / 3.0).exp()
     });
-    let grass = material(&mut materials, Color::srgb(0.35, 0.55, 0.2));
+    // The meadow shows its burn with `BurnMaterial` (char and embers in the shader); the
+    // props with the vertex-colour path every material has.
+    let grass = burn_materials.add(burn_material(StandardMaterial {
+        base_color: Color::srgb(0.35, 0.55, 0.2),
+        perceptual_roughness: 0.9,
+        ..default()
+    }));
     let meadow = commands
         .spawn((
             Meadow,
