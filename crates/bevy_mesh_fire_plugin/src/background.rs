@@ -145,7 +145,9 @@ impl SimSlot {
     /// The simulation, finishing a step that is away (without landing it).
     pub(crate) fn get(&mut self) -> &mut FireSim {
         if let Some(mut step) = self.away.take() {
-            while step.run_unit() {}
+            while step.stage.kind().is_some() {
+                step.run_unit();
+            }
             let StepAway {
                 sim,
                 colors,
@@ -290,8 +292,8 @@ impl SimSlot {
     }
 
     /// Starts the fire's next front step (its `dt` and wind set) away from the front
-    /// stages, painting `palette`'s colours (if any) when it is done, its units lent by the
-    /// `runs` runs of the fire schedule until it lands ([`lend_turns`]).
+    /// stages, painting `paint` (burn colours or records) when it is done, its units lent by
+    /// the `runs` runs of the fire schedule until it lands ([`lend_turns`]).
     pub(crate) fn launch(&mut self, paint: BurnPaint, runs: u32) {
         let Some(mut sim) = self.here.take() else {
             return;
@@ -391,21 +393,19 @@ enum Stage {
 }
 
 impl StepAway {
-    /// Runs the next unit; returns whether any is left.
-    fn run_unit(&mut self) -> bool {
+    /// Runs the next unit, if any, timing it.
+    fn run_unit(&mut self) {
         let Some(kind) = self.stage.kind() else {
-            return false;
+            return;
         };
-        let estimate = self.plan.0[kind];
         let started = Instant::now();
-        let left = self.run_stage();
+        self.run_stage();
         self.costs.measured(kind, started.elapsed().as_secs_f32());
-        self.done += estimate;
-        left
+        self.done += self.plan.0[kind];
     }
 
-    /// Runs the next unit's work; returns whether any is left.
-    fn run_stage(&mut self) -> bool {
+    /// Runs the next unit's work.
+    fn run_stage(&mut self) {
         let sim = &mut self.sim;
         let stage = match std::mem::replace(&mut self.stage, Stage::Done) {
             Stage::Begin => Stage::Advance(sim.begin_advance()),
@@ -442,9 +442,8 @@ impl StepAway {
                 Stage::Done
             }
             // (`Begin` became `Advance` above.)
-            Stage::Begin | Stage::Done => return false,
+            Stage::Begin | Stage::Done => Stage::Done,
         };
-        !matches!(self.stage, Stage::Done)
     }
 
     /// Runs the units due by this run: an equal share of the step's time for each run until
@@ -458,9 +457,10 @@ impl StepAway {
             self.total * self.lends as f32 / self.span as f32
         };
         while let Some(kind) = self.stage.kind() {
-            if self.done + 0.5 * self.plan.0[kind] > due || !self.run_unit() {
+            if self.done + 0.5 * self.plan.0[kind] > due {
                 break;
             }
+            self.run_unit();
         }
     }
 }

@@ -15,7 +15,7 @@
 //! After a front step, only the records that changed (the vertices the front passed or
 //! darkened) are written into the GPU buffer, in runs, with `RenderQueue::write_buffer`; the
 //! mesh is never copied nor re-uploaded. Each frame a burning entity's material uniform
-//! (48 bytes: the fire time) is written. For a 100,000-vertex mesh that is about 16 bytes
+//! (48 bytes: the fire time) is written while its fire time moves. For a 100,000-vertex mesh that is about 16 bytes
 //! per vertex the front passed in the step, against the vertex-colour path's whole vertex
 //! buffer (4.0 MB with positions, normals and colours) at every front step.
 //!
@@ -278,24 +278,7 @@ fn write_burn(
     let now = fire_time.elapsed_secs_f64();
     for (mut body, mut shading, flammable) in &mut bodies {
         let shading = &mut *shading;
-        // (Read first: bodies with nothing new are not marked changed.)
-        let landed = body.sim.landed_colors.is_some();
-        let fresh = match body.sim.here() {
-            Some(sim) if !body.sim.landing() => (sim.steps() != shading.shown_steps
-                || body.revision != shading.shown_revision)
-                .then(|| (sim.steps(), sim.time())),
-            _ => None,
-        };
-        if landed && let Some((steps, records)) = body.sim.landed_colors.take() {
-            shading.next = records;
-            shading.shown_steps = steps;
-            shading.shown_time = body.sim.landed_time;
-        } else if let (Some((steps, time)), Some(sim)) = (fresh, body.sim.here()) {
-            burn_records(sim, &mut shading.next);
-            shading.shown_steps = steps;
-            shading.shown_time = time;
-        }
-        if landed || fresh.is_some() {
+        if let Some(landed) = next_records(&mut body, shading) {
             stage_changes(&shading.buffer, &shading.shown, &shading.next, &mut staged);
             std::mem::swap(&mut shading.shown, &mut shading.next);
             shading.shown_revision = body.revision;
@@ -305,16 +288,55 @@ fn write_burn(
                 body.sim.spare_colors = std::mem::take(&mut shading.next);
             }
         }
-        let Some(mut material) = materials.get_mut(&shading.material) else {
-            continue;
-        };
+        continue_look(shading, &flammable, &settings, now, &mut materials);
+    }
+}
+
+/// Puts the burn to show into `shading.next` if there is a new one: what a background step
+/// landed with (returns `Some(true)`), or the simulation's after a step or a change here
+/// (`Some(false)`).
+fn next_records(body: &mut Mut<FireBody>, shading: &mut BurnShading) -> Option<bool> {
+    // (Read first: bodies with nothing new are not marked changed.)
+    if body.sim.landed_colors.is_some() {
+        let (steps, records) = body.sim.landed_colors.take()?;
+        shading.next = records;
+        shading.shown_steps = steps;
+        shading.shown_time = body.sim.landed_time;
+        return Some(true);
+    }
+    let sim = body.sim.here().filter(|_| !body.sim.landing())?;
+    if sim.steps() == shading.shown_steps && body.revision == shading.shown_revision {
+        return None;
+    }
+    burn_records(sim, &mut shading.next);
+    shading.shown_steps = sim.steps();
+    shading.shown_time = sim.time();
+    Some(false)
+}
+
+/// Moves the entity's fire time on (and its colours, if its [`Flammable`] changed),
+/// writing its material only when either changed.
+fn continue_look(
+    shading: &BurnShading,
+    flammable: &Ref<Flammable>,
+    settings: &FireSettings,
+    now: f64,
+    materials: &mut Assets<BurnMaterial>,
+) {
+    let ahead = (now - shading.shown_at).clamp(0.0, settings.max_front_step.as_secs_f64());
+    let fire_time = shading.shown_time + ahead as f32;
+    // (A material written is prepared again: not when nothing moved, paused or capped.)
+    let same = materials
+        .get(&shading.material)
+        .is_some_and(|m| m.extension.look.fire_time == fire_time);
+    if same && !flammable.is_changed() {
+        return;
+    }
+    if let Some(mut material) = materials.get_mut(&shading.material) {
         let look = &mut material.extension.look;
-        let ahead = (now - shading.shown_at).clamp(0.0, settings.max_front_step.as_secs_f64());
-        look.fire_time = shading.shown_time + ahead as f32;
-        if flammable.is_changed() {
-            look.charred = flammable.charred_color.to_linear();
-            look.ember = flammable.ember_color.to_linear();
-        }
+        look.fire_time = fire_time;
+        look.charred = flammable.charred_color.to_linear();
+        look.ember = flammable.ember_color.to_linear();
     }
 }
 

@@ -1,7 +1,8 @@
 //! Burn visuals (`PostUpdate`, [`crate::FireSystems::Writeback`]): burnt ground in the
-//! meshes' vertex colours (or, for entities drawn with the renderer's `BurnMaterial`
-//! ([`ShadedBurn`]), nothing here: the material shows the burn). [`paint`] computes the colours (also on background step
-//! tasks), [`plugin`] writes them into the meshes.
+//! meshes' vertex colours, or, for entities drawn with the renderer's `BurnMaterial`
+//! ([`ShadedBurn`]), nothing here: the material shows the burn. [`paint`] computes the
+//! colours or the material's records (also in background front steps), [`plugin`] writes
+//! the colours into the meshes.
 
 pub(crate) mod colors;
 pub(crate) mod paint;
