@@ -31,10 +31,10 @@ const SHOT_BEFORE: u32 = 6;
 const IGNITE_AT: u32 = 8;
 const SHOT_AFTER: u32 = 90;
 
-/// At the last shot: whether the ground still draws the game's mesh, and whether that mesh
-/// has vertex colours.
+/// At the last shot: whether the ground still draws the game's mesh, whether that mesh
+/// has vertex colours, and whether both entities still share the game's material.
 #[derive(Resource, Clone, Default)]
-struct MeshSeen(Arc<Mutex<Option<(bool, bool)>>>);
+struct MeshSeen(Arc<Mutex<Option<(bool, bool, bool)>>>);
 
 #[derive(Resource)]
 struct Target(Handle<Image>);
@@ -46,9 +46,9 @@ struct ShotPrefix(String);
 #[derive(Component)]
 struct Ground;
 
-/// The game's mesh, to check it is left as it was.
+/// The game's mesh and material, to check they are left as they were.
 #[derive(Resource)]
-struct GameMesh(Handle<Mesh>);
+struct GameMesh(Handle<Mesh>, Handle<BurnMaterial>);
 
 fn setup(
     mut commands: Commands,
@@ -58,20 +58,29 @@ fn setup(
 ) {
     let plane = shapes::heightfield(64, 48, 8.0, |_, _| 0.0);
     let mesh = meshes.add(to_bevy_mesh(&plane));
-    commands.insert_resource(GameMesh(mesh.clone()));
+    let material = materials.add(burn_material(StandardMaterial {
+        base_color: Color::srgb(0.55, 0.55, 0.55),
+        perceptual_roughness: 1.0,
+        ..default()
+    }));
+    commands.insert_resource(GameMesh(mesh.clone(), material.clone()));
     commands.spawn((
         Ground,
         Mesh3d(mesh),
-        MeshMaterial3d(materials.add(burn_material(StandardMaterial {
-            base_color: Color::srgb(0.55, 0.55, 0.55),
-            perceptual_roughness: 1.0,
-            ..default()
-        }))),
+        MeshMaterial3d(material.clone()),
         Flammable {
             // (Short: a glowing band at the front, charred ground behind it.)
             burn_time: Some(0.4),
             ..default()
         },
+    ));
+    // A second flammable entity with the same material, never lit, in a far corner: it
+    // must stay unburnt while the ground burns (its own slot of the burn, or none).
+    commands.spawn((
+        Mesh3d(meshes.add(to_bevy_mesh(&shapes::heightfield(8, 8, 1.5, |_, _| 0.0)))),
+        MeshMaterial3d(material),
+        Transform::from_xyz(3.0, 0.02, 2.0),
+        Flammable::default(),
     ));
     commands.spawn((
         DirectionalLight {
@@ -93,6 +102,7 @@ fn script(
     shots: Res<Shots>,
     prefix: Res<ShotPrefix>,
     ground: Query<(Entity, &Mesh3d), With<Ground>>,
+    drawn_with: Query<&MeshMaterial3d<BurnMaterial>>,
     game_mesh: Res<GameMesh>,
     meshes: Res<Assets<Mesh>>,
     seen: Res<MeshSeen>,
@@ -122,7 +132,9 @@ fn script(
                 let colours = meshes
                     .get(&game_mesh.0)
                     .is_some_and(|m| m.attribute(Mesh::ATTRIBUTE_COLOR).is_some());
-                *seen = Some((drawn.0 == game_mesh.0, colours));
+                let shared =
+                    drawn_with.iter().count() == 2 && drawn_with.iter().all(|m| m.0 == game_mesh.1);
+                *seen = Some((drawn.0 == game_mesh.0, colours, shared));
             }
         }
         _ => {}
@@ -174,11 +186,11 @@ fn burn_and_check(name: &str, background_step_samples: Option<u32>) {
         .add_systems(Startup, setup)
         .add_systems(Update, script)
         .run();
-    // The game's mesh is drawn as it was: no copy, no vertex colours.
+    // The game's mesh and material are drawn as they were: no copies, no vertex colours.
     assert_eq!(
         *seen.0.lock().unwrap(),
-        Some((true, false)),
-        "(game's mesh, colours)"
+        Some((true, false, true)),
+        "(game's mesh, colours, game's material on both)"
     );
     let shots = shots.0.lock().unwrap();
     assert_eq!(shots.len(), 2, "every screenshot taken");
@@ -210,4 +222,18 @@ fn burn_and_check(name: &str, background_step_samples: Option<u32>) {
     );
     assert!(glowing * 5 > band.len(), "the front does not glow");
     assert!((far_before - far_after).abs() < 3.0, "far ground changed");
+    // The unlit entity that shares the material: as it was.
+    let neighbour: Vec<usize> = (0..W * H)
+        .filter(|&k| {
+            let x = ((k % W) as f32 + 0.5) / W as f32 * VIEW.0 - VIEW.0 / 2.0;
+            let z = ((k / W) as f32 + 0.5) / H as f32 * VIEW.1 - VIEW.1 / 2.0;
+            (2.4..3.6).contains(&x) && (1.4..2.6).contains(&z)
+        })
+        .map(|k| k as usize)
+        .collect();
+    let (n_before, n_after) = (mean_luma(before, &neighbour), mean_luma(after, &neighbour));
+    println!("{name}: the unlit entity with the same material: luma {n_before:.1} -> {n_after:.1}");
+    assert!(n_before > 40.0, "the unlit entity is not drawn");
+    assert!((n_before - n_after).abs() < 2.0, "the unlit entity changed");
+    assert_eq!(embers(after, &neighbour), 0, "the unlit entity glows");
 }

@@ -1,6 +1,6 @@
 // The burnt-surface material (`BurnMaterial`): `StandardMaterial` whose base colour chars and
-// whose burning ground glows, from per-vertex burn times in a storage buffer and the fire
-// time in a uniform. Static meshes: no skinning or morph targets.
+// whose burning ground glows, from per-vertex burn times and the fire time in a storage
+// buffer (`render/burn.rs` says how it is laid out). Static meshes: no skinning or morph targets.
 
 #import bevy_pbr::{
     mesh_bindings::mesh,
@@ -12,16 +12,17 @@
 }
 
 struct BurnLook {
-    charred: vec4<f32>,
-    ember: vec4<f32>,
     ember_strength: f32,
     noise_scale: f32,
     noise_strength: f32,
-    fire_time: f32,
 }
 
 @group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> look: BurnLook;
-// Per vertex of the mesh: x arrival time, y burn-out time, z darkening (0..1).
+// The burn of every entity drawn with a burn material. Record 0: x the fire time now. An
+// entity's slot starts at its mesh tag (0: not lit, drawn unburnt): x the fire time of the
+// burn shown, y the fire clock when it was shown, z how far it may be carried on, w the
+// vertex count (u32 bits); its charred colour; its ember colour; then per vertex of its
+// mesh: x arrival time, y burn-out time, z darkening (0..1).
 @group(#{MATERIAL_BIND_GROUP}) @binding(101) var<storage, read> burn: array<vec4<f32>>;
 
 struct BurnVertex {
@@ -69,6 +70,8 @@ struct BurnVertexOutput {
     @location(7) @interpolate(flat) visibility_range_dither: i32,
 #endif
     @location(10) burn: vec2<f32>,
+    @location(11) @interpolate(flat) charred: vec3<f32>,
+    @location(12) @interpolate(flat) ember: vec3<f32>,
 }
 
 @vertex
@@ -98,16 +101,27 @@ fn vertex(v: BurnVertex) -> BurnVertexOutput {
 #ifdef VISIBILITY_RANGE_DITHER
     out.visibility_range_dither = mesh_functions::get_visibility_range_dither_level(v.instance_index, world_from_local[3]);
 #endif
-    // (Out of range, as a vertex past a buffer written for a smaller mesh, reads zeros
-    // or the last record: a `fire_time` below zero keeps either from glowing.)
-    let first = mesh[v.instance_index].first_vertex_index;
-    let b = burn[v.index - first];
-    let t = look.fire_time;
+    var level = 0.0;
     var glow = 0.0;
-    if b.x <= t && t < b.y {
-        glow = 1.0 - clamp((t - b.x) / max(b.y - b.x, 1e-6), 0.0, 1.0);
+    out.charred = vec3(1.0);
+    out.ember = vec3(0.0);
+    let slot = mesh_functions::get_tag(v.instance_index);
+    if slot != 0u {
+        let header = burn[slot];
+        out.charred = burn[slot + 1u].rgb;
+        out.ember = burn[slot + 2u].rgb;
+        // (A vertex past the slot's count, as of a mesh changed since, stays unburnt.)
+        let local = v.index - mesh[v.instance_index].first_vertex_index;
+        if local < bitcast<u32>(header.w) {
+            let b = burn[slot + 3u + local];
+            let t = header.x + clamp(burn[0].x - header.y, 0.0, header.z);
+            level = clamp(b.z, 0.0, 1.0);
+            if b.x <= t && t < b.y {
+                glow = 1.0 - clamp((t - b.x) / max(b.y - b.x, 1e-6), 0.0, 1.0);
+            }
+        }
     }
-    out.burn = vec2<f32>(clamp(b.z, 0.0, 1.0), glow);
+    out.burn = vec2<f32>(level, glow);
     return out;
 }
 
@@ -159,11 +173,11 @@ fn fragment(v: BurnVertexOutput, @builtin(front_facing) is_front: bool) -> Fragm
     let n = value_noise(v.world_position.xyz * look.noise_scale) - 0.5;
     let char_level = clamp(v.burn.x * (1.0 + look.noise_strength * n), 0.0, 1.0);
     let base = pbr_input.material.base_color;
-    pbr_input.material.base_color = vec4<f32>(base.rgb * mix(vec3(1.0), look.charred.rgb, char_level), base.a);
+    pbr_input.material.base_color = vec4<f32>(base.rgb * mix(vec3(1.0), v.charred, char_level), base.a);
     var out: FragmentOutput;
     out.color = apply_pbr_lighting(pbr_input);
     let glow = v.burn.y * clamp(1.0 + 2.0 * look.noise_strength * n, 0.0, 2.0);
-    out.color = vec4<f32>(out.color.rgb + look.ember.rgb * (glow * look.ember_strength), out.color.a);
+    out.color = vec4<f32>(out.color.rgb + v.ember * (glow * look.ember_strength), out.color.a);
     out.color = main_pass_post_lighting_processing(pbr_input, out.color);
     return out;
 }
