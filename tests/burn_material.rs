@@ -56,7 +56,9 @@ fn setup(
     mut materials: ResMut<Assets<BurnMaterial>>,
     mut images: ResMut<Assets<Image>>,
 ) {
-    let plane = shapes::heightfield(64, 48, 8.0, |_, _| 0.0);
+    // (7,081 vertices: more than the burn buffer first holds, so lighting it makes the
+    // buffer again, and the material must bind the new one.)
+    let plane = shapes::heightfield(96, 72, 8.0, |_, _| 0.0);
     let mesh = meshes.add(to_bevy_mesh(&plane));
     let material = materials.add(burn_material(StandardMaterial {
         base_color: Color::srgb(0.55, 0.55, 0.55),
