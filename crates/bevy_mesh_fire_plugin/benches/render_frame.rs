@@ -16,12 +16,18 @@
 //!   specialisation, queueing, sorting, batching, buffer writes, bind groups);
 //! - **encode**: the render graph (command encoding and submission), for reference;
 //! - **draws**: draw commands in the main passes (opaque and transparent 3-D phases) of the
-//!   one view: one per batch set, bin, unbatchable entity or sorted item that draws.
+//!   one view: one per batch set, bin, unbatchable entity or sorted item that draws;
+//! - **GPU**: where the adapter has timestamp queries, each render pass's GPU time (Bevy's
+//!   `RenderDiagnosticsPlugin`), the mean over the frames it kept, and their sum: on a
+//!   real GPU, the flames' cost is the transparent pass's (`main_transparent_pass_3d`).
 //!
 //! Medians and p90 over the measured frames, milliseconds. Run from the plugin's crate, so
 //! Bevy has the renderer but no window system:
 //! `cargo bench -p bevy_mesh_fire_plugin --features render --bench render_frame`
-//! (`RENDER_FRAME_ONLY=props` runs the scenes whose names contain it).
+//! (`RENDER_FRAME_ONLY=props` runs the scenes whose names contain it;
+//! `RENDER_FRAME_PIPELINED=1` keeps Bevy's pipelined rendering, where only the writeback
+//! column means what it says; `RENDER_FRAME_SIZE=1920x1080` renders at that size instead of
+//! 160 × 120, for a real GPU's time).
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -30,8 +36,10 @@ use bevy::app::PluginsState;
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::core_3d::{Opaque3d, Transparent3d};
 use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::diagnostic::DiagnosticsStore;
 use bevy::ecs::schedule::SingleThreadedExecutor;
 use bevy::prelude::*;
+use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
 use bevy::render::render_phase::{PhaseItem, ViewBinnedRenderPhases, ViewSortedRenderPhases};
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
@@ -186,44 +194,49 @@ fn main() {
 fn run(scene: Scene) {
     let laps = Laps::default();
     let mut app = App::new();
-    app.add_plugins(
-        DefaultPlugins
-            .set(WindowPlugin {
-                primary_window: None,
-                exit_condition: ExitCondition::DontExit,
-                ..default()
-            })
-            .set(RenderPlugin {
-                synchronous_pipeline_compilation: true,
-                ..default()
-            })
-            .disable::<PipelinedRenderingPlugin>(),
-    )
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-        1.0 / 64.0,
-    )))
-    .add_plugins(MeshFirePlugin::default())
-    .insert_resource({
-        let mut settings = FireSettings::default();
-        settings.fronts.speed = 0.1;
-        settings.flames.capacity = scene.particles.max(200_000);
-        settings
-    })
-    .insert_resource(GlobalAmbientLight::NONE)
-    .insert_resource(laps.clone())
-    .insert_resource(Chosen(scene))
-    .add_systems(Startup, setup)
-    .add_systems(Update, script)
-    .add_systems(
-        PostUpdate,
-        (
-            (|l: Res<Laps>| l.start()).before(FireSystems::Writeback),
-            (|l: Res<Laps>| l.stop(|f| &mut f.writeback)).after(FireSystems::Writeback),
-        ),
-    )
-    .edit_schedule(PostUpdate, |s| {
-        s.set_executor(SingleThreadedExecutor::new());
-    });
+    let plugins = DefaultPlugins
+        .set(WindowPlugin {
+            primary_window: None,
+            exit_condition: ExitCondition::DontExit,
+            ..default()
+        })
+        .set(RenderPlugin {
+            synchronous_pipeline_compilation: true,
+            ..default()
+        });
+    // (Pipelined, the render world's parts overlap the next frame's main world: only the
+    // writeback is then read.)
+    let plugins = if std::env::var_os("RENDER_FRAME_PIPELINED").is_some() {
+        plugins
+    } else {
+        plugins.disable::<PipelinedRenderingPlugin>()
+    };
+    app.add_plugins((plugins, RenderDiagnosticsPlugin))
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+            1.0 / 64.0,
+        )))
+        .add_plugins(MeshFirePlugin::default())
+        .insert_resource({
+            let mut settings = FireSettings::default();
+            settings.fronts.speed = 0.1;
+            settings.flames.capacity = scene.particles.max(200_000);
+            settings
+        })
+        .insert_resource(GlobalAmbientLight::NONE)
+        .insert_resource(laps.clone())
+        .insert_resource(Chosen(scene))
+        .add_systems(Startup, setup)
+        .add_systems(Update, script)
+        .add_systems(
+            PostUpdate,
+            (
+                (|l: Res<Laps>| l.start()).before(FireSystems::Writeback),
+                (|l: Res<Laps>| l.stop(|f| &mut f.writeback)).after(FireSystems::Writeback),
+            ),
+        )
+        .edit_schedule(PostUpdate, |s| {
+            s.set_executor(SingleThreadedExecutor::new());
+        });
     app.sub_app_mut(RenderApp)
         .insert_resource(laps.clone())
         .add_systems(
@@ -248,9 +261,10 @@ fn run(scene: Scene) {
     }
     app.finish();
     app.cleanup();
-    // Bevy's extract, timed whole.
-    let render = app.sub_app_mut(RenderApp);
-    if let Some(mut extract) = render.take_extract() {
+    // Bevy's extract, timed whole (pipelined, the render app has moved to its thread).
+    if let Some(render) = app.get_sub_app_mut(RenderApp)
+        && let Some(mut extract) = render.take_extract()
+    {
         let laps = laps.clone();
         render.set_extract(move |main, world| {
             let t = Instant::now();
@@ -270,6 +284,27 @@ fn run(scene: Scene) {
         }
     }
     report(scene, &frames);
+    report_gpu(app.world().resource::<DiagnosticsStore>());
+}
+
+/// Each render pass's mean GPU time over the frames the diagnostics kept, and their sum.
+fn report_gpu(store: &DiagnosticsStore) {
+    let passes: Vec<(String, f64)> = store
+        .iter()
+        .filter(|d| d.path().as_str().ends_with("/elapsed_gpu"))
+        .filter_map(|d| Some((d.path().as_str().to_owned(), d.average()?)))
+        .collect();
+    if passes.is_empty() {
+        println!("    GPU: no timestamp queries on this adapter");
+        return;
+    }
+    let total: f64 = passes.iter().map(|(_, ms)| ms).sum();
+    let each: Vec<String> = passes
+        .iter()
+        .filter(|(_, ms)| *ms >= 0.01)
+        .map(|(path, ms)| format!("{} {ms:.2}", path.trim_end_matches("/elapsed_gpu")))
+        .collect();
+    println!("    GPU ms: {total:.2} in all; {}", each.join(", "));
 }
 
 fn setup(
@@ -281,7 +316,8 @@ fn setup(
     mut images: ResMut<Assets<Image>>,
 ) {
     let scene = scene.0;
-    let mut image = Image::new_target_texture(160, 120, TextureFormat::Rgba8UnormSrgb, None);
+    let (w, h) = target_size();
+    let mut image = Image::new_target_texture(w, h, TextureFormat::Rgba8UnormSrgb, None);
     image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
     let target = images.add(image);
     let side = (scene.props as f32).sqrt().ceil().max(1.0);
@@ -369,6 +405,19 @@ fn script(
             });
         }
     }
+}
+
+/// The render target's size: `RENDER_FRAME_SIZE=1920x1080`, or 160 × 120 (small, for a
+/// software adapter).
+fn target_size() -> (u32, u32) {
+    std::env::var("RENDER_FRAME_SIZE")
+        .ok()
+        .and_then(|v| {
+            let (w, h) = v.split_once('x')?;
+            Some((w.parse().ok()?, h.parse().ok()?))
+        })
+        .filter(|&(w, h)| w > 0 && h > 0)
+        .unwrap_or((160, 120))
 }
 
 /// Draw commands in the view's opaque and transparent 3-D phases.
