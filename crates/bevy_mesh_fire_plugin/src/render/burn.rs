@@ -382,7 +382,9 @@ fn write_burn(
                 body.sim.spare_colors = std::mem::take(&mut slot.next);
             }
         }
-        if new_records.is_some() || flammable.is_changed() {
+        // (A slot still waiting for its first records, a step being about to land, has no
+        // run yet.)
+        if slot.len > 0 && (new_records.is_some() || flammable.is_changed()) {
             let header = slot_header(slot, &flammable, cap);
             burn.write(slot.start, &header, &mut staged);
         }

@@ -5,9 +5,11 @@
 //! The particle pool stays the structure-of-arrays in [`crate::FireFlames`] (no entity per
 //! particle: a fire has tens of thousands, born and dying every tick). Each frame,
 //! `PostUpdate` packs the live ones into 32-byte records
-//! ([`mesh_fire::flame_view::pack_particles`]) in a
-//! buffer reused frame after frame; the render world writes them into one GPU storage buffer
-//! of fixed size (the settings' `flames.capacity` records, made once). One mesh of that
+//! ([`mesh_fire::flame_view::pack_particles`]); the render world writes them into one GPU
+//! storage buffer of fixed size (the settings' `flames.capacity` records, made once). The
+//! packed frames pass through three CPU buffers reused frame after frame (one packed into,
+//! one handed over, one uploaded from), so with pipelined rendering neither world waits
+//! for the other's copy. One mesh of that
 //! many quads, each quad's vertices carrying its particle's index, draws them all with a
 //! [`FlameMaterial`]: the vertex shader reads the particle, places the quad facing the
 //! camera, and collapses the quads past the live count; the fragment shader draws a soft
@@ -270,7 +272,10 @@ fn flames_shader() -> ShaderRef {
     ShaderRef::Path(AssetPath::from_path_buf(embedded_path!("flames.wgsl")).with_source("embedded"))
 }
 
-/// Packed particles, shared with the render world, which writes them to the GPU.
+/// Packed particles, handed to the render world, which writes them to the GPU. Each side
+/// packs or uploads from a buffer of its own and only swaps buffers under the lock, so
+/// with pipelined rendering the main world's packing never waits for an upload (at 1M
+/// particles each copies 32 MB).
 #[derive(Resource, Clone, Default)]
 struct FlameStaging(Arc<Mutex<Staged>>);
 
@@ -278,8 +283,10 @@ struct FlameStaging(Arc<Mutex<Staged>>);
 struct Staged {
     /// The GPU buffer's asset, once made.
     buffer: Option<AssetId<ShaderBuffer>>,
-    /// Header and records of this frame.
+    /// Header and records of the newest frame packed (or, once taken, a spare buffer).
     bytes: Vec<u8>,
+    /// Whether `bytes` holds a frame not uploaded yet.
+    fresh: bool,
 }
 
 /// Whether particle positions are carried ahead by the fixed clock's overstep.
@@ -335,6 +342,7 @@ fn pack_flames(
     mut buffers: ResMut<Assets<ShaderBuffer>>,
     mut materials: ResMut<Assets<FlameMaterial>>,
     mut shown_styles: Local<Vec<mesh_fire::FlameStyle>>,
+    mut packed: Local<Vec<u8>>,
 ) {
     let styles = flames.flames().styles();
     let capacity = match drawer.single() {
@@ -386,8 +394,10 @@ fn pack_flames(
     } else {
         0.0
     };
+    flame_view::pack_particles(flames.particles(), ahead, capacity, &mut packed);
     if let Ok(mut staged) = staging.0.lock() {
-        flame_view::pack_particles(flames.particles(), ahead, capacity, &mut staged.bytes);
+        std::mem::swap(&mut staged.bytes, &mut *packed);
+        staged.fresh = true;
     }
 }
 
@@ -397,16 +407,25 @@ fn upload_flames(
     staging: Res<FlameStaging>,
     buffers: Res<RenderAssets<GpuShaderBuffer>>,
     queue: Res<RenderQueue>,
+    mut uploading: Local<Vec<u8>>,
 ) {
-    let Ok(staged) = staging.0.lock() else {
-        return;
+    let buffer = {
+        let Ok(mut staged) = staging.0.lock() else {
+            return;
+        };
+        if !staged.fresh {
+            return;
+        }
+        let Some(buffer) = staged.buffer.and_then(|id| buffers.get(id)) else {
+            return;
+        };
+        std::mem::swap(&mut staged.bytes, &mut *uploading);
+        staged.fresh = false;
+        buffer
     };
-    let Some(gpu) = staged.buffer.and_then(|id| buffers.get(id)) else {
-        return;
-    };
-    let len = staged.bytes.len().min(gpu.buffer.size() as usize);
+    let len = uploading.len().min(buffer.buffer.size() as usize);
     if len >= HEADER_BYTES {
-        queue.write_buffer(&gpu.buffer, 0, &staged.bytes[..len]);
+        queue.write_buffer(&buffer.buffer, 0, &uploading[..len]);
     }
 }
 
