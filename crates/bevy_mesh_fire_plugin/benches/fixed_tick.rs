@@ -20,12 +20,15 @@
 //! the plugin (`idle_village_1000_props_tick` vs `village_without_the_plugin_tick`).
 //!
 //! `FIXED_TICK_SLOW=1` lists every tick over twice the median, with its place in its round
-//! and its stages.
+//! and its stages. `FIXED_TICK_VILLAGE_SINGLE_THREADED=1` runs the idle village's schedules
+//! (and the plain app's) on single-threaded executors, so the difference is the fire's own
+//! work rather than the multi-threaded executor's handing of its systems to threads.
 //!
 //! `cargo bench -p bevy_mesh_fire_plugin --bench fixed_tick`
 
 use std::time::{Duration, Instant};
 
+use bevy::ecs::schedule::{Schedules, SingleThreadedExecutor};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_mesh_fire_plugin::mesh_fire::shapes;
@@ -643,6 +646,17 @@ fn idle_props(c: &mut Criterion) {
         started.elapsed().as_secs_f64()
     );
     let mut plain = village(false);
+    // (Bevy's multi-threaded executors hand each system to a thread: on a virtual machine
+    // that costs far more than idle systems do. Single-threaded, the difference between the
+    // two apps is the fire's own work.)
+    if std::env::var_os("FIXED_TICK_VILLAGE_SINGLE_THREADED").is_some() {
+        for app in [&mut app, &mut plain] {
+            let mut schedules = app.world_mut().resource_mut::<Schedules>();
+            for (_, schedule) in schedules.iter_mut() {
+                schedule.set_executor(SingleThreadedExecutor::new());
+            }
+        }
+    }
     let mut group = c.benchmark_group("plugin");
     group.bench_function("idle_village_1000_props_tick", |b| b.iter(|| app.update()));
     group.bench_function("village_without_the_plugin_tick", |b| {
