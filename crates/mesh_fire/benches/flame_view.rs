@@ -6,8 +6,8 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
-use mesh_fire::FlameParticles;
-use mesh_fire::flame_view::{ClusterScratch, hottest_clusters, pack_particles};
+use mesh_fire::flame_view::{ClusterScratch, hottest_clusters, pack_particles, pack_particles_on};
+use mesh_fire::{FlameParticles, ScopedThreads};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -43,6 +43,12 @@ fn flame_view_benches(c: &mut Criterion) {
             b.iter(|| pack_particles(&particles, 0.004, n, &mut out))
         });
     }
+    let particles = pool(1_000_000);
+    let mut out = Vec::new();
+    group.throughput(Throughput::Elements(1_000_000));
+    group.bench_function("pack 1000000 particles, 2 jobs", |b| {
+        b.iter(|| pack_particles_on(&particles, 0.004, 1_000_000, &mut out, &ScopedThreads, 2))
+    });
     let particles = pool(100_000);
     let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
     group.throughput(Throughput::Elements(100_000));

@@ -8,7 +8,10 @@
 
 use glam::{IVec3, Vec3};
 
+use std::sync::Mutex;
+
 use crate::flames::{FlameParticles, FlameRamp, FlameStyle};
+use crate::parallel::JobPool;
 
 /// Bytes before the particle records: the live count, padded to 16 (the records' alignment).
 pub const HEADER_BYTES: usize = 16;
@@ -22,25 +25,117 @@ pub const PARTICLE_BYTES: usize = 32;
 /// move smoothly at any frame rate. Returns how many particles were packed; past
 /// `capacity` the rest are left out (the oldest, which the pool keeps first, stay).
 pub fn pack_particles(p: &FlameParticles, ahead: f32, capacity: usize, out: &mut Vec<u8>) -> usize {
+    let (n, records) = packed_frame(p, capacity, out);
+    pack_records(p, lead(ahead), 0, records);
+    n
+}
+
+/// The most jobs [`pack_particles_on`] splits a frame into.
+pub const MAX_PACK_JOBS: usize = 16;
+
+/// Particles below which one more job of [`pack_particles_on`] does not pay for its
+/// hand-off (each job packs at least this many).
+pub const PACK_JOB_PARTICLES: usize = 65_536;
+
+/// [`pack_particles`] in up to `jobs` jobs of `pool` (at most [`MAX_PACK_JOBS`], each of at
+/// least [`PACK_JOB_PARTICLES`] particles, so a small pool packs on the calling thread):
+/// each job writes its own run of records, so the bytes are the same whatever the jobs.
+///
+/// ```
+/// use mesh_fire::flame_view::{pack_particles, pack_particles_on};
+/// use mesh_fire::{FlameParticles, ScopedThreads};
+/// let mut p = FlameParticles::default();
+/// for i in 0..200_000 {
+///     p.position.push(glam::Vec3::new(i as f32, 0.0, 0.0));
+///     p.velocity.push(glam::Vec3::Y);
+///     p.size.push(0.1);
+///     p.temperature.push(1.0);
+///     p.mass.push(1.0);
+///     p.age.push(0.0);
+///     p.free.push(false);
+///     p.origin.push(0);
+///     p.style.push(0);
+/// }
+/// let (mut one, mut four) = (Vec::new(), Vec::new());
+/// pack_particles(&p, 0.01, 1 << 20, &mut one);
+/// pack_particles_on(&p, 0.01, 1 << 20, &mut four, &ScopedThreads, 4);
+/// assert_eq!(one, four);
+/// ```
+pub fn pack_particles_on(
+    p: &FlameParticles,
+    ahead: f32,
+    capacity: usize,
+    out: &mut Vec<u8>,
+    pool: &dyn JobPool,
+    jobs: usize,
+) -> usize {
+    let (n, records) = packed_frame(p, capacity, out);
+    let ahead = lead(ahead);
+    let jobs = jobs
+        .clamp(1, MAX_PACK_JOBS)
+        .min(n / PACK_JOB_PARTICLES)
+        .max(1);
+    if jobs == 1 {
+        pack_records(p, ahead, 0, records);
+        return n;
+    }
+    let per = n.div_ceil(jobs);
+    // (On the stack: no allocation per frame.)
+    let mut runs: [Mutex<&mut [u8]>; MAX_PACK_JOBS] =
+        std::array::from_fn(|_| Mutex::new(&mut [][..]));
+    for (run, bytes) in runs
+        .iter_mut()
+        .zip(records.chunks_mut(per * PARTICLE_BYTES))
+    {
+        *run = Mutex::new(bytes);
+    }
+    pool.run(jobs, &|k| {
+        if let Ok(mut bytes) = runs[k].lock() {
+            pack_records(p, ahead, k * per, &mut bytes);
+        }
+    });
+    n
+}
+
+/// Sizes `out` for the header and `min(len, capacity)` records and writes the header;
+/// returns the count and the records' bytes. The bytes a previous frame left are
+/// overwritten, not zeroed first (at 1M particles that would be 32 MB of extra writes):
+/// only growth is zero-filled.
+fn packed_frame<'a>(
+    p: &FlameParticles,
+    capacity: usize,
+    out: &'a mut Vec<u8>,
+) -> (usize, &'a mut [u8]) {
     let n = p.len().min(capacity);
-    // Sized once, then written in place: no per-value capacity checks in the loop.
-    out.clear();
-    out.resize(HEADER_BYTES + n * PARTICLE_BYTES, 0);
+    let len = HEADER_BYTES + n * PARTICLE_BYTES;
+    out.truncate(len);
+    out.resize(len, 0);
     let (header, records) = out.split_at_mut(HEADER_BYTES);
+    header.fill(0);
     header[..4].copy_from_slice(&(n as u32).to_le_bytes());
-    let ahead = if ahead.is_finite() {
+    (n, records)
+}
+
+/// A lead in seconds the records can use (not negative, 0 if not finite).
+fn lead(ahead: f32) -> f32 {
+    if ahead.is_finite() {
         ahead.max(0.0)
     } else {
         0.0
-    };
-    let columns = p.position[..n]
+    }
+}
+
+/// Writes the records of particles `first..` into `records` (as many as it holds).
+fn pack_records(p: &FlameParticles, ahead: f32, first: usize, records: &mut [u8]) {
+    let end = first + records.len() / PARTICLE_BYTES;
+    let columns = p.position[first..end]
         .iter()
-        .zip(&p.velocity[..n])
-        .zip(&p.size[..n])
-        .zip(&p.temperature[..n])
-        .zip(&p.mass[..n])
-        .zip(&p.age[..n])
-        .zip(&p.style[..n]);
+        .zip(&p.velocity[first..end])
+        .zip(&p.size[first..end])
+        .zip(&p.temperature[first..end])
+        .zip(&p.mass[first..end])
+        .zip(&p.age[first..end])
+        .zip(&p.style[first..end]);
     for (record, ((((((&at, &v), &size), &t), &m), &age), &style)) in
         records.chunks_exact_mut(PARTICLE_BYTES).zip(columns)
     {
@@ -50,7 +145,6 @@ pub fn pack_particles(p: &FlameParticles, ahead: f32, capacity: usize, out: &mut
             bytes.copy_from_slice(&value.to_le_bytes());
         }
     }
-    n
 }
 
 /// The most particles one frame's clustering reads (every k-th of the pool past it, each
@@ -176,6 +270,39 @@ mod tests {
         for (k, w) in want.into_iter().enumerate() {
             assert_eq!(f32_at(rec, k), w, "field {k}");
         }
+    }
+
+    #[test]
+    fn packing_in_jobs_writes_the_same_bytes() {
+        let p = pool(3 * PACK_JOB_PARTICLES + 17);
+        let mut one = Vec::new();
+        pack_particles(&p, 0.02, 3 * PACK_JOB_PARTICLES + 5, &mut one);
+        for jobs in [0, 1, 2, 3, 7, 100] {
+            let mut split = vec![0xAB; 9];
+            let n = pack_particles_on(
+                &p,
+                0.02,
+                3 * PACK_JOB_PARTICLES + 5,
+                &mut split,
+                &crate::ScopedThreads,
+                jobs,
+            );
+            assert_eq!(n, 3 * PACK_JOB_PARTICLES + 5);
+            assert!(split == one, "{jobs} jobs");
+        }
+    }
+
+    #[test]
+    fn a_reused_buffer_holds_exactly_this_frame() {
+        let mut fresh = Vec::new();
+        pack_particles(&pool(3), 0.5, 10, &mut fresh);
+        // Left over from a larger frame, with junk in every byte.
+        let mut reused = vec![0xAB; HEADER_BYTES + 7 * PARTICLE_BYTES];
+        pack_particles(&pool(3), 0.5, 10, &mut reused);
+        assert_eq!(reused, fresh);
+        let mut grown = vec![0xAB; 5];
+        pack_particles(&pool(3), 0.5, 10, &mut grown);
+        assert_eq!(grown, fresh);
     }
 
     #[test]

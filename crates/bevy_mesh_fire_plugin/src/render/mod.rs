@@ -394,7 +394,16 @@ fn pack_flames(
     } else {
         0.0
     };
-    flame_view::pack_particles(flames.particles(), ahead, capacity, &mut packed);
+    // (A large pool is packed in runs on Bevy's compute pool; the bytes are the same.)
+    let jobs = bevy::tasks::ComputeTaskPool::try_get().map_or(1, |pool| pool.thread_num());
+    flame_view::pack_particles_on(
+        flames.particles(),
+        ahead,
+        capacity,
+        &mut packed,
+        &crate::pools::ComputePoolJobs,
+        jobs,
+    );
     if let Ok(mut staged) = staging.0.lock() {
         std::mem::swap(&mut staged.bytes, &mut *packed);
         staged.fresh = true;
