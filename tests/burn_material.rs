@@ -225,14 +225,9 @@ fn burn_and_check(name: &str, background_step_samples: Option<u32>) {
     assert!(glowing * 5 > band.len(), "the front does not glow");
     assert!((far_before - far_after).abs() < 3.0, "far ground changed");
     // The unlit entity that shares the material: as it was.
-    let neighbour: Vec<usize> = (0..W * H)
-        .filter(|&k| {
-            let x = ((k % W) as f32 + 0.5) / W as f32 * VIEW.0 - VIEW.0 / 2.0;
-            let z = ((k / W) as f32 + 0.5) / H as f32 * VIEW.1 - VIEW.1 / 2.0;
-            (2.4..3.6).contains(&x) && (1.4..2.6).contains(&z)
-        })
-        .map(|k| k as usize)
-        .collect();
+    let neighbour = pixels::ground_where(W, H, VIEW, |x, z| {
+        (2.4..3.6).contains(&x) && (1.4..2.6).contains(&z)
+    });
     let (n_before, n_after) = (mean_luma(before, &neighbour), mean_luma(after, &neighbour));
     println!("{name}: the unlit entity with the same material: luma {n_before:.1} -> {n_after:.1}");
     assert!(n_before > 40.0, "the unlit entity is not drawn");

@@ -78,12 +78,26 @@ pub fn top_down_camera(target: &Handle<Image>, view: (f32, f32)) -> impl Bundle 
 /// The pixels of a `w` × `h` top-down picture of `view` metres whose ground point lies
 /// between `r0` and `r1` metres from the origin.
 pub fn ring(w: u32, h: u32, view: (f32, f32), r0: f32, r1: f32) -> Vec<usize> {
+    ground_where(w, h, view, |x, z| {
+        (r0..r1).contains(&(x * x + z * z).sqrt())
+    })
+}
+
+/// The pixels of a `w` × `h` top-down picture of `view` metres whose ground point (x, z)
+/// is one that `keep` keeps.
+pub fn ground_where(
+    w: u32,
+    h: u32,
+    view: (f32, f32),
+    keep: impl Fn(f32, f32) -> bool,
+) -> Vec<usize> {
     (0..w * h)
         .filter(|&k| {
             let (px, py) = ((k % w) as f32 + 0.5, (k / w) as f32 + 0.5);
-            let x = (px / w as f32 - 0.5) * view.0;
-            let z = (py / h as f32 - 0.5) * view.1;
-            (r0..r1).contains(&(x * x + z * z).sqrt())
+            keep(
+                (px / w as f32 - 0.5) * view.0,
+                (py / h as f32 - 0.5) * view.1,
+            )
         })
         .map(|k| k as usize)
         .collect()

@@ -42,13 +42,12 @@ fn flame_view_benches(c: &mut Criterion) {
         group.bench_function(format!("pack {n} particles"), |b| {
             b.iter(|| pack_particles(&particles, 0.004, n, &mut out))
         });
+        if n == 1_000_000 {
+            group.bench_function(format!("pack {n} particles, 2 jobs"), |b| {
+                b.iter(|| pack_particles_on(&particles, 0.004, n, &mut out, &ScopedThreads, 2))
+            });
+        }
     }
-    let particles = pool(1_000_000);
-    let mut out = Vec::new();
-    group.throughput(Throughput::Elements(1_000_000));
-    group.bench_function("pack 1000000 particles, 2 jobs", |b| {
-        b.iter(|| pack_particles_on(&particles, 0.004, 1_000_000, &mut out, &ScopedThreads, 2))
-    });
     let particles = pool(100_000);
     let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
     group.throughput(Throughput::Elements(100_000));

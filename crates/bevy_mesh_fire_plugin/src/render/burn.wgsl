@@ -144,40 +144,26 @@ fn value_noise(p: vec3<f32>) -> f32 {
     return mix(a, b, u.z);
 }
 
+// (Bevy's `VertexOutput` and the burn's own locations: the same interface as
+// `BurnVertexOutput`, read without copying it field by field.)
 @fragment
-fn fragment(v: BurnVertexOutput, @builtin(front_facing) is_front: bool) -> FragmentOutput {
-    var in: VertexOutput;
-    in.position = v.position;
-    in.world_position = v.world_position;
-    in.world_normal = v.world_normal;
-#ifdef VERTEX_UVS_A
-    in.uv = v.uv;
-#endif
-#ifdef VERTEX_UVS_B
-    in.uv_b = v.uv_b;
-#endif
-#ifdef VERTEX_TANGENTS
-    in.world_tangent = v.world_tangent;
-#endif
-#ifdef VERTEX_COLORS
-    in.color = v.color;
-#endif
-#ifdef VERTEX_OUTPUT_INSTANCE_INDEX
-    in.instance_index = v.instance_index;
-#endif
-#ifdef VISIBILITY_RANGE_DITHER
-    in.visibility_range_dither = v.visibility_range_dither;
-#endif
+fn fragment(
+    in: VertexOutput,
+    @location(10) char_glow: vec2<f32>,
+    @location(11) @interpolate(flat) charred: vec3<f32>,
+    @location(12) @interpolate(flat) ember: vec3<f32>,
+    @builtin(front_facing) is_front: bool,
+) -> FragmentOutput {
     var pbr_input = pbr_input_from_standard_material(in, is_front);
     pbr_input.material.base_color = alpha_discard(pbr_input.material, pbr_input.material.base_color);
-    let n = value_noise(v.world_position.xyz * look.noise_scale) - 0.5;
-    let char_level = clamp(v.burn.x * (1.0 + look.noise_strength * n), 0.0, 1.0);
+    let n = value_noise(in.world_position.xyz * look.noise_scale) - 0.5;
+    let char_level = clamp(char_glow.x * (1.0 + look.noise_strength * n), 0.0, 1.0);
     let base = pbr_input.material.base_color;
-    pbr_input.material.base_color = vec4<f32>(base.rgb * mix(vec3(1.0), v.charred, char_level), base.a);
+    pbr_input.material.base_color = vec4<f32>(base.rgb * mix(vec3(1.0), charred, char_level), base.a);
     var out: FragmentOutput;
     out.color = apply_pbr_lighting(pbr_input);
-    let glow = v.burn.y * clamp(1.0 + 2.0 * look.noise_strength * n, 0.0, 2.0);
-    out.color = vec4<f32>(out.color.rgb + v.ember * (glow * look.ember_strength), out.color.a);
+    let glow = char_glow.y * clamp(1.0 + 2.0 * look.noise_strength * n, 0.0, 2.0);
+    out.color = vec4<f32>(out.color.rgb + ember * (glow * look.ember_strength), out.color.a);
     out.color = main_pass_post_lighting_processing(pbr_input, out.color);
     return out;
 }

@@ -9,7 +9,7 @@
 //! coarsely). The renderer's `BurnMaterial` (feature `render`) shows the burn without
 //! either: entities drawn with it are skipped here ([`super::ShadedBurn`]). Fires
 //! stepping in the background ([`crate::background`]) have their colours painted by the step
-//! task; only the buffer swap happens here.
+//! away; only the buffer swap happens here.
 
 use std::sync::Arc;
 
